@@ -1,0 +1,174 @@
+"""Loading a top file and everything it names (theories, mappings), parsed and checked once each."""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import core as C
+from . import syntax as S
+from .check import check_mapping, check_program, check_theory, check_trace
+from .errors import Diagnostic, DsctlError, InputError, error
+from .parse import kind_of, parse_file, parse_text
+
+
+@dataclass
+class Loaded:
+    """One file, parsed and checked: ``definition`` is None when it has errors."""
+
+    path: str
+    kind: str
+    syntax: S.SourceFile | None
+    definition: object | None
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+
+
+class Loader:
+    """Reads files by path, relative paths resolved from the file that names them; remembers them."""
+
+    def __init__(self) -> None:
+        self.files: dict[str, Loaded] = {}
+        self.order: list[str] = []
+
+    def _key(self, path: str | Path) -> str:
+        return str(Path(path).resolve())
+
+    def diagnostics(self) -> list[Diagnostic]:
+        """Every diagnostic of every file read, each file once, in the order they were read."""
+        out: list[Diagnostic] = []
+        for k in self.order:
+            out.extend(self.files[k].diagnostics)
+        return out
+
+    def load(self, path: str | Path, kind: str | None = None) -> Loaded:
+        key = self._key(path)
+        if key in self.files:
+            return self.files[key]
+        kind = kind or kind_of(path)
+        if kind is None:
+            raise InputError(error("E003", f"{path}: unknown kind of file",
+                                   hint="dsctl reads .bat, .golog, .map and .trace files"))
+        res = parse_file(path, kind)
+        loaded = Loaded(str(path), kind, res.tree, None, list(res.diagnostics))
+        self.files[key] = loaded
+        if res.tree is None:
+            self.order.append(key)
+            return loaded
+        if kind == "bat":
+            assert isinstance(res.tree, S.TheoryFile)
+            th, diags = check_theory(res.tree)
+            loaded.diagnostics.extend(diags)
+            if not any(d.is_error for d in loaded.diagnostics):
+                loaded.definition = th
+        elif kind == "map":
+            assert isinstance(res.tree, S.MappingFile)
+            self._mapping(loaded, res.tree)
+        elif kind == "golog":
+            assert isinstance(res.tree, S.ProgramFile)
+            self._program(loaded, res.tree)
+        self.order.append(key)
+        return loaded
+
+    def _named(self, loaded: Loaded, d: S.Directive, kind: str) -> Loaded | None:
+        base = Path(loaded.path).parent
+        target = base / d.target
+        if not target.is_file():
+            near = difflib.get_close_matches(Path(d.target).name, [p.name for p in base.glob("*")], n=1)
+            loaded.diagnostics.append(error(
+                "E004", f"cannot find '{d.target}' (looked in {base or '.'})", d.span,
+                hint=f"did you mean '{near[0]}'?" if near else None))
+            return None
+        if kind_of(target) != kind:
+            loaded.diagnostics.append(error("E004", f"'{d.target}' is not a .{kind} file", d.span))
+            return None
+        sub = self.load(target, kind)
+        if sub.definition is None:
+            loaded.diagnostics.append(error("E005", f"'{d.target}' has errors (shown above)", d.span))
+        return sub
+
+    def _mapping(self, loaded: Loaded, tree: S.MappingFile) -> None:
+        dirs = {d.kind: d for d in tree.directives}
+        for want in ("high", "low"):
+            if want not in dirs:
+                loaded.diagnostics.append(error("E006", f"the mapping names no {want}-level theory",
+                                                S.Span(tree.path, 1, 1, 1, 2),
+                                                hint=f'add  {want} "file.bat";'))
+        high = self._named(loaded, dirs["high"], "bat") if "high" in dirs else None
+        low = self._named(loaded, dirs["low"], "bat") if "low" in dirs else None
+        if high is None or low is None or high.definition is None or low.definition is None:
+            return
+        m, diags = check_mapping(tree, high.definition, low.definition)  # type: ignore[arg-type]
+        loaded.diagnostics.extend(diags)
+        if m is not None and not any(x.is_error for x in loaded.diagnostics):
+            loaded.definition = m
+
+    def _program(self, loaded: Loaded, tree: S.ProgramFile) -> None:
+        dirs: dict[str, S.Directive] = {}
+        for d in tree.directives:
+            if d.kind in dirs:
+                loaded.diagnostics.append(error("E300", f"a second '{d.kind}' line", d.span))
+            dirs.setdefault(d.kind, d)
+        mapping: C.MappingDef | None = None
+        theory: C.TheoryDef | None = None
+        failed = False
+        if "mapping" in dirs:
+            ml = self._named(loaded, dirs["mapping"], "map")
+            if ml is None or ml.definition is None:
+                failed = True
+            else:
+                mapping = ml.definition  # type: ignore[assignment]
+                theory = mapping.high  # type: ignore[union-attr]
+        if "theory" in dirs:
+            tl = self._named(loaded, dirs["theory"], "bat")
+            if tl is None or tl.definition is None:
+                failed = True
+            elif theory is not None and tl.definition is not theory:
+                loaded.diagnostics.append(error(
+                    "E310", "the program's theory is not the high-level theory of its mapping", dirs["theory"].span,
+                    hint="a refined program runs on the mapping's high-level theory; drop the theory line"))
+                failed = True
+            else:
+                theory = tl.definition  # type: ignore[assignment]
+        if theory is None and not failed:
+            loaded.diagnostics.append(error("E309", "the program names no theory", S.Span(tree.path, 1, 1, 1, 2),
+                                            hint='start it with  theory "robot.bat";'))
+        if theory is None or failed:
+            return
+        prog, diags = check_program(tree, theory, mapping)
+        loaded.diagnostics.extend(diags)
+        if prog is not None and not any(x.is_error for x in loaded.diagnostics):
+            loaded.definition = prog
+
+    # ------------------------------------------------------------ conveniences that raise
+
+    def require(self, path: str | Path, kind: str) -> object:
+        loaded = self.load(path, kind)
+        if loaded.definition is None:
+            raise DsctlError(self.diagnostics() or [error("E005", f"{path} has errors")])
+        return loaded.definition
+
+    def program(self, path: str | Path) -> C.ProgramDef:
+        return self.require(path, "golog")  # type: ignore[return-value]
+
+    def mapping(self, path: str | Path) -> C.MappingDef:
+        return self.require(path, "map")  # type: ignore[return-value]
+
+    def theory(self, path: str | Path) -> C.TheoryDef:
+        return self.require(path, "bat")  # type: ignore[return-value]
+
+
+def load_trace(source: str, theory: C.TheoryDef) -> list[tuple[C.ActionSig, tuple[C.Value, ...]]]:
+    """A trace from a file path, or given inline (``"sonar(3), move(-1,0)"``)."""
+    p = Path(source)
+    if p.is_file():
+        res = parse_file(p, "trace")
+    else:
+        res = parse_text(source, "trace", "<trace>")
+    if res.tree is None:
+        raise InputError(res.diagnostics)
+    assert isinstance(res.tree, S.TraceFile)
+    steps, diags = check_trace(res.tree, theory)
+    if any(d.is_error for d in diags):
+        raise InputError(diags)
+    return steps

@@ -1,0 +1,732 @@
+"""Text to syntax trees: the lark grammars in ``grammars/``, a positional transformer, and syntax errors
+turned into diagnostics that say what was expected."""
+
+from __future__ import annotations
+
+import difflib
+import json
+import re
+from fractions import Fraction
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Callable
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+
+from . import syntax as S
+from .errors import SOURCES, Diagnostic, DsctlError, InputError, error, warning
+
+# Each language is its own grammar file over the shared lexical syntax and expressions.
+GRAMMAR_FILES = {
+    "bat": ("common", "bat"),
+    "golog": ("common", "program", "golog"),
+    "map": ("common", "program", "map"),
+    "trace": ("common", "trace"),
+}
+START = {"bat": "bat_file", "golog": "golog_file", "map": "map_file", "trace": "trace_file"}
+KIND_OF_SUFFIX = {".bat": "bat", ".golog": "golog", ".map": "map", ".trace": "trace"}
+
+
+def grammar_dir() -> Path:
+    """The grammars: inside the installed package, or beside it in a source checkout."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "grammars", here.parent / "grammars"):
+        if (candidate / "common.lark").is_file():
+            return candidate
+    raise InputError(error("E001", f"dsctl's grammars are missing (looked in {here / 'grammars'})"))
+
+
+@lru_cache(maxsize=None)
+def _parser(kind: str) -> Lark:
+    d = grammar_dir()
+    text = "\n".join((d / f"{n}.lark").read_text(encoding="utf-8") for n in GRAMMAR_FILES[kind])
+    return Lark(
+        text,
+        parser="lalr",
+        start=START[kind],
+        propagate_positions=True,
+        maybe_placeholders=True,
+        cache=True,
+    )
+
+
+# ---------------------------------------------------------------- positions
+
+
+def _span_of(path: str, meta: Any) -> S.Span | None:
+    if getattr(meta, "empty", True):
+        return None
+    return S.Span(path, meta.line, meta.column, meta.end_line, meta.end_column, meta.start_pos, meta.end_pos)
+
+
+def _tok_span(path: str, tok: Token) -> S.Span:
+    return S.Span(
+        path,
+        tok.line or 1,
+        tok.column or 1,
+        tok.end_line or tok.line or 1,
+        tok.end_column or (tok.column or 1) + len(tok),
+        tok.start_pos or 0,
+        tok.end_pos or 0,
+    )
+
+
+def _number(text: str) -> int | Fraction:
+    return Fraction(text) if "." in text else int(text)
+
+
+def _minus(tok: Any) -> bool:
+    return isinstance(tok, Token) and tok.type == "MINUS"
+
+
+# ---------------------------------------------------------------- the transformer
+
+
+class _Builder(Transformer):  # type: ignore[misc]
+    """Builds syntax nodes bottom-up; ``diagnostics`` collects the warnings that parsing can see."""
+
+    def __init__(self, path: str):
+        super().__init__()
+        self.path = path
+        self.diagnostics: list[Diagnostic] = []
+
+    def _s(self, meta: Any) -> S.Span | None:
+        return _span_of(self.path, meta)
+
+    # -- expressions
+    @v_args(meta=True)
+    def cond_expr(self, meta: Any, ch: list[Any]) -> S.Cond:
+        branches = [(ch[0], ch[1])] + [b for b in ch[2:-1]]
+        return S.Cond(tuple(branches), ch[-1], span=self._s(meta))
+
+    def cond_elif(self, ch: list[Any]) -> tuple[Any, Any]:
+        return (ch[0], ch[1])
+
+    @v_args(meta=True)
+    def iff(self, meta: Any, ch: list[Any]) -> S.Iff:
+        return S.Iff(ch[0], ch[2], span=self._s(meta))
+
+    @v_args(meta=True)
+    def implies(self, meta: Any, ch: list[Any]) -> S.Implies:
+        return S.Implies(ch[0], ch[2], span=self._s(meta))
+
+    @v_args(meta=True)
+    def disj(self, meta: Any, ch: list[Any]) -> S.Or:
+        parts: list[Any] = []
+        for c in (ch[0], ch[2]):
+            parts.extend(c.parts if isinstance(c, S.Or) else [c])
+        return S.Or(tuple(parts), span=self._s(meta))
+
+    @v_args(meta=True)
+    def conj(self, meta: Any, ch: list[Any]) -> S.And:
+        parts: list[Any] = []
+        for c in (ch[0], ch[2]):
+            parts.extend(c.parts if isinstance(c, S.And) else [c])
+        return S.And(tuple(parts), span=self._s(meta))
+
+    @v_args(meta=True)
+    def not_(self, meta: Any, ch: list[Any]) -> S.Not:
+        return S.Not(ch[1], span=self._s(meta))
+
+    def _quant(self, kind: str, meta: Any, ch: list[Any]) -> S.Quant:
+        return S.Quant(kind, ch[0], ch[1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def exists(self, meta: Any, ch: list[Any]) -> S.Quant:
+        return self._quant("exists", meta, ch)
+
+    @v_args(meta=True)
+    def forall(self, meta: Any, ch: list[Any]) -> S.Quant:
+        return self._quant("forall", meta, ch)
+
+    def varlist(self, ch: list[Any]) -> tuple[S.VarDecl, ...]:
+        out = []
+        for c in ch:
+            if isinstance(c, Token) and c.type == "STRAY_COMMA":
+                self.diagnostics.append(
+                    warning(
+                        "W101",
+                        "stray ',' after the quantified variables",
+                        _tok_span(self.path, c),
+                        hint="remove the comma: write  exists y, z (...)",
+                    )
+                )
+            else:
+                out.append(c)
+        return tuple(out)
+
+    @v_args(meta=True)
+    def vardecl(self, meta: Any, ch: list[Any]) -> S.VarDecl:
+        return S.VarDecl(str(ch[0]), str(ch[1]) if len(ch) > 1 else None, span=self._s(meta))
+
+    @v_args(meta=True)
+    def compare(self, meta: Any, ch: list[Any]) -> Any:
+        span = self._s(meta)
+        pairs = []
+        for i in range(0, len(ch) - 2, 2):
+            left, op, right = ch[i], _cmp_op(str(ch[i + 1])), ch[i + 2]
+            sp = _join(left.span, right.span) if len(ch) > 3 else span
+            pairs.append(S.Compare(op, left, right, span=sp))
+        return pairs[0] if len(pairs) == 1 else S.And(tuple(pairs), span=span)
+
+    @v_args(meta=True)
+    def binop(self, meta: Any, ch: list[Any]) -> S.BinOp:
+        op = "-" if _minus(ch[1]) else str(ch[1])
+        return S.BinOp(op, ch[0], ch[2], span=self._s(meta))
+
+    @v_args(meta=True)
+    def neg(self, meta: Any, ch: list[Any]) -> Any:
+        arg = ch[1]
+        if isinstance(arg, S.Num) and not arg.text.startswith("-"):
+            return S.Num(-arg.value, "-" + arg.text, span=self._s(meta))
+        return S.Neg(arg, span=self._s(meta))
+
+    @v_args(meta=True)
+    def number(self, meta: Any, ch: list[Any]) -> S.Num:
+        return S.Num(_number(str(ch[0])), str(ch[0]), span=self._s(meta))
+
+    @v_args(meta=True)
+    def name(self, meta: Any, ch: list[Any]) -> S.Name:
+        return S.Name(str(ch[0]), span=self._s(meta))
+
+    @v_args(meta=True)
+    def app(self, meta: Any, ch: list[Any]) -> S.App:
+        args = tuple(c for c in ch[1:] if c is not None)
+        return S.App(str(ch[0]), args, span=self._s(meta), name_span=_tok_span(self.path, ch[0]))
+
+    @v_args(meta=True)
+    def app_is(self, meta: Any, ch: list[Any]) -> S.Compare:
+        span = self._s(meta)
+        inner = S.App(str(ch[0]), (ch[1],), span=span, name_span=_tok_span(self.path, ch[0]))
+        return S.Compare("=", inner, ch[2], span=span)
+
+    @v_args(meta=True)
+    def true(self, meta: Any, ch: list[Any]) -> S.Bool:
+        return S.Bool(True, span=self._s(meta))
+
+    @v_args(meta=True)
+    def false(self, meta: Any, ch: list[Any]) -> S.Bool:
+        return S.Bool(False, span=self._s(meta))
+
+    def int_lit(self, ch: list[Any]) -> int | Fraction:
+        value = _number(str(ch[-1]))
+        return -value if len(ch) > 1 else value
+
+    # -- programs
+    @v_args(meta=True)
+    def choice(self, meta: Any, ch: list[Any]) -> S.Choice:
+        parts: list[Any] = []
+        for c in (ch[0], ch[2]):
+            parts.extend(c.parts if isinstance(c, S.Choice) else [c])
+        return S.Choice(tuple(parts), span=self._s(meta))
+
+    @v_args(meta=True)
+    def seq(self, meta: Any, ch: list[Any]) -> Any:
+        if len(ch) == 1:
+            return ch[0]
+        parts: list[Any] = []
+        for c in ch:
+            parts.extend(c.parts if isinstance(c, S.Seq) else [c])
+        return S.Seq(tuple(parts), span=self._s(meta))
+
+    @v_args(meta=True)
+    def star(self, meta: Any, ch: list[Any]) -> S.Star:
+        return S.Star(ch[0], span=self._s(meta))
+
+    @v_args(meta=True)
+    def nil(self, meta: Any, ch: list[Any]) -> S.Nil:
+        return S.Nil(span=self._s(meta))
+
+    @v_args(meta=True)
+    def test(self, meta: Any, ch: list[Any]) -> S.Test:
+        return S.Test(ch[0], span=self._s(meta))
+
+    @v_args(meta=True)
+    def call(self, meta: Any, ch: list[Any]) -> S.Call:
+        args = tuple(c for c in ch[1:] if c is not None)
+        return S.Call(str(ch[0]), args, span=self._s(meta), name_span=_tok_span(self.path, ch[0]))
+
+    @v_args(meta=True)
+    def if_prog(self, meta: Any, ch: list[Any]) -> S.If:
+        branches = [(ch[0], ch[1])] + [c for c in ch[2:-1]]
+        return S.If(tuple(branches), ch[-1], span=self._s(meta))
+
+    def elif_prog(self, ch: list[Any]) -> tuple[Any, Any]:
+        return (ch[0], ch[1])
+
+    @v_args(meta=True)
+    def while_prog(self, meta: Any, ch: list[Any]) -> S.While:
+        return S.While(ch[0], ch[1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def pi_prog(self, meta: Any, ch: list[Any]) -> S.Pi:
+        return S.Pi(ch[0], ch[1], span=self._s(meta))
+
+    # -- theories
+    @v_args(meta=True)
+    def sort_decl(self, meta: Any, ch: list[Any]) -> S.SortDecl:
+        return S.SortDecl(str(ch[0]), ch[1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def range(self, meta: Any, ch: list[Any]) -> S.RangeSort:
+        lo, hi = ch
+        if not isinstance(lo, int) or not isinstance(hi, int):
+            self.diagnostics.append(error("E104", "a range's bounds must be whole numbers", self._s(meta)))
+            lo, hi = int(lo), int(hi)
+        return S.RangeSort(lo, hi, span=self._s(meta))
+
+    @v_args(meta=True)
+    def enum(self, meta: Any, ch: list[Any]) -> S.EnumSort:
+        return S.EnumSort(tuple(c for c in ch if c is not None), span=self._s(meta))
+
+    def enum_name(self, ch: list[Any]) -> str:
+        return str(ch[0])
+
+    @v_args(meta=True)
+    def sort_alias(self, meta: Any, ch: list[Any]) -> S.AliasSort:
+        return S.AliasSort(str(ch[0]), span=self._s(meta))
+
+    @v_args(meta=True)
+    def fluent_decl(self, meta: Any, ch: list[Any]) -> S.FluentDecl:
+        params = tuple(c for c in ch[1:] if isinstance(c, S.Param))
+        result = ch[-1] if isinstance(ch[-1], Token) and len(ch) > 1 else None
+        return S.FluentDecl(str(ch[0]), params, str(result) if result is not None else None, span=self._s(meta))
+
+    @v_args(meta=True)
+    def param(self, meta: Any, ch: list[Any]) -> S.Param:
+        if len(ch) == 2:
+            return S.Param(str(ch[1]), str(ch[0]), span=self._s(meta))
+        return S.Param(str(ch[0]), span=self._s(meta))
+
+    @v_args(meta=True)
+    def action_decl(self, meta: Any, ch: list[Any]) -> S.ActionDecl:
+        params = tuple(c for c in ch[1:] if isinstance(c, S.Param))
+        return S.ActionDecl(str(ch[0]), params, span=self._s(meta))
+
+    @v_args(meta=True)
+    def aparam(self, meta: Any, ch: list[Any]) -> S.Param:
+        nature = isinstance(ch[0], Token) and ch[0].type == "NATURE"
+        rest = [str(c) for c in ch[1:]] if nature else [str(c) for c in ch]
+        if len(rest) == 2:
+            return S.Param(rest[1], rest[0], nature, span=self._s(meta))
+        return S.Param(rest[0], None, nature, span=self._s(meta))
+
+    @v_args(meta=True)
+    def def_decl(self, meta: Any, ch: list[Any]) -> S.DefDecl:
+        params = tuple(str(c) for c in ch[1:-1] if c is not None)
+        return S.DefDecl(str(ch[0]), params, ch[-1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def ssa(self, meta: Any, ch: list[Any]) -> Any:
+        ch = [c for c in ch if not (isinstance(c, Token) and c.type == "BOX")]
+        var, expr = str(ch[0]), ch[1]
+        span = self._s(meta)
+        if isinstance(expr, S.Iff):
+            return S.SuccessorStateAxiom(var, expr.left, expr.right, span=span)
+        self.diagnostics.append(
+            error(
+                "E110",
+                "a successor state axiom must have the form  [a] F(x) <-> formula",
+                span,
+                hint="write the effect condition on the right of '<->'",
+            )
+        )
+        return S.BadAxiom(expr, span=span)
+
+    @v_args(meta=True)
+    def axiom(self, meta: Any, ch: list[Any]) -> Any:
+        ch = [c for c in ch if not (isinstance(c, Token) and c.type == "BOX")]
+        expr = ch[0]
+        span = self._s(meta)
+        if isinstance(expr, S.Iff) and isinstance(expr.left, S.App):
+            head = expr.left
+            vars_ = [a.id if isinstance(a, S.Name) else None for a in head.args]
+            if head.name == "Poss" and len(vars_) == 1 and vars_[0]:
+                return S.PreconditionAxiom(vars_[0], expr.right, span=span)
+            if head.name == "l" and len(vars_) == 2 and all(vars_):
+                return S.LikelihoodAxiom(vars_[0], vars_[1], expr.right, span=span)  # type: ignore[arg-type]
+            if head.name == "oi" and len(vars_) == 2 and all(vars_):
+                return S.OIAxiom(vars_[0], vars_[1], expr.right, span=span)  # type: ignore[arg-type]
+        if (
+            isinstance(expr, S.Compare)
+            and expr.op == "="
+            and isinstance(expr.left, S.App)
+            and expr.left.name == "l"
+            and len(expr.left.args) == 1
+            and isinstance(expr.left.args[0], S.App)
+        ):
+            return S.LikelihoodEquation(expr.left.args[0], expr.right, span=span)
+        self.diagnostics.append(
+            error(
+                "E111",
+                "this statement is not an axiom dsctl knows",
+                span,
+                notes=(
+                    "axioms are  [a] F(x) <-> ...,  Poss(a) <-> ...,  l(a, u) <-> ...,  l(A(x)) = term,"
+                    "  oi(a, a') <-> ...",
+                ),
+            )
+        )
+        return S.BadAxiom(expr, span=span)
+
+    @v_args(meta=True)
+    def initially(self, meta: Any, ch: list[Any]) -> S.Initially:
+        kind, alts = ch[0]
+        return S.Initially(kind, alts, span=self._s(meta))
+
+    @v_args(meta=True)
+    def init_known(self, meta: Any, ch: list[Any]) -> tuple[str, tuple[S.Alternative, ...]]:
+        return ("known", (S.Alternative(ch[0], span=self._s(meta)),))
+
+    def init_uniform(self, ch: list[Any]) -> tuple[str, tuple[S.Alternative, ...]]:
+        return ("uniform", tuple(ch))
+
+    def init_weighted(self, ch: list[Any]) -> tuple[str, tuple[S.Alternative, ...]]:
+        return ("weighted", tuple(ch))
+
+    @v_args(meta=True)
+    def init_alt(self, meta: Any, ch: list[Any]) -> S.Alternative:
+        return S.Alternative(ch[0], None, tuple(ch[1:]), span=self._s(meta))
+
+    @v_args(meta=True)
+    def init_walt(self, meta: Any, ch: list[Any]) -> S.Alternative:
+        return S.Alternative(ch[1], ch[0], tuple(ch[2:]), span=self._s(meta))
+
+    @v_args(meta=True)
+    def generator(self, meta: Any, ch: list[Any]) -> S.Generator:
+        return S.Generator(str(ch[0]), ch[1], span=self._s(meta))
+
+    # -- directives, procedures, mappings, traces
+    @v_args(meta=True)
+    def theory_dir(self, meta: Any, ch: list[Any]) -> S.Directive:
+        return S.Directive("theory", str(ch[0])[1:-1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def mapping_dir(self, meta: Any, ch: list[Any]) -> S.Directive:
+        return S.Directive("mapping", str(ch[0])[1:-1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def high_dir(self, meta: Any, ch: list[Any]) -> S.Directive:
+        return S.Directive("high", str(ch[0])[1:-1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def low_dir(self, meta: Any, ch: list[Any]) -> S.Directive:
+        return S.Directive("low", str(ch[0])[1:-1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def proc_decl(self, meta: Any, ch: list[Any]) -> S.ProcDecl:
+        params = tuple(c for c in ch[1:-1] if isinstance(c, S.VarDecl))
+        return S.ProcDecl(str(ch[0]), params, ch[-1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def fluent_map(self, meta: Any, ch: list[Any]) -> S.FluentMapping:
+        params = tuple(c for c in ch[1:-1] if isinstance(c, S.VarDecl))
+        return S.FluentMapping(str(ch[0]), params, ch[-1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def action_map(self, meta: Any, ch: list[Any]) -> S.ActionMapping:
+        params = tuple(c for c in ch[1:-1] if isinstance(c, S.VarDecl))
+        return S.ActionMapping(str(ch[0]), params, ch[-1], span=self._s(meta))
+
+    @v_args(meta=True)
+    def gaction(self, meta: Any, ch: list[Any]) -> S.TraceAction:
+        return S.TraceAction(str(ch[0]), tuple(c for c in ch[1:] if c is not None), span=self._s(meta))
+
+
+def _join(a: S.Span | None, b: S.Span | None) -> S.Span | None:
+    if a is None or b is None:
+        return a or b
+    return S.Span(a.path, a.line, a.column, b.end_line, b.end_column, a.start, b.end)
+
+
+_CMP = {"≠": "!=", "≤": "<=", "≥": ">="}
+
+
+def _cmp_op(op: str) -> str:
+    return _CMP.get(op, op)
+
+
+# ---------------------------------------------------------------- syntax errors
+
+
+_PRETTY = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "STRING": 'a quoted file name ("x.bat")',
+    "CMP": "a comparison (= != < <= > >=)",
+    "IFF": "'<->'",
+    "IMPLIES": "'->'",
+    "AND": "'&'",
+    "OR": "'|'",
+    "NOT": "'~'",
+    "MINUS": "'-'",
+    "PLUS": "'+'",
+    "MULOP": "'*' or '/'",
+    "STAR": "'*'",
+    "MAPSTO": "'|->'",
+    "NATURE": "'nature'",
+    "BOX": "'□'",
+    "STRAY_COMMA": "','",
+    "$END": "the end of the file",
+}
+
+_KEYWORDS = (
+    "sort fluent action def rigid initially uniform for in if then elif else fi while do done nil proc end "
+    "theory mapping high low pi exists forall nature true false"
+).split()
+
+
+def _describe_terminal(kind: str, name: str) -> str:
+    if name in _PRETTY:
+        return _PRETTY[name]
+    try:
+        term = _parser(kind).get_terminal(name)
+    except KeyError:
+        return name
+    pattern = term.pattern
+    if pattern.type == "str":
+        return f"'{pattern.value}'"
+    return name.lower()
+
+
+def _expected(kind: str, names: set[str] | frozenset[str] | list[str]) -> list[str]:
+    hidden = {"STRAY_COMMA", "COMMENT"}
+    descs = sorted({_describe_terminal(kind, n) for n in names if n not in hidden})
+    return descs
+
+
+def _pos_to_linecol(text: str, pos: int) -> tuple[int, int]:
+    line = text.count("\n", 0, pos) + 1
+    col = pos - (text.rfind("\n", 0, pos) + 1) + 1
+    return line, col
+
+
+_WS_OR_COMMENT = re.compile(r"(\s+|//[^\n]*|#[^\n]*|/\*.*?\*/)*\Z", re.S)
+
+
+def _previous_token_end(text: str, pos: int) -> int:
+    """Where the last token before ``pos`` ends (skipping blanks and comments)."""
+    i = pos
+    while i > 0:
+        chunk = text[:i]
+        stripped = chunk.rstrip()
+        if len(stripped) == len(chunk):
+            # drop a trailing line comment on this line
+            line_start = chunk.rfind("\n") + 1
+            line = chunk[line_start:]
+            m = re.search(r"(//|#).*\Z", line)
+            if m and not line[: m.start()].count('"') % 2:
+                i = line_start + m.start()
+                continue
+            return i
+        i = len(stripped)
+    return 0
+
+
+def _previous_word(text: str, end: int) -> tuple[str, int] | None:
+    m = re.search(r"([^\W\d]\w*)\Z", text[:end])
+    return (m.group(1), m.start()) if m else None
+
+
+def syntax_diagnostic(kind: str, path: str, text: str, exc: UnexpectedInput) -> Diagnostic:
+    """One clear diagnostic for a syntax error: what was found, what was expected, and where."""
+    pos = getattr(exc, "pos_in_stream", None) or 0
+    expected: list[str] = []
+    found = "this"
+    if isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        names: Any = exc.expected
+        ip = getattr(exc, "interactive_parser", None)
+        if ip is not None:
+            try:  # LALR merges states; simulating each token gives the exact set
+                names = ip.accepts() or names
+            except Exception:  # pragma: no cover - fall back to the table's set
+                pass
+        expected = _expected(kind, names)
+        if tok.type == "$END":
+            found = "the end of the file"
+            pos = len(text)
+        else:
+            found = f"'{tok}'"
+            pos = tok.start_pos if tok.start_pos is not None else pos
+    elif isinstance(exc, UnexpectedCharacters):
+        found = f"'{text[pos]}'" if pos < len(text) else "the end of the file"
+        expected = _expected(kind, exc.allowed or set())
+    elif isinstance(exc, UnexpectedEOF):
+        found = "the end of the file"
+        pos = len(text)
+        expected = _expected(kind, exc.expected)
+
+    line, col = _pos_to_linecol(text, pos)
+    width = 1
+    if isinstance(exc, UnexpectedToken) and exc.token.type != "$END":
+        width = max(1, len(str(exc.token)))
+    span = S.Span(path, line, col, line, col + width, pos, pos + width)
+    hint = None
+    notes: list[str] = []
+
+    prev_end = _previous_token_end(text, pos)
+    # A missing ';' is best shown right after the statement it should end.
+    if "';'" in expected and prev_end < pos:
+        pline, pcol = _pos_to_linecol(text, prev_end)
+        if pline < line or found == "the end of the file":
+            span = S.Span(path, pline, pcol, pline, pcol + 1, prev_end, prev_end + 1)
+            hint = "add ';' here"
+    # A misspelt keyword: the word found, or the word before it, is close to a keyword.
+    wanted = [e[1:-1] for e in expected if e[1:-1] in _KEYWORDS]
+    word = None
+    if isinstance(exc, UnexpectedToken) and exc.token.type == "NAME":
+        close_here = difflib.get_close_matches(str(exc.token), wanted, n=1, cutoff=0.6)
+        if close_here:
+            hint = f"did you mean '{close_here[0]}'?"
+    else:
+        word = _previous_word(text, prev_end)
+    if word is not None:
+        close = difflib.get_close_matches(word[0], _KEYWORDS, n=1, cutoff=0.75)
+        if close and close[0] != word[0]:
+            wline, wcol = _pos_to_linecol(text, word[1])
+            span = S.Span(path, wline, wcol, wline, wcol + len(word[0]), word[1], word[1] + len(word[0]))
+            hint = f"did you mean '{close[0]}'?"
+    if found != "the end of the file" and pos < len(text):
+        bad = text[pos]
+        if bad in "⊂⇔⇒⇐∈":
+            hint = "dsctl writes implication as '->' or '⊃' and equivalence as '<->' or '≡'"
+
+    if len(expected) > 12:
+        exp_text = ", ".join(expected[:12]) + ", …"
+    else:
+        exp_text = ", ".join(expected)
+    message = f"unexpected {found}"
+    if expected:
+        message += f"; expected {exp_text}" if len(expected) > 1 else f"; expected {exp_text}"
+    return error("E100", message, span, hint=hint, notes=notes)
+
+
+# ---------------------------------------------------------------- entry points
+
+
+class ParseResult:
+    """A parsed file and the warnings or errors found on the way."""
+
+    def __init__(self, tree: S.SourceFile | None, diagnostics: list[Diagnostic]):
+        self.tree = tree
+        self.diagnostics = diagnostics
+
+    @property
+    def ok(self) -> bool:
+        return self.tree is not None and not any(d.is_error for d in self.diagnostics)
+
+
+def kind_of(path: str | Path) -> str | None:
+    return KIND_OF_SUFFIX.get(Path(path).suffix)
+
+
+def parse_text(text: str, kind: str, path: str = "<input>") -> ParseResult:
+    """Parse ``text`` as ``kind`` (bat, golog, map or trace); never raises on bad input."""
+    SOURCES.add(path, text)
+    if kind == "trace" and text.lstrip().startswith("["):
+        return _parse_json_trace(text, path)
+    builder = _Builder(path)
+    try:
+        tree = _parser(kind).parse(text)
+        node = builder.transform(tree)
+    except UnexpectedInput as exc:
+        return ParseResult(None, [syntax_diagnostic(kind, path, text, exc)])
+    except VisitError as exc:  # pragma: no cover - a bug in the transformer
+        raise exc.orig_exc from exc
+    result = _wrap(kind, path, node)
+    return ParseResult(result, builder.diagnostics)
+
+
+def _wrap(kind: str, path: str, tree: Any) -> S.SourceFile:
+    items = list(tree.children)
+    if kind == "bat":
+        return S.TheoryFile(path, tuple(items))
+    if kind == "golog":
+        # And, Or, Seq and Choice are flattened: grouping does not change their meaning.
+        main = items[-1] if items and not isinstance(items[-1], (S.Directive, S.ProcDecl)) else None
+        body = items[:-1] if main is not None else items
+        return S.ProgramFile(
+            path,
+            tuple(i for i in body if isinstance(i, S.Directive)),
+            tuple(i for i in body if isinstance(i, S.ProcDecl)),
+            main,
+        )
+    if kind == "map":
+        return S.MappingFile(
+            path,
+            tuple(i for i in items if isinstance(i, S.Directive)),
+            tuple(i for i in items if isinstance(i, S.FluentMapping)),
+            tuple(i for i in items if isinstance(i, S.ActionMapping)),
+        )
+    actions = tuple(i for i in items if isinstance(i, S.TraceAction))
+    return S.TraceFile(path, actions)
+
+
+def _parse_json_trace(text: str, path: str) -> ParseResult:
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        span = S.Span(path, exc.lineno, exc.colno, exc.lineno, exc.colno + 1, exc.pos, exc.pos + 1)
+        return ParseResult(None, [error("E105", f"this JSON trace does not parse: {exc.msg}", span)])
+    if not isinstance(data, list):
+        return ParseResult(None, [error("E105", "a JSON trace must be a list of actions")])
+    actions: list[S.TraceAction] = []
+    diags: list[Diagnostic] = []
+    for i, item in enumerate(data):
+        if isinstance(item, str):
+            sub = parse_text(item, "trace", f"{path}[{i}]")
+            if sub.tree is None or not isinstance(sub.tree, S.TraceFile) or len(sub.tree.actions) != 1:
+                diags.append(error("E105", f"entry {i} of the JSON trace is not one action: {item!r}"))
+                continue
+            actions.append(S.TraceAction(sub.tree.actions[0].name, sub.tree.actions[0].args))
+        elif isinstance(item, list) and item and isinstance(item[0], str):
+            args: list[Any] = []
+            for v in item[1:]:
+                if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+                    diags.append(error("E105", f"entry {i} of the JSON trace has an argument that is not a value"))
+                    break
+                args.append(Fraction(str(v)) if isinstance(v, float) else v)
+            else:
+                actions.append(S.TraceAction(item[0], tuple(args)))
+        else:
+            diags.append(error("E105", f"entry {i} of the JSON trace is neither \"move(-1,0)\" nor [\"move\", -1, 0]"))
+    if diags:
+        return ParseResult(None, diags)
+    return ParseResult(S.TraceFile(path, tuple(actions)), [])
+
+
+def read_source(path: str | Path) -> str:
+    p = Path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(error("E002", f"no such file: {p}")) from None
+    except IsADirectoryError:
+        raise InputError(error("E002", f"{p} is a folder, not a file")) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(error("E002", f"{p} is not UTF-8 text ({exc.reason} at byte {exc.start})")) from None
+    except OSError as exc:
+        raise InputError(error("E002", f"cannot read {p}: {exc.strerror}")) from None
+
+
+def parse_file(path: str | Path, kind: str | None = None) -> ParseResult:
+    """Read and parse a file; its kind comes from its suffix unless given."""
+    kind = kind or kind_of(path)
+    if kind is None:
+        raise InputError(
+            error("E003", f"{path}: unknown kind of file", hint="dsctl reads .bat, .golog, .map and .trace files")
+        )
+    return parse_text(read_source(path), kind, str(path))
+
+
+def parse_or_raise(path: str | Path, kind: str | None = None) -> S.SourceFile:
+    res = parse_file(path, kind)
+    if not res.ok:
+        raise DsctlError(res.diagnostics)
+    assert res.tree is not None
+    return res.tree
+
+
+ParseFn = Callable[[str, str, str], ParseResult]

@@ -1,0 +1,255 @@
+"""The agent's epistemic state: a weight function over worlds with its support kept as a set of its own,
+progression after an observed action, and the evaluation of Know, B and E (DESIGN.md 1.2)."""
+
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+from typing import Iterable, Union
+
+from .. import core as C
+from ..errors import ModelError, error
+from .evaluate import Env
+from .model import Model, World
+
+Number = Union[Fraction, float]
+
+
+class Belief:
+    """Normalised weights over the worlds the agent considers possible.
+
+    ``support`` is decided exactly (a world is in it iff it is reachable with positive exact
+    likelihood), independently of the weights, so that a float weight that underflows can never
+    change what the agent knows. With ``weights`` None the belief is only its support (the support
+    abstraction)."""
+
+    __slots__ = ("support", "weights", "_key", "_order")
+
+    def __init__(self, support: frozenset[World], weights: dict[World, Number] | None):
+        self.support = support
+        self.weights = weights
+        self._key: object = None
+        self._order: list[World] | None = None
+
+    @staticmethod
+    def initial(model: Model, exact: bool = True, support_only: bool = False) -> Belief:
+        b0 = model.initial_belief()
+        support = frozenset(w for w, _ in b0)
+        if support_only:
+            return Belief(support, None)
+        return Belief(support, {w: (p if exact else float(p)) for w, p in b0})
+
+    @staticmethod
+    def point(w: World, exact: bool = True, support_only: bool = False) -> Belief:
+        if support_only:
+            return Belief(frozenset((w,)), None)
+        return Belief(frozenset((w,)), {w: Fraction(1) if exact else 1.0})
+
+    @property
+    def exact(self) -> bool:
+        if self.weights is None:
+            return False
+        return all(isinstance(p, Fraction) for p in self.weights.values())
+
+    def worlds(self) -> list[World]:
+        """The support in a stable order (most likely first when weights are known)."""
+        if self._order is None:
+            ws = sorted(self.support, key=lambda w: w.sort_key())
+            if self.weights is not None:
+                ws.sort(key=lambda w: -self.weights[w])  # type: ignore[index]
+            self._order = ws
+        return self._order
+
+    def weight(self, w: World) -> Number:
+        if self.weights is None:
+            raise ModelError(error("E721", "this belief is kept as its support only; it has no weights"))
+        return self.weights.get(w, Fraction(0) if self.exact else 0.0)
+
+    def key(self) -> object:
+        """A hashable identity: the support, and the weights when known (floats to 12 digits)."""
+        if self._key is None:
+            if self.weights is None:
+                self._key = self.support
+            else:
+                self._key = frozenset(
+                    (w, p if isinstance(p, Fraction) else float(f"{p:.12g}")) for w, p in self.weights.items()
+                )
+        return self._key
+
+    def progress(self, model: Model, a: C.GroundAction) -> Belief:
+        """The belief after the agent did ``a`` and observed its oi class (DESIGN.md 1.2)."""
+        act = model.theory.actions[a.name]
+        agent_args = model.agent_args(a)
+        cls = model.oi_class(a)
+        new_support: set[World] = set()
+        acc: dict[World, Number] = {}
+        for s in self.support:
+            # the agent does the action in every world it considers possible: its instances' likelihoods
+            # must sum to 1 there too (model.nature checks that)
+            if act.nature_params:
+                model.nature(act, agent_args, s)
+            for b in cls:
+                if not model.poss(b, s):
+                    continue
+                p = model.likelihood(b, s)
+                if p == 0:
+                    continue
+                s2 = model.do(b, s)
+                new_support.add(s2)
+                if self.weights is not None:
+                    ws = self.weights[s]
+                    acc[s2] = acc.get(s2, 0) + ws * (p if isinstance(ws, Fraction) else float(p))
+        if not new_support:
+            raise ModelError(error(
+                "E720",
+                f"the agent observes {a.pretty()}, which has probability 0 in every world it considers possible",
+                None,
+                notes=(f"it considered possible: {', '.join(str(w) for w in self.worlds()[:6])}",),
+            ))
+        support = frozenset(new_support)
+        if self.weights is None:
+            return Belief(support, None)
+        total = sum(acc.values())
+        if total == 0:  # pragma: no cover - only float underflow gets here
+            n = len(support)
+            return Belief(support, {w: 1.0 / n for w in support})
+        return Belief(support, {w: p / total for w, p in acc.items()})
+
+    def rows(self) -> list[tuple[World, Number | None]]:
+        return [(w, self.weights[w] if self.weights is not None else None) for w in self.worlds()]
+
+    def __repr__(self) -> str:
+        if self.weights is None:
+            return "Belief{" + ", ".join(str(w) for w in self.worlds()) + "}"
+        return "Belief{" + ", ".join(f"{w}: {C.format_value(p)}" for w, p in self.rows()) + "}"
+
+
+_BETWEEN = object()  # B(phi) strictly between 0 and 1, when only the support is known
+
+
+class View:
+    """Evaluates program conditions against a belief: Know, B and E, and the objective parts that
+    are allowed (rigid ones, or any when the agent is sure of the world)."""
+
+    def __init__(self, model: Model, belief: Belief):
+        self.model = model
+        self.belief = belief
+
+    def holds(self, e: C.Expr, env: Env) -> bool:
+        return bool(self.value(e, env))
+
+    def value(self, e: C.Expr, env: Env) -> object:
+        m = self.model
+        if not C.is_subjective(e):
+            if not C.mentions_fluents(e):
+                return m.ev.ev(e, env, m.empty_world)
+            if len(self.belief.support) == 1:
+                (w,) = self.belief.support
+                return m.ev.ev(e, env, w)
+            raise ModelError(error(
+                "E722", "a condition reads the state directly, but the agent is not sure which world it is in",
+                e.span,  # type: ignore[arg-type]
+                hint="wrap it in Know(...)",
+            ))
+        match e:
+            case C.Know(f):
+                return self.know(f, env)
+            case C.Bel(f):
+                return self.degree(f, env)
+            case C.Expect(t):
+                return self.expect(t, env)
+            case C.NotF(a):
+                return not self.value(a, env)
+            case C.AndF(parts):
+                return all(self.value(p, env) for p in parts)
+            case C.OrF(parts):
+                return any(self.value(p, env) for p in parts)
+            case C.IffF(a, b):
+                return bool(self.value(a, env)) == bool(self.value(b, env))
+            case C.Cmp(op, a, b):
+                return _compare(op, self.value(a, env), self.value(b, env), e)
+            case C.Exists(vs, body):
+                return any(self.value(body, env2) for env2 in _assignments(vs, env))
+            case C.Arith(op, a, b):
+                return m.ev.ev(C.Arith(op, C.Const(self._num(a, env)), C.Const(self._num(b, env))), env,
+                               m.empty_world)
+            case C.Negate(a):
+                return -self._num(a, env)  # type: ignore[operator]
+            case C.Builtin() | C.DefCall() | C.IfTerm():
+                raise ModelError(error("E723", "B(...) and E(...) cannot stand inside a definition call or "
+                                       "conditional term here", e.span))  # type: ignore[arg-type]
+        raise AssertionError(f"cannot evaluate {e!r} against a belief")  # pragma: no cover
+
+    def _num(self, e: C.Expr, env: Env) -> object:
+        v = self.value(e, env)
+        if v is _BETWEEN:
+            raise ModelError(error("E724", "this condition needs the degree of belief, but only the support is "
+                                   "known", e.span))  # type: ignore[arg-type]
+        return v
+
+    def know(self, f: C.Expr, env: Env) -> bool:
+        ev = self.model.ev
+        return all(ev.holds(f, env, w) for w in self.belief.support)
+
+    def degree(self, f: C.Expr, env: Env) -> object:
+        ev = self.model.ev
+        b = self.belief
+        if b.weights is None:
+            sat = [ev.holds(f, env, w) for w in b.support]
+            if all(sat):
+                return 1
+            if not any(sat):
+                return 0
+            return _BETWEEN
+        total: Number = 0
+        for w in b.support:
+            if ev.holds(f, env, w):
+                total += b.weights[w]
+        return total
+
+    def expect(self, t: C.Expr, env: Env) -> object:
+        b = self.belief
+        if b.weights is None:
+            raise ModelError(error("E724", "E(...) needs the weights of the belief", t.span))  # type: ignore[arg-type]
+        total: Number = 0
+        for w in b.support:
+            v = self.model.ev.ev(t, env, w)
+            if isinstance(v, bool) or not isinstance(v, (int, Fraction, float)):
+                raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}",
+                                       t.span))  # type: ignore[arg-type]
+            total += b.weights[w] * (v if isinstance(b.weights[w], Fraction) else float(v))
+        return total
+
+
+def _assignments(vs: tuple[C.VarInfo, ...], env: Env) -> Iterable[Env]:
+    doms = []
+    for v in vs:
+        if v.sort is None or not v.sort.finite:
+            raise ModelError(error("E717", f"cannot try every value of {v.name}", v.span))  # type: ignore[arg-type]
+        doms.append(v.sort.values)
+    for combo in itertools.product(*doms):
+        e = dict(env)
+        e.update(zip(vs, combo))
+        yield e
+
+
+def _compare(op: str, x: object, y: object, e: C.Expr) -> bool:
+    if x is _BETWEEN or y is _BETWEEN:
+        other = y if x is _BETWEEN else x
+        if isinstance(other, bool) or other not in (0, 1):
+            raise ModelError(error("E724", "this condition needs the degree of belief, but only the support is "
+                                   "known", e.span))  # type: ignore[arg-type]
+        # Against 0 or 1, any degree strictly between them compares alike: take 1/2.
+        half = Fraction(1, 2)
+        x, y = (half if x is _BETWEEN else x), (half if y is _BETWEEN else y)
+    if op == "=":
+        return x == y
+    if op == "!=":
+        return x != y
+    if op == "<":
+        return x < y  # type: ignore[operator]
+    if op == "<=":
+        return x <= y  # type: ignore[operator]
+    if op == ">":
+        return x > y  # type: ignore[operator]
+    return x >= y  # type: ignore[operator]

@@ -1,0 +1,545 @@
+"""Exact analysis: the program, its true world and the agent's belief as a finite Markov chain (a
+Markov decision process where the program has choices), and what follows from it exactly
+(DESIGN.md 2): termination and stuck probabilities, expected number of actions, the distribution
+of run lengths, the most likely traces and, for refined programs, the high-level traces."""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from collections import deque
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Callable, Union
+
+from .. import core as C
+from ..errors import ModelError
+from .belief import Belief
+from .engine import Engine, with_step
+from .markov import INF, MDP, Number, expected_reward, reach
+from .model import World
+from .program import Config, Event, Option
+
+Num = Union[Fraction, float]
+
+
+@dataclass
+class Transition:
+    """One choice of the agent in a state: the option, and nature's outcomes (successor, probability,
+    ground action). A final option has the terminal state as its only outcome."""
+
+    option: Option
+    outcomes: list[tuple[int, Num, C.GroundAction | None]]
+
+
+@dataclass
+class Chain:
+    """The explored state space. State 0 is the start (it picks the true initial world); ``term`` and
+    ``stuck`` are absorbing; states not expanded because a bound was hit are in ``frontier``."""
+
+    engine: Engine
+    states: list[tuple[Config, World, Belief] | None]
+    trans: list[list[Transition]]
+    term: int
+    stuck: int
+    frontier: set[int]
+    stuck_reasons: dict[int, str]
+    depth: list[int]
+    exact: bool
+    bound_hit: str | None = None
+
+    @property
+    def n_states(self) -> int:
+        """Program states explored (the start and the two absorbing states not counted)."""
+        return len(self.states) - 3
+
+    @property
+    def n_transitions(self) -> int:
+        return sum(len(t.outcomes) for ts in self.trans for t in ts)
+
+    @property
+    def deterministic(self) -> bool:
+        return all(len(ts) <= 1 for ts in self.trans)
+
+    def mdp(self) -> MDP:
+        m = MDP()
+        for s, ts in enumerate(self.trans):
+            # a choice costs one action when nature picks an instance; stopping, getting stuck and the
+            # start's pick of the true world cost none
+            m.choices.append([([(t, p) for t, p, _ in tr.outcomes],
+                               1 if any(a is not None for _, _, a in tr.outcomes) else 0) for tr in ts])
+        return m
+
+    def random_policy_chain(self) -> MDP:
+        """The Markov chain of the random strategy (each option equally likely)."""
+        m = MDP()
+        for s, ts in enumerate(self.trans):
+            if not ts:
+                m.choices.append([])
+                continue
+            k = len(ts)
+            share: Num = Fraction(1, k) if self.exact else 1.0 / k
+            acc: dict[int, Num] = {}
+            for tr in ts:
+                for t, p, _ in tr.outcomes:
+                    acc[t] = acc.get(t, 0) + share * p
+            m.choices.append([(list(acc.items()), 1)])  # (rewards of this chain are not used)
+        return m
+
+
+def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | None = None,
+            progress: Callable[[int], None] | None = None) -> Chain:
+    """Breadth-first exploration of (configuration, true world, belief) from the initial belief."""
+    exact = engine.exact
+    one: Num = Fraction(1) if exact else 1.0
+    states: list[tuple[Config, World, Belief] | None] = [None, None, None]
+    trans: list[list[Transition]] = [[], [], []]
+    depth = [0, 0, 0]
+    term, stuck = 1, 2
+    index: dict[tuple[Config, World, object], int] = {}
+    stuck_reasons: dict[int, str] = {}
+    frontier: set[int] = set()
+    b0 = engine.initial_belief()
+    start_outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
+    queue: deque[int] = deque()
+
+    def intern(cfg: Config, w: World, b: Belief, d: int) -> int:
+        key = (cfg, w, b.key())
+        i = index.get(key)
+        if i is None:
+            i = len(states)
+            index[key] = i
+            states.append((cfg, w, b))
+            trans.append([])
+            depth.append(d)
+            queue.append(i)
+        return i
+
+    config0 = engine.machine.initial()
+    for w, p in engine.initial_worlds():
+        start_outcomes.append((intern(config0, w, b0, 0), p if exact else float(p), None))
+    dummy = Option(True, None, (), (), (), None, None)
+    trans[0] = [Transition(dummy, start_outcomes)]
+    bound_hit = None
+    while queue:
+        s = queue.popleft()
+        st = states[s]
+        assert st is not None
+        cfg, w, b = st
+        if len(states) > max_states:
+            frontier.add(s)
+            bound_hit = bound_hit or f"--max-states {max_states}"
+            continue
+        if max_actions is not None and depth[s] >= max_actions:
+            frontier.add(s)
+            bound_hit = bound_hit or f"--max-actions {max_actions}"
+            continue
+        try:
+            opts, blocked = engine.options(cfg, b)
+        except ModelError as exc:
+            raise with_step(exc, depth[s]) from None
+        if not opts:
+            stuck_reasons[s] = blocked[0].reason if blocked else "the program cannot continue"
+            trans[s] = [Transition(dummy, [(stuck, one, None)])]
+            continue
+        out: list[Transition] = []
+        for opt in opts:
+            if opt.final:
+                out.append(Transition(opt, [(term, one, None)]))
+                continue
+            nat = engine.nature(opt, w)
+            if not nat:
+                stuck_reasons.setdefault(s, f"{opt.describe()} is not possible in the true world {w}")
+                out.append(Transition(opt, [(stuck, one, None)]))
+                continue
+            outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
+            for a, p in nat:
+                try:
+                    b2 = engine.progress(b, a)
+                except ModelError as exc:
+                    raise with_step(exc, depth[s], a.pretty()) from None
+                t = intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1)
+                outcomes.append((t, p if exact else float(p), a))
+            out.append(Transition(opt, outcomes))
+        trans[s] = out
+        if progress is not None and len(states) % 1000 == 0:
+            progress(len(states))
+    return Chain(engine, states, trans, term, stuck, frontier, stuck_reasons, depth, exact, bound_hit)
+
+
+# ---------------------------------------------------------------- analysis
+
+
+@dataclass
+class Interval:
+    """A value of a program with choices: its minimum and maximum over the agent's strategies."""
+
+    min: Num
+    max: Num
+
+
+Value = Union[Num, Interval, None]
+
+
+@dataclass
+class TraceProb:
+    trace: list[C.GroundAction]
+    probability: Num
+    status: str  # "terminated" | "stuck"
+
+
+@dataclass
+class HLStat:
+    """Per high-level action: how often it runs per run, and how many low-level actions it takes."""
+
+    action: str
+    executions: Num
+    expected_actions: Num | None
+    distribution: dict[int, Num]
+    tail: Num
+
+
+@dataclass
+class Analysis:
+    """The exact analysis of a program (the enumerate object of the JSON output)."""
+
+    representation: str
+    exact: bool
+    states: int
+    transitions: int
+    has_choices: bool
+    termination: Value
+    stuck: Value
+    unexplored: Value
+    expected_actions: Value
+    length_distribution: dict[int, Num]
+    length_tail: Num
+    traces: list[TraceProb]
+    trace_mass: Num
+    bound_hit: str | None
+    hl_traces: list[tuple[list[C.GroundAction], Num, str]] = field(default_factory=list)
+    hl_mass: Num = 0
+    hl_stats: list[HLStat] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    strategy_note: str | None = None
+
+
+def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = True) -> Analysis:
+    exact = chain.exact
+    mdp = chain.mdp()
+    det = chain.deterministic
+    term, stuck = {chain.term}, {chain.stuck}
+    frontier = set(chain.frontier)
+    notes: list[str] = []
+
+    def value(targets: set[int]) -> Value:
+        if det:
+            return reach(mdp, targets, "dtmc", exact)[0]
+        lo = reach(mdp, targets, "min", exact)[0]
+        hi = reach(mdp, targets, "max", exact)[0]
+        return Interval(lo, hi)
+
+    termination = value(term)
+    stuck_v = value(stuck)
+    unexplored = value(frontier) if frontier else (Fraction(0) if exact else 0.0)
+    absorbing = term | stuck | frontier
+    if frontier:
+        expected: Value = None
+        notes.append("the expected number of actions is unknown: a bound was hit before every run ended")
+    elif det:
+        expected = _finite_or_none(expected_reward(mdp, absorbing, "dtmc", exact)[0])
+    else:
+        lo = expected_reward(mdp, absorbing, "min", exact)[0]
+        hi = expected_reward(mdp, absorbing, "max", exact)[0]
+        expected = Interval(lo, hi)  # type: ignore[arg-type]
+    rnd = chain.random_policy_chain() if not det else mdp
+    dist, tail = length_distribution(chain, rnd, max_length)
+    traces, mass = top_traces(chain, top)
+    an = Analysis(
+        chain.engine.rep.name, exact, chain.n_states, chain.n_transitions, not det, termination, stuck_v,
+        unexplored, expected, dist, tail, traces, mass, chain.bound_hit, notes=notes,
+        strategy_note=None if det else "distributions and traces are for the random strategy (each option equally "
+                                       "likely)",
+    )
+    if hl and chain.engine.mapping is not None:
+        an.hl_traces, an.hl_mass = hl_trace_distribution(chain, rnd)
+        an.hl_stats = hl_statistics(chain, rnd, max_length)
+    return an
+
+
+def _finite_or_none(v: Number) -> Num | None:
+    if isinstance(v, float) and v == INF:
+        return None
+    return v
+
+
+def length_distribution(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[int, Num], Num]:
+    """P(the run ends, terminated or stuck, after exactly n actions), for n up to ``max_length``, and
+    the probability mass left beyond it (runs that are longer, or never end)."""
+    exact = chain.exact
+    zero: Num = Fraction(0) if exact else 0.0
+    cur: dict[int, Num] = {}
+    for t, p, _ in chain.trans[0][0].outcomes:
+        cur[t] = cur.get(t, zero) + p
+    dist: dict[int, Num] = {}
+    absorbing = {chain.term, chain.stuck}
+    for n in range(max_length + 1):
+        ended = zero
+        nxt: dict[int, Num] = {}
+        for s, m in cur.items():
+            if s in chain.frontier:
+                nxt[s] = nxt.get(s, zero) + m  # never resolved: stays in the tail
+                continue
+            for succ, _r in rnd.choices[s]:
+                for t, p in succ:
+                    if t in absorbing:
+                        ended += m * p
+                    else:
+                        nxt[t] = nxt.get(t, zero) + m * p
+        if ended:
+            dist[n] = ended
+        cur = {s: m for s, m in nxt.items() if m}
+        if not cur:
+            break
+        if not exact and sum(cur.values()) < 1e-15:
+            break
+    tail = sum(cur.values(), zero)
+    return dist, tail
+
+
+def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[list[TraceProb], Num]:
+    """The ``k`` most likely complete traces (terminated or stuck), by best-first search over trace
+    prefixes: a prefix is never less likely than its extensions, so traces come out in order."""
+    exact = chain.exact
+    zero: Num = Fraction(0) if exact else 0.0
+    start: dict[int, Num] = {}
+    for t, p, _ in chain.trans[0][0].outcomes:
+        start[t] = start.get(t, zero) + p
+    counter = itertools.count()
+    heap: list[tuple[float, int, tuple[C.GroundAction, ...], dict[int, Num]]] = []
+    heapq.heappush(heap, (-float(sum(start.values(), zero)), next(counter), (), start))
+    done: list[TraceProb] = []
+    total = zero
+    expansions = 0
+    while heap and len(done) < k and expansions < max_expansions:
+        negp, _, prefix, dist = heapq.heappop(heap)
+        if not dist:
+            continue
+        expansions += 1
+        if prefix and isinstance(prefix[-1], tuple):  # a finished trace, ready when it is the best left
+            status = prefix[-1][0]
+            tr = list(prefix[:-1])
+            p = sum(dist.values(), zero)
+            done.append(TraceProb(tr, p, status))  # type: ignore[arg-type]
+            total += p
+            continue
+        ext: dict[object, dict[int, Num]] = {}
+        for s, m in dist.items():
+            ts = chain.trans[s]
+            if not ts or s in chain.frontier:
+                continue
+            share: Num = (Fraction(1, len(ts)) if exact else 1.0 / len(ts))
+            for tr in ts:
+                for t, p, a in tr.outcomes:
+                    label: object = a if a is not None else (("terminated",) if t == chain.term else ("stuck",))
+                    d = ext.setdefault(label, {})
+                    d[t] = d.get(t, zero) + m * p * share
+        for label, d in ext.items():
+            mass = sum(d.values(), zero)
+            if mass:
+                heapq.heappush(heap, (-float(mass), next(counter), prefix + (label,), d))  # type: ignore[operator]
+    return done, total
+
+
+def _visits(chain: Chain, rnd: MDP, entry: dict[int, Num], inner: Callable[[int, Transition], bool]
+            ) -> dict[int, Num]:
+    """Expected visits of each state, starting from ``entry``, following only the transitions for
+    which ``inner`` holds (the others leave the region)."""
+    from .markov import _solve
+
+    exact = chain.exact
+    zero: Num = Fraction(0) if exact else 0.0
+    # v = entry + v Q  ->  transpose system: v_t = entry_t + sum_s v_s Q[s][t]
+    rows: dict[int, dict[int, Num]] = {}
+    reachable = set(entry)
+    q = deque(entry)
+    while q:
+        s = q.popleft()
+        for tr, share in _shares(chain, s):
+            if not inner(s, tr):
+                continue
+            for t, p, _ in tr.outcomes:
+                if t in (chain.term, chain.stuck) or t in chain.frontier:
+                    continue
+                if t not in reachable:
+                    reachable.add(t)
+                    q.append(t)
+    for t in reachable:
+        rows[t] = {}
+    for s in reachable:
+        for tr, share in _shares(chain, s):
+            if not inner(s, tr):
+                continue
+            for t, p, _ in tr.outcomes:
+                if t in rows:
+                    rows[t][s] = rows[t].get(s, zero) + p * share
+    return _solve(rows, {s: m for s, m in entry.items()}, exact)  # type: ignore[arg-type]
+
+
+def _shares(chain: Chain, s: int) -> list[tuple[Transition, Num]]:
+    ts = chain.trans[s]
+    if not ts:
+        return []
+    share: Num = Fraction(1, len(ts)) if chain.exact else 1.0 / len(ts)
+    return [(tr, share) for tr in ts]
+
+
+def _ends(events: tuple[Event, ...]) -> tuple[C.GroundAction, ...]:
+    return tuple(e.hl for e in events if e.kind == "end")
+
+
+def hl_trace_distribution(chain: Chain, rnd: MDP, max_prefixes: int = 200
+                          ) -> tuple[list[tuple[list[C.GroundAction], Num, str]], Num]:
+    """The distribution over high-level traces (the high-level actions that completed), with how the
+    run ended: exact per prefix, by solving for the expected visits between high-level events."""
+    exact = chain.exact
+    zero: Num = Fraction(0) if exact else 0.0
+    start: dict[int, Num] = {}
+    for t, p, _ in chain.trans[0][0].outcomes:
+        start[t] = start.get(t, zero) + p
+    work: deque[tuple[tuple[C.GroundAction, ...], dict[int, Num]]] = deque([((), start)])
+    results: dict[tuple[tuple[C.GroundAction, ...], str], Num] = {}
+    seen = 0
+
+    def inner(s: int, tr: Transition) -> bool:
+        return not tr.option.final and not _ends(tr.option.events)
+
+    while work and seen < max_prefixes:
+        prefix, entry = work.popleft()
+        seen += 1
+        visits = _visits(chain, rnd, entry, inner)
+        exits: dict[tuple[C.GroundAction, ...], dict[int, Num]] = {}
+        for s, v in visits.items():
+            if not v:
+                continue
+            if s in chain.frontier:
+                key = (prefix, "unexplored")
+                results[key] = results.get(key, zero) + v
+                continue
+            for tr, share in _shares(chain, s):
+                ends = _ends(tr.option.events)
+                for t, p, _ in tr.outcomes:
+                    m = v * p * share
+                    if t == chain.term:
+                        key = (prefix + ends, "terminated")
+                        results[key] = results.get(key, zero) + m
+                    elif t == chain.stuck:
+                        key = (prefix + ends, "stuck")
+                        results[key] = results.get(key, zero) + m
+                    elif ends:
+                        d = exits.setdefault(prefix + ends, {})
+                        d[t] = d.get(t, zero) + m
+        for pre, d in exits.items():
+            work.append((pre, d))
+    out = sorted(((list(k[0]), v, k[1]) for k, v in results.items() if v), key=lambda x: -float(x[1]))
+    return out, sum((v for _, v, _ in out), zero)
+
+
+def hl_statistics(chain: Chain, rnd: MDP, max_length: int) -> list[HLStat]:
+    """For each ground high-level action: its expected number of executions per run, the expected
+    number of low-level actions one execution takes, and the distribution of that number."""
+    exact = chain.exact
+    zero: Num = Fraction(0) if exact else 0.0
+    start: dict[int, Num] = {}
+    for t, p, _ in chain.trans[0][0].outcomes:
+        start[t] = start.get(t, zero) + p
+    try:
+        visits = _visits(chain, rnd, start, lambda s, tr: True)
+    except (ArithmeticError, ValueError, ZeroDivisionError):
+        return []
+    begins: dict[str, dict[int, Num]] = {}
+    count: dict[str, Num] = {}
+    tagged: dict[str, Num] = {}
+    for s, v in visits.items():
+        for tr, share in _shares(chain, s):
+            for ev in tr.option.events:
+                if ev.kind == "begin":
+                    name = ev.hl.pretty()
+                    count[name] = count.get(name, zero) + v * share
+            if tr.option.tag is not None and not tr.option.final:
+                name = tr.option.tag.pretty()
+                for t, p, _ in tr.outcomes:
+                    tagged[name] = tagged.get(name, zero) + v * share * p
+            # the states where a refinement begins: the option itself is the first step of the segment
+            for ev in tr.option.events:
+                if ev.kind == "begin":
+                    d = begins.setdefault(ev.hl.pretty(), {})
+                    d[s] = d.get(s, zero) + v * share
+    stats = []
+    for name in sorted(count, key=lambda n: -float(count[n])):
+        n_exec = count[name]
+        exp = tagged.get(name, zero) / n_exec if n_exec else None
+        dist, tail = _segment_lengths(chain, begins.get(name, {}), name, max_length)
+        stats.append(HLStat(name, n_exec, exp, dist, tail))
+    return stats
+
+
+def _segment_lengths(chain: Chain, entry: dict[int, Num], name: str, max_length: int
+                     ) -> tuple[dict[int, Num], Num]:
+    """The distribution of the number of low-level actions in one execution of high-level action
+    ``name``, for a random execution (the entry states weighted by how often it begins there)."""
+    exact = chain.exact
+    zero: Num = Fraction(0) if exact else 0.0
+    total = sum(entry.values(), zero)
+    if not total:
+        return {}, zero
+    # mass at states inside the segment, before the option that begins it is taken
+    cur: list[tuple[int, Num, bool]] = [(s, m / total, True) for s, m in entry.items()]
+    dist: dict[int, Num] = {}
+    for n in range(max_length + 1):
+        ended = zero
+        nxt: dict[int, Num] = {}
+        for s, m, first in cur:
+            if s in chain.frontier:
+                continue
+            for tr, share in _shares(chain, s):
+                evs = tr.option.events
+                if first:
+                    # only the options that begin this action count
+                    if not any(e.kind == "begin" and e.hl.pretty() == name for e in evs):
+                        continue
+                    after_begin = _after_last(evs, "begin", name)
+                    share_m = m * share / _begin_share(chain, s, name)
+                    if any(e.kind == "end" and e.hl.pretty() == name for e in after_begin) or tr.option.final:
+                        ended += share_m
+                        continue
+                    mm = share_m
+                elif any(e.kind == "end" and e.hl.pretty() == name for e in evs) or tr.option.final:
+                    ended += m * share
+                    continue
+                else:
+                    mm = m * share
+                for t, p, _ in tr.outcomes:
+                    if t in (chain.term, chain.stuck):
+                        ended += mm * p
+                    else:
+                        nxt[t] = nxt.get(t, zero) + mm * p
+        if ended:
+            dist[n] = ended
+        cur = [(s, m, False) for s, m in nxt.items() if m]
+        if not cur or (not exact and sum(m for _, m, _ in cur) < 1e-15):
+            break
+    tail = sum((m for _, m, _ in cur), zero)
+    return dist, tail
+
+
+def _after_last(events: tuple[Event, ...], kind: str, name: str) -> tuple[Event, ...]:
+    idx = max(i for i, e in enumerate(events) if e.kind == kind and e.hl.pretty() == name)
+    return events[idx + 1:]
+
+
+def _begin_share(chain: Chain, s: int, name: str) -> Num:
+    """The fraction of the agent's options in ``s`` that begin ``name`` (under the random strategy)."""
+    ts = chain.trans[s]
+    k = sum(1 for tr in ts if any(e.kind == "begin" and e.hl.pretty() == name for e in tr.option.events))
+    return Fraction(k, len(ts)) if chain.exact else k / len(ts)

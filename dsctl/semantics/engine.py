@@ -1,0 +1,137 @@
+"""A program on its model: the step function that sampling, exact analysis and explanation share.
+
+A state of a run is (program configuration, true world, belief). From a state the agent has options
+(``Machine.options``, decided against the belief); nature then picks the instance of the chosen
+action in the true world with its likelihood. Options and belief progressions are remembered, so
+that revisiting a state costs a dictionary lookup.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+from .. import core as C
+from ..errors import ModelError, error
+from .belief import Belief, View
+from .model import Model, World, model_error_with
+from .program import Blocked, Config, Event, Machine, Option
+
+
+@dataclass(frozen=True)
+class Representation:
+    """How beliefs are kept: with exact or float weights, or as their support only."""
+
+    name: str  # "support" | "beliefs"
+    exact: bool
+
+    @property
+    def support_only(self) -> bool:
+        return self.name == "support"
+
+
+class Engine:
+    """Compiles a program (refined through its mapping when it has one) and runs its steps."""
+
+    def __init__(self, program: C.ProgramDef, *, refine: bool = True, exact: bool = False,
+                 representation: str = "auto", max_depth: int = 64):
+        self.program = program
+        self.machine = Machine(program, refine=refine, max_depth=max_depth)
+        self.model = Model(self.machine.theory)
+        self.mapping = self.machine.mapping
+        self.hl_model = Model(self.mapping.high) if self.mapping is not None else None
+        self.exact = exact
+        if representation == "auto":
+            representation = "support" if self.machine.support_decidable else "beliefs"
+        if representation == "support" and not self.machine.support_decidable:
+            raise ModelError(error(
+                "E740", "the support abstraction is not exact for this program: a condition compares a degree of "
+                "belief with a threshold other than 0 or 1, or uses E(...)", None))
+        self.rep = Representation(representation, exact)
+        self._options: dict[tuple[Config, object], tuple[list[Option], list[Blocked]]] = {}
+        self._progress: dict[tuple[object, C.GroundAction], Belief] = {}
+
+    # ------------------------------------------------------------ beliefs
+
+    def initial_belief(self, support_only: bool | None = None) -> Belief:
+        so = self.rep.support_only if support_only is None else support_only
+        return Belief.initial(self.model, exact=self.exact, support_only=so)
+
+    def initial_worlds(self) -> list[tuple[World, Fraction]]:
+        return self.model.initial_belief()
+
+    def progress(self, b: Belief, a: C.GroundAction) -> Belief:
+        key = (b.key(), a)
+        got = self._progress.get(key)
+        if got is None:
+            got = b.progress(self.model, a)
+            if len(self._progress) < 2_000_000:
+                self._progress[key] = got
+        return got
+
+    def view(self, b: Belief) -> View:
+        return View(self.model, b)
+
+    # ------------------------------------------------------------ steps
+
+    def options(self, config: Config, b: Belief) -> tuple[list[Option], list[Blocked]]:
+        # Options depend on the belief only through the conditions: with support-decidable
+        # conditions the support is the whole key.
+        bkey = b.support if self.machine.support_decidable else b.key()
+        key = (config, bkey)
+        got = self._options.get(key)
+        if got is None:
+            got = self.machine.options(config, self.view(b))
+            if len(self._options) < 2_000_000:
+                self._options[key] = got
+        return got
+
+    def nature(self, option: Option, w: World) -> tuple[tuple[C.GroundAction, Fraction], ...]:
+        assert option.action is not None
+        return self.model.nature(option.action, option.args, w)
+
+    def hl_initial(self) -> World | None:
+        if self.hl_model is None:
+            return None
+        b0 = self.hl_model.initial_belief()
+        if len(b0) != 1:
+            raise ModelError(error("E741", "the high-level theory must have exactly one initial world",
+                                   self.hl_model.theory.initial[0].span if self.hl_model.theory.initial else None))
+        return b0[0][0]
+
+    def hl_do(self, hl: C.GroundAction, s: World) -> World:
+        assert self.hl_model is not None
+        g = self.hl_model.ground_named(hl.name, hl.args)
+        return self.hl_model.do(g, s)
+
+    def hl_poss(self, hl: C.GroundAction, s: World) -> bool:
+        assert self.hl_model is not None
+        return self.hl_model.poss(self.hl_model.ground_named(hl.name, hl.args), s)
+
+    def parse_world(self, text: str) -> World:
+        """A world given by the user as its true atoms: ``Loc(4)`` or ``Loc(4), Door(open)``."""
+        from ..parse import parse_text
+        from .. import syntax as S
+
+        res = parse_text(text, "trace", "<world>")
+        if res.tree is None or not isinstance(res.tree, S.TraceFile):
+            raise ModelError(res.diagnostics or [error("E742", f"cannot read the world {text!r}")])
+        atoms = []
+        th = self.model.theory
+        for a in res.tree.actions:
+            f = th.fluents.get(a.name)
+            if f is None:
+                raise ModelError(error("E742", f"unknown fluent '{a.name}' in the world {text!r}"))
+            want = f.arity + (1 if f.functional else 0)
+            if len(a.args) != want:
+                raise ModelError(error("E742", f"{a.name} takes {want} argument(s) in a world, got {len(a.args)}"))
+            atoms.append((a.name, tuple(a.args)))
+        return self.model.world(atoms)
+
+
+def with_step(exc: ModelError, index: int, action: str | None = None) -> ModelError:
+    where = f"step {index}" + (f" ({action})" if action else "")
+    return model_error_with(exc, where)
+
+
+__all__ = ["Engine", "Representation", "Event", "Option", "Blocked", "with_step"]

@@ -1,0 +1,443 @@
+"""Worlds and the action theory at work: preconditions, likelihoods, effects, oi classes, nature's
+choices and the initial belief, all computed exactly (rationals) and remembered per world and action."""
+
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+from typing import Iterable
+
+from .. import core as C
+from ..errors import Diagnostic, ModelError, error
+from .evaluate import Env, Evaluator
+
+Atom = tuple[str, tuple[C.Value, ...]]
+_EMPTY: frozenset[tuple[C.Value, ...]] = frozenset()
+
+
+class World:
+    """A state: the set of its true ground atoms (closed world). Interned by the model, so worlds
+    compare by identity."""
+
+    __slots__ = ("atoms", "_ext", "index", "_str", "__weakref__")
+
+    def __init__(self, atoms: frozenset[Atom], index: int):
+        self.atoms = atoms
+        ext: dict[str, set[tuple[C.Value, ...]]] = {}
+        for name, args in atoms:
+            ext.setdefault(name, set()).add(args)
+        self._ext = {k: frozenset(v) for k, v in ext.items()}
+        self.index = index
+        self._str = ", ".join(atom_str(a) for a in sorted(atoms, key=_atom_key))
+
+    def ext(self, fluent: str) -> frozenset[tuple[C.Value, ...]]:
+        return self._ext.get(fluent, _EMPTY)
+
+    def value_of(self, f: C.FluentSig, key: tuple[C.Value, ...], span: object = None) -> C.Value:
+        vals = [t[-1] for t in self.ext(f.name) if t[:-1] == key]
+        if len(vals) != 1:
+            what = f"{f.name}({', '.join(C.format_value(k) for k in key)})" if key else f.name
+            msg = f"{what} has no value in world {{{self._str}}}" if not vals else \
+                f"{what} has several values in world {{{self._str}}}"
+            raise ModelError(error("E714", msg, span))  # type: ignore[arg-type]
+        return vals[0]
+
+    def atom_list(self) -> list[str]:
+        """The true atoms, written ``Loc(3)``, in a stable order."""
+        return [atom_str(a, compact=True) for a in sorted(self.atoms, key=_atom_key)]
+
+    def __str__(self) -> str:
+        return "{" + self._str + "}"
+
+    def __repr__(self) -> str:
+        return f"World{{{self._str}}}"
+
+    def sort_key(self) -> tuple[object, ...]:
+        return tuple(_atom_key(a) for a in sorted(self.atoms, key=_atom_key))
+
+
+def _atom_key(a: Atom) -> tuple[object, ...]:
+    return (a[0], tuple((0, v) if isinstance(v, (int, Fraction)) and not isinstance(v, bool) else (1, str(v))
+                        for v in a[1]))
+
+
+def atom_str(a: Atom, compact: bool = False) -> str:
+    name, args = a
+    if not args:
+        return name
+    sep = "," if compact else ", "
+    return f"{name}({sep.join(C.format_value(v) for v in args)})"
+
+
+class Model:
+    """A checked theory, ready to compute with. Everything it computes is exact and memoised."""
+
+    def __init__(self, theory: C.TheoryDef):
+        self.theory = theory
+        self.ev = Evaluator(self.ground)
+        self._worlds: dict[frozenset[Atom], World] = {}
+        self._ground: dict[tuple[str, tuple[C.Value, ...]], C.GroundAction] = {}
+        self._poss: dict[tuple[C.GroundAction, World], bool] = {}
+        self._lik: dict[tuple[C.GroundAction, World], Fraction] = {}
+        self._do: dict[tuple[C.GroundAction, World], World] = {}
+        self._oi: dict[C.GroundAction, tuple[C.GroundAction, ...]] = {}
+        self._inst: dict[tuple[str, tuple[C.Value, ...]], tuple[C.GroundAction, ...]] = {}
+        self._nature: dict[tuple[str, tuple[C.Value, ...], World], tuple[tuple[C.GroundAction, Fraction], ...]] = {}
+        self._all: list[C.GroundAction] | None = None
+        self._fluent_order = sorted(theory.fluents)
+        self.empty_world = self.world(frozenset())
+
+    # ------------------------------------------------------------ interning
+
+    def world(self, atoms: Iterable[Atom]) -> World:
+        key = frozenset(atoms)
+        w = self._worlds.get(key)
+        if w is None:
+            w = World(key, len(self._worlds))
+            self._worlds[key] = w
+        return w
+
+    @property
+    def worlds_seen(self) -> int:
+        return len(self._worlds)
+
+    def ground(self, act: C.ActionSig, args: tuple[C.Value, ...]) -> C.GroundAction:
+        key = (act.name, args)
+        g = self._ground.get(key)
+        if g is None:
+            g = C.GroundAction(act.name, args)
+            self._ground[key] = g
+        return g
+
+    def ground_named(self, name: str, args: tuple[C.Value, ...]) -> C.GroundAction:
+        return self.ground(self.theory.actions[name], args)
+
+    def all_ground_actions(self) -> list[C.GroundAction]:
+        if self._all is None:
+            out = []
+            for act in self.theory.actions.values():
+                doms = [_finite(p.sort, f"parameter {p.name or i + 1} of {act.name}") for i, p in
+                        enumerate(act.params)]
+                for combo in itertools.product(*doms):
+                    out.append(self.ground(act, combo))
+            self._all = out
+        return self._all
+
+    def instances(self, act: C.ActionSig, agent_args: tuple[C.Value, ...]) -> tuple[C.GroundAction, ...]:
+        """The ground instances of an agent's action: every completion of nature's arguments."""
+        key = (act.name, agent_args)
+        got = self._inst.get(key)
+        if got is None:
+            doms = []
+            it = iter(agent_args)
+            for i, p in enumerate(act.params):
+                if p.nature:
+                    doms.append(_finite(p.sort, f"nature's parameter {p.name or i + 1} of {act.name}"))
+                else:
+                    doms.append((next(it),))
+            got = tuple(self.ground(act, combo) for combo in itertools.product(*doms))
+            self._inst[key] = got
+        return got
+
+    def agent_args(self, a: C.GroundAction) -> tuple[C.Value, ...]:
+        act = self.theory.actions[a.name]
+        return tuple(v for v, p in zip(a.args, act.params) if not p.nature)
+
+    def agent_action_str(self, a: C.GroundAction) -> str:
+        return f"{a.name}({', '.join(C.format_value(v) for v in self.agent_args(a))})"
+
+    # ------------------------------------------------------------ axioms
+
+    def poss(self, a: C.GroundAction, w: World) -> bool:
+        key = (a, w)
+        got = self._poss.get(key)
+        if got is None:
+            ax = self.theory.poss
+            if ax is None:
+                got = True
+            else:
+                got = bool(self._closed(ax, {ax.action_var: a}, w, None, f"the precondition of {a.pretty()}"))
+            self._poss[key] = got
+        return got
+
+    def likelihood(self, a: C.GroundAction, w: World) -> Fraction:
+        key = (a, w)
+        got = self._lik.get(key)
+        if got is None:
+            got = self._likelihood(a, w)
+            self._lik[key] = got
+        return got
+
+    def _likelihood(self, a: C.GroundAction, w: World) -> Fraction:
+        th = self.theory
+        if th.likelihood_eqs:
+            eq = th.likelihood_eqs.get(a.name)
+            if eq is None:
+                return Fraction(1)
+            val = self.ev.ev(eq.value, dict(zip(eq.params, a.args)), w)
+            return self._check_likelihood(a, w, {val}, eq.span)
+        ax = th.likelihood
+        if ax is None:
+            return Fraction(1)
+        assert ax.value_var is not None
+        vals = self._closed(ax, {ax.action_var: a}, w, ax.value_var, f"the likelihood of {a.pretty()}")
+        return self._check_likelihood(a, w, {v[0] for v in vals}, ax.span)  # type: ignore[union-attr]
+
+    def _check_likelihood(self, a: C.GroundAction, w: World, vals: set[C.Value], span: object) -> Fraction:
+        if len(vals) != 1:
+            if not vals:
+                msg = f"the likelihood axiom gives {a.pretty()} no likelihood in world {w}"
+            else:
+                shown = ", ".join(sorted(C.format_value(v) for v in vals))
+                msg = f"the likelihood axiom gives {a.pretty()} several likelihoods in world {w}: {shown}"
+            raise ModelError(error("E711", msg, span,  # type: ignore[arg-type]
+                                   hint="the likelihood axiom must define exactly one u for every action and world"))
+        (v,) = vals
+        if isinstance(v, bool) or not isinstance(v, (int, Fraction)):
+            raise ModelError(error("E712", f"the likelihood of {a.pretty()} in world {w} is "
+                                   f"{C.format_value(v)}, not a number", span))  # type: ignore[arg-type]
+        v = Fraction(v)
+        if not 0 <= v <= 1:
+            raise ModelError(error("E712", f"the likelihood of {a.pretty()} in world {w} is "
+                                   f"{C.format_value(v)}, outside [0, 1]", span))  # type: ignore[arg-type]
+        return v
+
+    def oi_class(self, a: C.GroundAction) -> tuple[C.GroundAction, ...]:
+        """The actions the agent cannot tell apart from ``a`` (``a`` included)."""
+        got = self._oi.get(a)
+        if got is None:
+            ax = self.theory.oi
+            if ax is None:
+                got = (a,)
+            else:
+                assert ax.value_var is not None
+                out = []
+                for b in self.all_ground_actions():
+                    if self._closed(ax, {ax.action_var: b, ax.value_var: a}, self.empty_world, None,
+                                    f"oi({b.pretty()}, {a.pretty()})"):
+                        out.append(b)
+                if a not in out:
+                    raise ModelError(error("E716", f"the oi axiom says {a.pretty()} is distinguishable from itself",
+                                           ax.span))  # type: ignore[arg-type]
+                got = tuple(out)
+            self._oi[a] = got
+        return got
+
+    def do(self, a: C.GroundAction, w: World) -> World:
+        """The successor world, by the successor state axioms."""
+        key = (a, w)
+        got = self._do.get(key)
+        if got is None:
+            got = self._successor(a, w)
+            self._do[key] = got
+        return got
+
+    def _successor(self, a: C.GroundAction, w: World) -> World:
+        atoms: list[Atom] = []
+        for fname in self._fluent_order:
+            f = self.theory.fluents[fname]
+            ssa = self.theory.ssas.get(fname)
+            if ssa is None:
+                atoms.extend((fname, t) for t in w.ext(fname))
+                continue
+            sols = self._closed_ssa(ssa, a, w)
+            sorts = list(f.params) + ([f.result] if f.result is not None else [])
+            for t in sols:
+                for v, s, hv in zip(t, sorts, ssa.head):
+                    if v not in s:
+                        atom = atom_str((fname, t))
+                        raise ModelError(error(
+                            "E713",
+                            f"after {a.pretty()} in world {w}, {atom} would hold, but {C.format_value(v)} is not "
+                            f"in {s.describe()}",
+                            ssa.span,  # type: ignore[arg-type]
+                            hint="widen the sort, or make the action impossible there in the precondition axiom",
+                        ))
+                atoms.append((fname, t))
+            if f.functional:
+                self._check_functional(f, a, w, sols, ssa)
+        return self.world(atoms)
+
+    def _check_functional(self, f: C.FluentSig, a: C.GroundAction, w: World, sols: set[tuple[C.Value, ...]],
+                          ssa: C.SSA) -> None:
+        seen: dict[tuple[C.Value, ...], C.Value] = {}
+        for t in sols:
+            k = t[:-1]
+            if k in seen and seen[k] != t[-1]:
+                raise ModelError(error("E714", f"after {a.pretty()} in world {w}, {f.name} has two values: "
+                                       f"{C.format_value(seen[k])} and {C.format_value(t[-1])}",
+                                       ssa.span))  # type: ignore[arg-type]
+            seen[k] = t[-1]
+        for combo in itertools.product(*[s.values for s in f.params]):
+            if combo not in seen:
+                what = f"{f.name}({', '.join(C.format_value(c) for c in combo)})" if combo else f.name
+                raise ModelError(error("E714", f"after {a.pretty()} in world {w}, {what} has no value",
+                                       ssa.span))  # type: ignore[arg-type]
+
+    def _closed_ssa(self, ssa: C.SSA, a: C.GroundAction, w: World) -> set[tuple[C.Value, ...]]:
+        env: Env = {ssa.action_var: a}
+        if not ssa.outer:
+            return self.ev.solutions(ssa.body, ssa.head, env, w)
+        results = self._per_outer(ssa.outer, lambda e: frozenset(self.ev.solutions(ssa.body, ssa.head, e, w)), env)
+        return set(self._agree(results, ssa.outer, f"the successor state axiom of {ssa.fluent.name}", a, w, ssa.span,
+                               lambda r: _show_atoms(ssa.fluent.name, r)))
+
+    def _closed(self, ax: C.ActionAxiom, env: Env, w: World, target: C.VarInfo | None, what: str) -> object:
+        """Evaluate an action axiom's right-hand side: a truth value, or the set of values of ``target``.
+
+        Variables free on the right only are quantified universally around the axiom, as the paper
+        says: the axiom is consistent only if every value of them gives the same answer."""
+        def run(e: Env) -> object:
+            if target is None:
+                return self.ev.holds(ax.body, e, w)
+            return frozenset(self.ev.solutions(ax.body, (target,), e, w))
+
+        if not ax.outer:
+            return run(dict(env))
+        a = env.get(ax.action_var)
+        results = self._per_outer(ax.outer, run, env)
+        show = (lambda r: str(r).lower()) if target is None else (
+            lambda r: ("u = " + ", ".join(sorted(C.format_value(v[0]) for v in r))) if r else "no value")
+        return self._agree(results, ax.outer, what, a, w, ax.span, show)  # type: ignore[arg-type]
+
+    def _per_outer(self, outer: tuple[C.VarInfo, ...], run: object, env: Env) -> list[tuple[tuple[C.Value, ...],
+                                                                                         object]]:
+        doms = [_finite(v.sort, f"the free variable {v.name}") if v.sort is not None else _no_sort(v) for v in outer]
+        out = []
+        for combo in itertools.product(*doms):
+            e = dict(env)
+            e.update(zip(outer, combo))
+            out.append((combo, run(e)))  # type: ignore[operator]
+        return out
+
+    def _agree(self, results: list[tuple[tuple[C.Value, ...], object]], outer: tuple[C.VarInfo, ...], what: str,
+               a: C.GroundAction | None, w: World, span: object, show: object) -> object:
+        distinct: dict[object, tuple[C.Value, ...]] = {}
+        for combo, r in results:
+            distinct.setdefault(r, combo)
+        if len(distinct) == 1:
+            return results[0][1]
+        (r1, c1), (r2, c2) = list(distinct.items())[:2]
+
+        def binding(c: tuple[C.Value, ...]) -> str:
+            return ", ".join(f"{v.name} = {C.format_value(x)}" for v, x in zip(outer, c))
+
+        names = ", ".join(v.name for v in outer)
+        msg = (f"{what} is inconsistent in world {w}: its right-hand side depends on the free variable {names} "
+               f"(with {binding(c1)}: {show(r1)}; with {binding(c2)}: {show(r2)})")  # type: ignore[operator]
+        raise ModelError(error("E710", msg, span,  # type: ignore[arg-type]
+                               hint=f"bind {names} on the right with exists, where it is used",
+                               notes=("free variables of an axiom are quantified universally around the whole "
+                                      "axiom",)))
+
+    # ------------------------------------------------------------ nature
+
+    def nature(self, act: C.ActionSig, agent_args: tuple[C.Value, ...], w: World
+               ) -> tuple[tuple[C.GroundAction, Fraction], ...]:
+        """Nature's choice in world ``w``: the possible instances with positive likelihood, and their
+        likelihoods. Empty when no instance is possible (the program is stuck there). The likelihoods of
+        the possible instances must sum to 1."""
+        key = (act.name, agent_args, w)
+        got = self._nature.get(key)
+        if got is None:
+            possible = [g for g in self.instances(act, agent_args) if self.poss(g, w)]
+            weighted = [(g, self.likelihood(g, w)) for g in possible]
+            total = sum((p for _, p in weighted), Fraction(0))
+            if possible and total != 1:
+                shown = ", ".join(f"{g.pretty()}: {C.format_value(p)}" for g, p in weighted if p) or "all 0"
+                agent = f"{act.name}({', '.join(C.format_value(v) for v in agent_args)})"
+                raise ModelError(error(
+                    "E715",
+                    f"the likelihoods of the possible instances of {agent} sum to {C.format_value(total)} in world "
+                    f"{w}, not 1",
+                    self.theory.likelihood.span if self.theory.likelihood else act.span,  # type: ignore[arg-type]
+                    notes=(shown,),
+                    hint="widen the sort of nature's parameter, or fix the likelihood axiom",
+                ))
+            got = tuple((g, p) for g, p in weighted if p > 0)
+            self._nature[key] = got
+        return got
+
+    # ------------------------------------------------------------ the initial belief
+
+    def initial_belief(self) -> list[tuple[World, Fraction]]:
+        """The initial worlds with their weights, normalised to sum to 1."""
+        th = self.theory
+        acc: dict[World, Fraction] = {}
+        for alt in th.initial:
+            doms = [vals for _, vals in alt.generators]
+            for combo in itertools.product(*doms):
+                env: Env = {v: x for (v, _), x in zip(alt.generators, combo)}
+                w = self._initial_world(alt, env)
+                weight: C.Value = 1
+                if alt.weight is not None:
+                    weight = self.ev.ev(alt.weight, env, self.empty_world)
+                if isinstance(weight, bool) or not isinstance(weight, (int, Fraction)) or weight < 0:
+                    raise ModelError(error("E307", f"an initial weight must be a number >= 0, got "
+                                           f"{C.format_value(weight)}", alt.span))  # type: ignore[arg-type]
+                acc[w] = acc.get(w, Fraction(0)) + Fraction(weight)
+        total = sum(acc.values(), Fraction(0))
+        if total == 0:
+            raise ModelError(error("E308", "the initial belief has no world of positive weight",
+                                   th.initial[0].span if th.initial else None))  # type: ignore[arg-type]
+        return sorted(((w, p / total) for w, p in acc.items() if p > 0), key=lambda x: x[0].sort_key())
+
+    def _initial_world(self, alt: C.InitialAlternative, env: Env) -> World:
+        atoms: set[Atom] = set()
+        for fact in alt.facts:
+            atoms.add((fact.fluent.name, tuple(self.ev.ev(a, env, self.empty_world) for a in fact.args)))
+        facts_world = self.world(atoms)
+        for f, vs, psi in alt.defs:
+            for t in self.ev.solutions(psi, vs, dict(env), facts_world):
+                atoms.add((f.name, t))
+        for name, args in atoms:
+            f = self.theory.fluents[name]
+            sorts = list(f.params) + ([f.result] if f.result is not None else [])
+            for v, s in zip(args, sorts):
+                if v not in s:
+                    raise ModelError(error("E306", f"initially {atom_str((name, args))}, but {C.format_value(v)} is "
+                                           f"not in {s.describe()}", alt.span))  # type: ignore[arg-type]
+        w = self.world(atoms)
+        if not self.ev.holds(alt.formula, dict(env), w):
+            gen = ", ".join(f"{v.name} = {C.format_value(x)}" for v, x in env.items())
+            raise ModelError(error(
+                "E306",
+                f"the initial state is not true in its closed-world reading {w}" + (f" (for {gen})" if gen else ""),
+                alt.span,  # type: ignore[arg-type]
+                hint="state the true atoms as a conjunction of atoms or of  forall x (F(x) <-> ...);  "
+                     "for several possible worlds write  initially uniform { ... }",
+                notes=("every atom the formula does not make true is false",),
+            ))
+        for f in self.theory.fluents.values():
+            if f.functional:
+                for combo in itertools.product(*[s.values for s in f.params]):
+                    w.value_of(f, combo, alt.span)
+        return w
+
+
+def _finite(sort: C.Sort, what: str) -> tuple[C.Value, ...]:
+    if not sort.finite:
+        raise ModelError(error("E717", f"{what} ranges over {sort.name}, which is not finite"))
+    return sort.values
+
+
+def _no_sort(v: C.VarInfo) -> tuple[C.Value, ...]:
+    raise ModelError(error("E717", f"the free variable {v.name} has no sort that dsctl could infer", v.span,
+                           hint=f"bind {v.name} with exists where it is used"))
+
+
+def _show_atoms(name: str, r: object) -> str:
+    tuples = sorted(r, key=lambda t: tuple(str(x) for x in t))  # type: ignore[call-overload]
+    if not tuples:
+        return f"no {name} atom holds"
+    verb = " holds" if len(tuples) == 1 else " hold"
+    return ", ".join(atom_str((name, t)) for t in tuples[:4]) + (" …" if len(tuples) > 4 else "") + verb
+
+
+def model_error_with(exc: ModelError, context: str) -> ModelError:
+    """The same error with one more line of context (the step, the trace)."""
+    diags: list[Diagnostic] = []
+    for d in exc.diagnostics:
+        diags.append(Diagnostic(d.severity, d.code, d.message, d.span, d.notes, d.hint, d.context + (context,)))
+    out = ModelError(diags)
+    return out

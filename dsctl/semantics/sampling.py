@@ -1,0 +1,194 @@
+"""Seeded Monte-Carlo runs of a program against a true world (DESIGN.md 2, sampling)."""
+
+from __future__ import annotations
+
+import random
+from collections import Counter
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Callable, Union
+
+from .. import core as C
+from ..errors import ModelError
+from .belief import Belief
+from .engine import Engine, with_step
+from .model import World
+from .program import Event, Option
+
+Number = Union[Fraction, float]
+STRATEGIES = ("random", "first", "last")
+
+
+@dataclass
+class Step:
+    """One action of a run: the ground action nature picked, what the agent believed afterwards, and
+    the true world afterwards."""
+
+    index: int
+    action: C.GroundAction
+    agent_action: str
+    likelihood: Fraction
+    tag: C.GroundAction | None
+    events: tuple[Event, ...]
+    belief: Belief
+    world: World
+    hl_state: World | None = None
+
+
+@dataclass
+class Run:
+    """A sampled run: its trace, status (terminated, stuck or limit) and probability."""
+
+    initial_world: World
+    initial_belief: Belief
+    steps: list[Step]
+    status: str
+    probability: Number
+    reason: str | None = None
+    final_events: tuple[Event, ...] = ()
+    hl_initial: World | None = None
+    hl_final: World | None = None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def trace(self) -> list[C.GroundAction]:
+        return [s.action for s in self.steps]
+
+    def hl_trace(self) -> list[C.GroundAction]:
+        """The high-level actions that completed, in order."""
+        out = []
+        for ev in [e for s in self.steps for e in s.events] + list(self.final_events):
+            if ev.kind == "end":
+                out.append(ev.hl)
+        return out
+
+
+def choose(options: list[Option], strategy: str, rng: random.Random) -> Option:
+    if strategy == "first" or len(options) == 1:
+        return options[0]
+    if strategy == "last":
+        return options[-1]
+    return options[rng.randrange(len(options))]
+
+
+def draw(pairs: tuple[tuple[object, Fraction], ...] | list[tuple[object, Fraction]], rng: random.Random) -> object:
+    r = rng.random()
+    acc = 0.0
+    for x, p in pairs:
+        acc += float(p)
+        if r < acc:
+            return x
+    return pairs[-1][0]
+
+
+def sample_run(engine: Engine, rng: random.Random, *, world: World | None = None, strategy: str = "random",
+               max_actions: int = 1000, keep_beliefs: bool = True) -> Run:
+    """One run. The true initial world is drawn from the initial belief unless given."""
+    b0w = engine.initial_worlds()
+    if world is None:
+        world = draw(b0w, rng)  # type: ignore[assignment]
+    assert world is not None
+    p0 = next((p for w, p in b0w if w is world), Fraction(0))
+    belief = engine.initial_belief(support_only=not keep_beliefs and engine.machine.support_decidable)
+    b_init = belief
+    prob: Number = p0 if engine.exact else float(p0)
+    config = engine.machine.initial()
+    steps: list[Step] = []
+    s_h = engine.hl_initial()
+    hl0 = s_h
+    w = world
+    status = "limit"
+    reason = None
+    final_events: tuple[Event, ...] = ()
+    notes: list[str] = []
+    try:
+        while True:
+            opts, blocked = engine.options(config, belief)
+            if not opts:
+                status = "stuck"
+                reason = blocked[0].reason if blocked else "the program cannot continue"
+                break
+            opt = choose(opts, strategy, rng)
+            if opt.final:
+                status = "terminated"
+                final_events = opt.events
+                s_h = _hl_events(engine, opt.events, s_h, notes, len(steps))
+                break
+            if len(steps) >= max_actions:
+                status = "limit"
+                break
+            nat = engine.nature(opt, w)
+            if not nat:
+                status = "stuck"
+                reason = f"{opt.describe()} is not possible in the true world {w}"
+                break
+            a: C.GroundAction = draw(nat, rng)  # type: ignore[assignment]
+            lik = next(p for g, p in nat if g is a)
+            s_h = _hl_events(engine, opt.events, s_h, notes, len(steps))
+            try:
+                belief = engine.progress(belief, a)
+            except ModelError as exc:
+                raise with_step(exc, len(steps), a.pretty()) from None
+            prob = prob * (lik if engine.exact else float(lik))
+            w = engine.model.do(a, w)
+            steps.append(Step(len(steps), a, opt.describe(), lik, opt.tag, opt.events, belief, w, s_h))
+            config = opt.next
+    except ModelError as exc:
+        if any("step " in c for d in exc.diagnostics for c in d.context):
+            raise
+        raise with_step(exc, len(steps)) from None
+    return Run(world, b_init, steps, status, prob, reason, final_events, hl0, s_h, notes)
+
+
+def _hl_events(engine: Engine, events: tuple[Event, ...], s_h: World | None, notes: list[str], index: int
+               ) -> World | None:
+    if s_h is None:
+        return None
+    for ev in events:
+        if ev.kind == "begin" and not engine.hl_poss(ev.hl, s_h):
+            notes.append(f"before step {index}: {ev.hl.pretty()} is not possible at the high level in {s_h}")
+        if ev.kind == "end":
+            s_h = engine.hl_do(ev.hl, s_h)
+    return s_h
+
+
+@dataclass
+class SampleSummary:
+    """Many runs, aggregated."""
+
+    runs: int
+    seed: int | None
+    status: Counter[str]
+    lengths: Counter[int]
+    traces: Counter[tuple[str, ...]]
+    hl_traces: Counter[tuple[str, ...]]
+    representation: str
+
+    @property
+    def termination_rate(self) -> float:
+        return self.status["terminated"] / self.runs if self.runs else 0.0
+
+    def mean_length(self) -> float:
+        return sum(k * v for k, v in self.lengths.items()) / self.runs if self.runs else 0.0
+
+
+def sample_many(engine: Engine, n: int, seed: int | None, *, world: World | None = None, strategy: str = "random",
+                max_actions: int = 1000, progress: Callable[[int], None] | None = None) -> SampleSummary:
+    """``n`` runs with one random generator; beliefs kept only as far as the conditions need them."""
+    rng = random.Random(seed)
+    status: Counter[str] = Counter()
+    lengths: Counter[int] = Counter()
+    traces: Counter[tuple[str, ...]] = Counter()
+    hl: Counter[tuple[str, ...]] = Counter()
+    keep = not engine.machine.support_decidable
+    for i in range(n):
+        run = sample_run(engine, rng, world=world, strategy=strategy, max_actions=max_actions, keep_beliefs=keep)
+        status[run.status] += 1
+        lengths[len(run.steps)] += 1
+        traces[tuple(str(a) for a in run.trace)] += 1
+        if engine.mapping is not None:
+            hl[tuple(str(a) for a in run.hl_trace())] += 1
+        if progress is not None:
+            progress(i + 1)
+    rep = "support" if not keep else "beliefs"
+    return SampleSummary(n, seed, status, lengths, traces, hl, rep)
