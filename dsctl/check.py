@@ -136,8 +136,9 @@ class _Constraints:
 class Checker:
     """Collects diagnostics; one instance per file."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, free_vars: str = "forall"):
         self.path = path
+        self.free_vars = free_vars  # how axioms read variables free on the right only: "forall" | "exists"
         self.diags: list[Diagnostic] = []
         self._cons = _Constraints()
         self._pending: list[tuple[C.VarInfo, str, bool]] = []
@@ -639,9 +640,13 @@ def _common(types: list[Type]) -> Type:
 # ---------------------------------------------------------------- theories
 
 
-def check_theory(tree: S.TheoryFile) -> tuple[C.TheoryDef, list[Diagnostic]]:
-    """Check a .bat file; the definition is usable only if no diagnostic is an error."""
-    ck = Checker(tree.path)
+def check_theory(tree: S.TheoryFile, free_vars: str = "forall") -> tuple[C.TheoryDef, list[Diagnostic]]:
+    """Check a .bat file; the definition is usable only if no diagnostic is an error.
+
+    ``free_vars`` says how to read a variable free on the right of an axiom but not on its left:
+    ``forall`` (the paper's footnote: quantified universally around the whole axiom) or ``exists``
+    (quantified existentially on the right, as such axioms are usually meant)."""
+    ck = Checker(tree.path, free_vars)
     th = C.TheoryDef(tree.path)
     _declare_sorts(ck, tree, th)
     _declare_symbols(ck, tree, th)
@@ -828,6 +833,7 @@ def _axioms(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
                 b, t = ck.expr(body, scope, th, Ctx("the precondition axiom"))
                 ck._want_bool(t, body)
                 outer = _report_free(ck, scope, th, "the precondition axiom", f"Poss({avar})")
+                b, outer = _close(ck, b, outer)
                 th.poss = C.ActionAxiom("poss", av, b, None, outer, item.span)
             case S.LikelihoodAxiom(avar, uvar, body):
                 if "l" in first:
@@ -843,6 +849,7 @@ def _axioms(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
                 if not _mentions(b, uv):
                     ck.err("E302", f"the likelihood axiom never says what {uvar} is", item.span,
                            hint=f"give each case an equation  {uvar} = ...")
+                b, outer = _close(ck, b, outer)
                 th.likelihood = C.ActionAxiom("likelihood", av, b, uv, outer, item.span)
             case S.LikelihoodEquation(action, value):
                 _likelihood_eq(ck, item, action, value, th, first)
@@ -857,6 +864,7 @@ def _axioms(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
                 b, t = ck.expr(body, scope, th, Ctx("the oi axiom", fluents=False))
                 ck._want_bool(t, body)
                 outer = _report_free(ck, scope, th, "the oi axiom", f"oi({avar}, {ovar})")
+                b, outer = _close(ck, b, outer)
                 th.oi = C.ActionAxiom("oi", av, b, ov, outer, item.span)
             case S.BadAxiom():
                 pass
@@ -864,6 +872,13 @@ def _axioms(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
         eq = next(iter(th.likelihood_eqs.values()))
         ck.err("E300", "both a likelihood axiom l(a, u) <-> ... and equations l(A(x)) = ... are given", eq.span,
                notes=(f"the axiom is at {th.likelihood.span}",), hint="keep one form")
+
+
+def _close(ck: Checker, body: C.Expr, outer: tuple[C.VarInfo, ...]) -> tuple[C.Expr, tuple[C.VarInfo, ...]]:
+    """With ``--free-vars exists``, a variable free on the right only is bound by exists there."""
+    if outer and ck.free_vars == "exists":
+        return C.Exists(outer, body, body.span), ()
+    return body, outer
 
 
 def _mentions(e: C.Expr, v: C.VarInfo) -> bool:
@@ -925,6 +940,7 @@ def _ssa(ck: Checker, item: S.SuccessorStateAxiom, th: C.TheoryDef, first: dict[
     ck._want_bool(t, item.body)
     left = f"[{item.action_var}] {f.name}({', '.join(names[: f.arity])})"
     outer = _report_free(ck, scope, th, f"the successor state axiom of {f.name}", left)
+    body, outer = _close(ck, body, outer)
     th.ssas[f.name] = C.SSA(f, av, hv, body, outer, item.span)
 
 

@@ -89,6 +89,15 @@ class Sources:
     def add(self, path: str, text: str) -> None:
         self._texts[path] = text
 
+    def text(self, span: Span | None) -> str | None:
+        """The source text a span covers, blanks folded."""
+        if span is None:
+            return None
+        text = self._texts.get(span.path)
+        if text is None or span.end <= span.start:
+            return None
+        return " ".join(text[span.start:span.end].split())
+
     def line(self, path: str, line: int) -> str | None:
         text = self._texts.get(path)
         if text is None:

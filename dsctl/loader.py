@@ -27,7 +27,8 @@ class Loaded:
 class Loader:
     """Reads files by path, relative paths resolved from the file that names them; remembers them."""
 
-    def __init__(self) -> None:
+    def __init__(self, free_vars: str = "forall") -> None:
+        self.free_vars = free_vars
         self.files: dict[str, Loaded] = {}
         self.order: list[str] = []
 
@@ -57,7 +58,7 @@ class Loader:
             return loaded
         if kind == "bat":
             assert isinstance(res.tree, S.TheoryFile)
-            th, diags = check_theory(res.tree)
+            th, diags = check_theory(res.tree, self.free_vars)
             loaded.diagnostics.extend(diags)
             if not any(d.is_error for d in loaded.diagnostics):
                 loaded.definition = th
@@ -172,3 +173,65 @@ def load_trace(source: str, theory: C.TheoryDef) -> list[tuple[C.ActionSig, tupl
     if any(d.is_error for d in diags):
         raise InputError(diags)
     return steps
+
+
+def model_checks(theory: C.TheoryDef, max_instances: int = 5000) -> list[Diagnostic]:
+    """What evaluating a theory in its initial worlds shows: initial alternatives that are not true in
+    their closed-world reading, likelihood and oi axioms that define no unique value, likelihoods
+    that do not sum to 1, effects that leave a sort. Each problem once (by code and place)."""
+    import itertools
+
+    from .errors import ModelError
+    from .semantics.model import Model
+
+    out: list[Diagnostic] = []
+    seen: set[tuple[str, object]] = set()
+
+    def note(exc: ModelError) -> None:
+        for d in exc.diagnostics:
+            key = (d.code, d.span)
+            if key not in seen:
+                seen.add(key)
+                out.append(d)
+
+    model = Model(theory)
+    try:
+        worlds = [w for w, _ in model.initial_belief()]
+    except ModelError as exc:
+        note(exc)
+        return out
+    budget = max_instances
+    for act in theory.actions.values():
+        doms = [p.sort.values if p.sort.finite else () for p in act.agent_params]
+        for args in itertools.islice(itertools.product(*doms), budget):
+            budget -= 1
+            for w in worlds:
+                try:
+                    nat = model.nature(act, tuple(args), w)
+                    for g, _ in nat:
+                        model.do(g, w)
+                except ModelError as exc:
+                    note(exc)
+    if theory.oi is not None:
+        try:
+            ground = model.all_ground_actions()
+            if len(ground) <= 400:
+                for g in ground:
+                    model.oi_class(g)
+        except ModelError as exc:
+            note(exc)
+    return out
+
+
+def check_paths(paths: list[str], *, deep: bool = True, free_vars: str = "forall") -> tuple[Loader, list[Diagnostic]]:
+    """``dsctl check``: every diagnostic of the files and of the files they name."""
+    loader = Loader(free_vars)
+    for p in paths:
+        loader.load(p)
+    diags = loader.diagnostics()
+    if deep:
+        for key in loader.order:
+            ld = loader.files[key]
+            if ld.kind == "bat" and ld.definition is not None:
+                diags.extend(model_checks(ld.definition))  # type: ignore[arg-type]
+    return loader, diags

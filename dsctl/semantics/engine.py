@@ -34,10 +34,12 @@ class Engine:
     """Compiles a program (refined through its mapping when it has one) and runs its steps."""
 
     def __init__(self, program: C.ProgramDef, *, refine: bool = True, exact: bool = False,
-                 representation: str = "auto", max_depth: int = 64):
+                 representation: str = "auto", max_depth: int = 64, model: Model | None = None):
         self.program = program
         self.machine = Machine(program, refine=refine, max_depth=max_depth)
-        self.model = Model(self.machine.theory)
+        if model is not None and model.theory is not self.machine.theory:
+            raise ValueError("the model is of another theory")
+        self.model = model or Model(self.machine.theory)
         self.mapping = self.machine.mapping
         self.hl_model = Model(self.mapping.high) if self.mapping is not None else None
         self.exact = exact

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Callable, Protocol
 
 from .. import core as C
 from ..errors import ModelError, error
@@ -141,6 +141,15 @@ class Option:
             return "terminate"
         assert self.action is not None
         return f"{self.action.name}({', '.join(C.format_value(v) for v in self.args)})"
+
+
+@dataclass(eq=False)
+class Decision:
+    """A condition decided on the way to the options, with the variables it saw and its value."""
+
+    cond: C.Expr
+    env: Env
+    value: bool
 
 
 @dataclass(eq=False)
@@ -287,19 +296,25 @@ class Machine:
         ins = self.units[ui].code[pc]
         return getattr(ins, "span", None)
 
-    def options(self, config: Config, view: Judge) -> tuple[list[Option], list[Blocked]]:
+    def options(self, config: Config, view: Judge, log: list[Decision] | None = None
+                ) -> tuple[list[Option], list[Blocked]]:
         """The agent's next steps from ``config``, with ``view`` deciding conditions (and evaluating
         arguments) against the belief. Paths of silent steps that fail a test, or loop without
-        acting, are ``Blocked``."""
+        acting, are ``Blocked``. With ``log``, every condition decided on the way is recorded."""
         out: list[Option] = []
         blocked: list[Blocked] = []
         seen: set[object] = set()
-        self._walk(config, (), view, out, blocked, seen, set())
+        holds = view.holds
+        if log is not None:
+            def holds(c: C.Expr, env: Env) -> bool:
+                v = view.holds(c, env)
+                log.append(Decision(c, env, v))
+                return v
+        self._walk(config, (), view, holds, out, blocked, seen, set())
         return out, blocked
 
-    def _walk(self, config: Config, events: tuple[Event, ...], view: Judge,
+    def _walk(self, config: Config, events: tuple[Event, ...], view: Judge, holds: Callable[[C.Expr, Env], bool],
               out: list[Option], blocked: list[Blocked], seen: set[object], path: set[Config]) -> None:
-        holds = view.holds
         while True:
             if not config:
                 key = ((), events)
@@ -337,7 +352,7 @@ class Machine:
                     config = config[:-1] + ((ui, nxt, vals),)
                 case Choose(targets, _, _):
                     for t in targets:
-                        self._walk(config[:-1] + ((ui, t, vals),), events, view, out, blocked, seen, path)
+                        self._walk(config[:-1] + ((ui, t, vals),), events, view, holds, out, blocked, seen, path)
                     return
                 case Pick(vs, slots, nxt, span):
                     doms = []
@@ -349,7 +364,7 @@ class Machine:
                         nv = list(vals)
                         for s, x in zip(slots, combo):
                             nv[s] = x
-                        self._walk(config[:-1] + ((ui, nxt, tuple(nv)),), events, view, out, blocked, seen, path)
+                        self._walk(config[:-1] + ((ui, nxt, tuple(nv)),), events, view, holds, out, blocked, seen, path)
                     return
                 case Call(callee, args, nxt, span):
                     if len(config) >= self.max_depth:

@@ -1,0 +1,5 @@
+"""``python -m dsctl``."""
+
+from .cli import main
+
+main()

@@ -1,0 +1,405 @@
+"""The command line: load files, run the stages, render, and turn outcomes into exit codes.
+
+Exit status: 0 success, 1 when the input has errors (or a mapping is not an abstraction), 2 for
+usage errors and unreadable files. ``--debug`` shows Python tracebacks; otherwise there are none.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any, Callable, NoReturn
+
+import click
+
+from . import __version__
+from .errors import DsctlError, InputError, ModelError, error
+
+CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
+
+
+class State:
+    def __init__(self, debug: bool, color: bool | None, width: int | None):
+        self.debug = debug
+        self.color = color
+        self.width = width
+
+    def out(self) -> Any:
+        from .render import make_console
+
+        return make_console(self.color, self.width)
+
+    def err(self) -> Any:
+        from .render import make_console
+
+        return make_console(self.color, self.width, stderr=True)
+
+
+def _fail(state: State, exc: DsctlError) -> NoReturn:
+    from . import render
+
+    render.diagnostics(state.err(), exc.diagnostics)
+    raise SystemExit(exc.exit_code)
+
+
+def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """Run a command: dsctl's errors become diagnostics and an exit code, never a traceback."""
+
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        state: State = click.get_current_context().obj
+        try:
+            return fn(*args, **kwargs)
+        except DsctlError as exc:
+            if state.debug:
+                raise
+            _fail(state, exc)
+        except RecursionError as exc:
+            if state.debug:
+                raise
+            _fail(state, ModelError(error("E900", "the input nests too deeply for dsctl to follow")))
+            raise exc
+        except KeyboardInterrupt:
+            raise SystemExit(130) from None
+
+    wrapper.__name__ = fn.__name__
+    wrapper.__doc__ = fn.__doc__
+    return wrapper
+
+
+@click.group(context_settings=CONTEXT)
+@click.version_option(__version__, "-V", "--version", prog_name="dsctl")
+@click.option("--debug", is_flag=True, help="Show Python tracebacks for errors.")
+@click.option("--color/--no-color", default=None, help="Force or suppress colour (default: colour on terminals).")
+@click.option("--width", type=click.IntRange(40, 400), default=None, help="Output width in columns.")
+@click.pass_context
+def main(ctx: click.Context, debug: bool, color: bool | None, width: int | None) -> None:
+    """dsctl: check, run and explain belief-based Golog programs over noisy robot models (the logic DS),
+    and check that a high-level model really abstracts a noisy low-level one.
+
+    Files: theories (.bat), programs (.golog), refinement mappings (.map) and traces (.trace).
+    A program names its theory (and a high-level program its mapping) by relative path, so each
+    command needs only the top file.
+
+    \b
+    Examples:
+      dsctl check domains/robot/robot.golog
+      dsctl run domains/robot/robot.golog --seed 1
+      dsctl run domains/robot/robot.golog --enumerate
+      dsctl run domains/robot/goto.golog
+      dsctl explain trace domains/robot/z_l.trace --program domains/robot/robot.golog --map domains/robot/goto.map
+      dsctl verify-mapping domains/robot/goto.map
+    """
+    ctx.obj = State(debug, color, width)
+
+
+# ---------------------------------------------------------------- check
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--json", "as_json", is_flag=True, help="Print the diagnostics as JSON.")
+@click.option("--shallow", is_flag=True, help="Only parse and resolve; do not evaluate the theories in their "
+                                             "initial worlds.")
+@click.pass_obj
+@guarded
+def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -> None:
+    """Parse and check FILES and every file they name; report every problem.
+
+    Syntax errors say what was expected; unknown or misspelt names get the nearest known name;
+    arities and sorts are checked; variables free on the right of an axiom but not on its left are
+    warned about; fluent conditions outside Know/B in belief programs, mappings that miss or
+    mistype a high-level symbol, and likelihood or oi axioms that define no unique value in the
+    initial worlds are errors. Exit status 0 without errors, 1 with errors, 2 when a file cannot be
+    read.
+    """
+    from . import jsonout, render
+    from .loader import check_paths
+
+    for f in files:
+        if not f.exists():
+            raise InputError(error("E002", f"no such file: {f}"))
+    loader, diags = check_paths([str(f) for f in files], deep=not shallow)
+    names = [loader.files[k].path for k in loader.order]
+    if as_json:
+        click.echo(jsonout.dumps(jsonout.diagnostics_json(diags, names)))
+    else:
+        out = state.out()
+        render.diagnostics(out, diags)
+        line = render.summary_line(diags, len(names))
+        if not diags:
+            line += ": ok"
+        out.print(line, style="bold red" if any(d.is_error for d in diags) else "bold")
+    if any(d.is_error for d in diags):
+        raise SystemExit(1)
+
+
+# ---------------------------------------------------------------- show
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
+@click.pass_obj
+@guarded
+def show(state: State, file: Path) -> None:
+    """Print FILE back in the paper's notation (Unicode), to hold the transcription against the paper.
+
+    The output parses back to the same syntax tree; comments are not kept.
+    """
+    from . import render
+    from .parse import parse_file
+    from .printer import format_file
+
+    res = parse_file(file)
+    if res.tree is None:
+        render.diagnostics(state.err(), res.diagnostics)
+        raise SystemExit(1)
+    click.echo(format_file(res.tree), nl=False)
+
+
+# ---------------------------------------------------------------- run
+
+
+def _load_program(program: Path, mapping: Path | None) -> Any:
+    from .loader import Loader
+
+    loader = Loader()
+    prog = loader.program(program)
+    if mapping is not None:
+        m = loader.mapping(mapping)
+        if prog.mapping is not None and prog.mapping is not m:
+            raise InputError(error("E311", f"{program} already names the mapping {prog.mapping.path}",
+                                   hint="drop --map, or the program's mapping line"))
+        if m.high is not prog.theory:
+            if m.low is prog.theory:
+                return prog, m  # a low-level program explained through a mapping
+            raise InputError(error("E312", f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
+                                   f"the program runs on {prog.theory.path}"))
+        from dataclasses import replace
+
+        prog = replace(prog, mapping=m)
+    return prog, prog.mapping
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("program", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--map", "mapping", type=click.Path(dir_okay=False, path_type=Path),
+              help="Refine a high-level program through this mapping (if it does not name one).")
+@click.option("--seed", type=int, default=None, help="Seed for sampling (default: a fresh one each run).")
+@click.option("--world", default=None, metavar="ATOMS",
+              help="The true initial world, as its true atoms: 'Loc(4)' (default: drawn from the initial belief).")
+@click.option("--samples", type=click.IntRange(1), default=None, metavar="N", help="Sample N runs and aggregate.")
+@click.option("--choice", type=click.Choice(["random", "first", "last"]), default="random", show_default=True,
+              help="How sampling resolves the program's choices.")
+@click.option("--enumerate", "enum", is_flag=True, help="Exact analysis of all runs instead of sampling.")
+@click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
+@click.option("--representation", type=click.Choice(["auto", "support", "beliefs"]), default="auto",
+              show_default=True, help="Beliefs for --enumerate: their support (exact when every condition is "
+                                      "Know-based) or the full weights.")
+@click.option("--max-actions", type=click.IntRange(0), default=None, metavar="N",
+              help="Stop runs (and exploration) after N actions [sampling default: 1000].")
+@click.option("--max-states", type=click.IntRange(1), default=200_000, show_default=True, metavar="N",
+              help="Bound on the states --enumerate explores.")
+@click.option("--top", type=click.IntRange(0), default=5, show_default=True, help="How many traces to list.")
+@click.option("--no-refine", is_flag=True, help="Run a high-level program on its own theory, without its mapping.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@click.pass_obj
+@guarded
+def run(state: State, program: Path, mapping: Path | None, seed: int | None, world: str | None,
+        samples: int | None, choice: str, enum: bool, exact: bool, representation: str, max_actions: int | None,
+        max_states: int, top: int, no_refine: bool, as_json: bool) -> None:
+    """Run PROGRAM: one sampled run by default, many with --samples, or all of them exactly with
+    --enumerate.
+
+    A sampled run prints its trace with the belief after each action and how it ended (terminated,
+    stuck, or stopped at the action limit). A high-level program with a mapping runs its
+    refinement: each high-level action beside the low-level segment that refined it.
+    """
+    import random
+
+    from . import jsonout, render
+    from .semantics.engine import Engine
+
+    if enum and (samples is not None or world is not None or seed is not None):
+        raise InputError(error("E010", "--enumerate analyses every run: it takes no --samples, --world or --seed"))
+    prog, _ = _load_program(program, mapping)
+    engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
+    out = state.out()
+    if enum:
+        from .semantics.chain import analyse, explore
+
+        chain = explore(engine, max_states=max_states, max_actions=max_actions)
+        an = analyse(chain, top=top)
+        if as_json:
+            click.echo(jsonout.dumps(jsonout.analysis_json(an)))
+        else:
+            render.analysis(out, an, str(program))
+        return
+    w = engine.parse_world(world) if world is not None else None
+    limit = max_actions if max_actions is not None else 1000
+    if samples is None:
+        from .semantics.sampling import sample_run
+
+        rng = random.Random(seed)
+        r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit)
+        if as_json:
+            click.echo(jsonout.dumps(jsonout.single_run_json(r, seed)))
+        else:
+            render.run(out, r, intents=_intents(engine), seed=seed, given_world=w is not None)
+        return
+    from .semantics.sampling import sample_many
+
+    progress = _progress(state, samples, as_json)
+    with progress as bar:
+        task = bar.add_task("sampling", total=samples) if bar is not None else None
+        summary = sample_many(engine, samples, seed, world=w, strategy=choice, max_actions=limit,
+                              progress=(lambda i: bar.update(task, completed=i)) if bar is not None else None)
+    if as_json:
+        click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
+    else:
+        render.samples(out, summary, top)
+
+
+def _intents(engine: Any) -> dict[str, list[str]]:
+    from .explain import refinement_intents
+
+    return refinement_intents(engine)
+
+
+class _NoProgress:
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *a: object) -> None:
+        return None
+
+
+def _progress(state: State, total: int, quiet: bool) -> Any:
+    if quiet or total < 2000 or not sys.stderr.isatty():
+        return _NoProgress()
+    from rich.progress import Progress
+
+    return Progress(console=state.err(), transient=True)
+
+
+# ---------------------------------------------------------------- explain
+
+
+@main.group(context_settings=CONTEXT)
+def explain() -> None:
+    """Explain a low-level trace: verdict, beliefs, noise, and its high-level reading."""
+
+
+@explain.command("trace", context_settings=CONTEXT)
+@click.argument("trace")
+@click.option("--program", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="The program the trace should be a run of (low-level, or high-level with a mapping).")
+@click.option("--map", "mapping", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Read the trace as high-level actions through this mapping.")
+@click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
+@click.option("--free-vars", type=click.Choice(["forall", "exists"]), default="forall", show_default=True,
+              help="Read variables free on the right of an axiom as the paper says (forall, around the axiom) or "
+                   "as usually meant (exists, on the right).")
+@click.option("--json", "as_json", is_flag=True, help="Print the explanation as JSON.")
+@click.pass_obj
+@guarded
+def explain_trace_cmd(state: State, trace: str, program: Path | None, mapping: Path | None, exact: bool,
+                      free_vars: str, as_json: bool) -> None:
+    """Explain TRACE (a .trace file, or the actions inline: 'sonar(3), move(-1,0), ...').
+
+    The verdict is complete (a whole run of the program), incomplete (a valid beginning: what the
+    program would do next, and the conditions that decide it) or impossible (the first action that
+    cannot happen, and exactly why). Every step shows the belief after it and what the trace says
+    the true world is; noisy steps are marked. With a mapping, the trace is cut into the
+    high-level actions it refines (against the refined program when PROGRAM is high-level, against
+    any sequence of refinements otherwise), and ambiguity or the first unexplained step is reported.
+    """
+    from . import jsonout, render
+    from .explain import any_refinement, explain_trace
+    from .loader import Loader, load_trace
+    from .semantics.engine import Engine
+    from .semantics.model import Model
+
+    if program is None and mapping is None:
+        raise InputError(error("E011", "explain trace needs --program, --map, or both"))
+    loader = Loader(free_vars=free_vars)
+    prog = loader.program(program) if program is not None else None
+    m = loader.mapping(mapping) if mapping is not None else (prog.mapping if prog is not None else None)
+    engine = segmenter = None
+    if prog is not None:
+        if m is not None and prog.mapping is None and m.high is prog.theory:
+            from dataclasses import replace
+
+            prog = replace(prog, mapping=m)
+        elif m is not None and prog.mapping is not None and prog.mapping is not m:
+            raise InputError(error("E311", f"{program} already names the mapping {prog.mapping.path}"))
+        elif m is not None and m.low is not prog.theory and m.high is not prog.theory:
+            raise InputError(error("E312", f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
+                                   f"the program runs on {prog.theory.path}"))
+        low = prog.mapping.low if prog.mapping is not None else prog.theory
+    else:
+        assert m is not None
+        low = m.low
+    model = Model(low)
+    if prog is not None:
+        engine = Engine(prog, exact=exact, representation="beliefs", model=model)
+        if m is not None and engine.mapping is None:
+            segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)
+    else:
+        segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)  # type: ignore[arg-type]
+    steps = load_trace(trace, low)
+    ground = [model.ground(act, args) for act, args in steps]
+    ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model)
+    name = trace if Path(trace).is_file() else "the trace"
+    if as_json:
+        click.echo(jsonout.dumps(jsonout.explanation_json(ex)))
+    else:
+        render.explanation(state.out(), ex, name)
+
+
+# ---------------------------------------------------------------- export
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("program", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--format", "fmt", type=click.Choice(["prism", "drn", "dot"]), required=True,
+              help="PRISM language, Storm's explicit DRN format, or a Graphviz graph.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write to this file (default: standard output).")
+@click.option("--map", "mapping", type=click.Path(dir_okay=False, path_type=Path),
+              help="Refine a high-level program through this mapping (if it does not name one).")
+@click.option("--exact", is_flag=True, help="Write probabilities as exact fractions.")
+@click.option("--representation", type=click.Choice(["auto", "support", "beliefs"]), default="auto",
+              show_default=True)
+@click.option("--max-states", type=click.IntRange(1), default=200_000, show_default=True)
+@click.pass_obj
+@guarded
+def export(state: State, program: Path, fmt: str, output: Path | None, mapping: Path | None, exact: bool,
+           representation: str, max_states: int) -> None:
+    """Write PROGRAM's Markov chain (a decision process if it has choices) for Storm or PRISM, or as a
+    Graphviz graph.
+
+    Labels: "terminated", "stuck" (and "unexplored" when --max-states cuts the exploration); the
+    reward structure "actions" counts actions. For example, with Storm:
+    storm --prism robot.prism --prop 'P=? [F "terminated"]'.
+    """
+    from .export import export as do_export
+    from .semantics.chain import explore
+    from .semantics.engine import Engine
+
+    prog, _ = _load_program(program, mapping)
+    engine = Engine(prog, exact=exact, representation=representation)
+    chain = explore(engine, max_states=max_states)
+    text = do_export(chain, fmt)
+    if output is None:
+        click.echo(text, nl=not text.endswith("\n"))
+    else:
+        output.write_text(text, encoding="utf-8")
+        state.err().print(f"wrote {output} ({chain.n_states} states, {chain.n_transitions} transitions)")
+
+
+def entry() -> None:  # pragma: no cover
+    main()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,473 @@
+"""Explaining a low-level trace z_l: its verdict against a program (complete, incomplete, impossible
+and exactly why), the belief after every step, the noise in it, and its reading as high-level actions
+z_h through a mapping (DESIGN.md 1.4)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Union
+
+from . import core as C
+from .errors import SOURCES, ModelError
+from .numbers import prob, short
+from .semantics.belief import Belief, View
+from .semantics.engine import Engine
+from .semantics.model import Model, World
+from .semantics.program import Config, Decision, Option
+
+Num = Union[Fraction, float]
+MAX_SEGMENTATIONS = 10
+
+
+@dataclass
+class ExplainStep:
+    index: int
+    action: C.GroundAction
+    belief: Belief  # after the action
+    worlds: Belief | None  # where the trace so far can have happened (objectively), after the action
+    noise: str | None = None
+    tag: C.GroundAction | None = None
+
+
+@dataclass
+class Segment:
+    """Steps ``start`` (inclusive) to ``end`` (exclusive) refine ``hl_action``."""
+
+    hl_action: C.GroundAction
+    start: int
+    end: int
+    complete: bool
+    intent: list[str] = field(default_factory=list)
+
+
+@dataclass
+class Failure:
+    index: int
+    reason: str
+    kind: str  # "program" | "belief" | "likelihood" | "refinement"
+    details: list[str] = field(default_factory=list)
+
+
+@dataclass
+class Explanation:
+    status: str  # "complete" | "incomplete" | "impossible"
+    trace: list[C.GroundAction]
+    initial_belief: Belief
+    steps: list[ExplainStep]
+    program: str | None
+    mapping: str | None
+    probability: Num
+    failure: Failure | None = None
+    next_steps: list[str] = field(default_factory=list)
+    why: list[str] = field(default_factory=list)
+    hl_trace: list[C.GroundAction] = field(default_factory=list)
+    segments: list[Segment] = field(default_factory=list)
+    segmentations: int = 0
+    alternatives: list[list[Segment]] = field(default_factory=list)
+    unexplained: Failure | None = None
+    hl_states: list[World] = field(default_factory=list)
+    hl_initial: World | None = None
+    notes: list[str] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------- building blocks
+
+
+def any_refinement(mapping: C.MappingDef) -> C.ProgramDef:
+    """The high-level program  (pi x. A1(x) | ... | pi y. An(y))*: any sequence of high-level actions."""
+    alts: list[C.Prog] = []
+    for act in mapping.high.actions.values():
+        vs = tuple(C.VarInfo(p.name or f"x{i + 1}", p.sort) for i, p in enumerate(act.params))
+        call: C.Prog = C.PAction(act, tuple(C.Var(v) for v in vs))
+        alts.append(C.PPi(vs, call) if vs else call)
+    body: C.Prog = alts[0] if len(alts) == 1 else C.PChoice(tuple(alts))
+    return C.ProgramDef("(any sequence of refinements)", mapping.high, {}, C.PStar(body), mapping)
+
+
+def refinement_intents(engine: Engine) -> dict[str, list[str]]:
+    """For each ground high-level action, what its refinement runs until, read off the mapping's
+    program with the action's arguments put in: 'until Know(∃x (Loc(x) ∧ x ≤ 2))'."""
+    mapping = engine.mapping
+    if mapping is None:
+        return {}
+    out: dict[str, list[str]] = {}
+    import itertools
+
+    for entry in mapping.actions.values():
+        doms = [p.sort.values if p.sort is not None and p.sort.finite else () for p in entry.params]
+        for combo in itertools.product(*doms):
+            env = dict(zip(entry.params, combo))
+            hl = C.GroundAction(entry.action.name, tuple(combo))
+            texts: list[str] = []
+            _intents(entry.program, env, engine.model, texts)
+            out[hl.pretty()] = texts
+    return out
+
+
+def _intents(p: C.Prog, env: dict[C.VarInfo, C.Value], model: Model, out: list[str]) -> None:
+    match p:
+        case C.PSeq(parts):
+            for q in parts:
+                _intents(q, env, model, out)
+        case C.PIf(branches, otherwise):
+            for cond, q in branches:
+                if C.is_subjective(cond) or C.mentions_fluents(cond):
+                    _intents(q, env, model, out)
+                    continue
+                try:
+                    if model.ev.holds(cond, env, model.empty_world):
+                        _intents(q, env, model, out)
+                        return
+                except ModelError:
+                    return
+            if otherwise is not None:
+                _intents(otherwise, env, model, out)
+        case C.PWhile(cond, body):
+            out.append(_until(cond))
+        case C.PStar(body) | C.PPi(_, body):
+            _intents(body, env, model, out)
+
+
+def _until(cond: C.Expr) -> str:
+    if isinstance(cond, C.NotF):
+        return "until " + (cond_text(cond.arg))
+    return "while " + cond_text(cond)
+
+
+def cond_text(e: C.Expr) -> str:
+    """A condition as its author wrote it (from the source), or a short description."""
+    t = SOURCES.text(e.span)
+    if t:
+        return t
+    if isinstance(e, C.Know):
+        return f"Know({cond_text(e.arg)})"
+    if isinstance(e, C.NotF):
+        return f"¬{cond_text(e.arg)}"
+    if isinstance(e, C.Mapped):
+        return f"m({e.entry.fluent.name}(…))"
+    return "a condition"
+
+
+def describe_decision(d: Decision, view: View) -> str:
+    """A condition with its value, and for Know(phi) the degree of belief and the worlds where phi fails."""
+    out = f"{cond_text(d.cond)} is {'true' if d.value else 'false'}"
+    knows = list(_knows(d.cond))
+    parts = []
+    for k in knows[:2]:
+        ws = view.belief.worlds()
+        failing = [w for w in ws if not view.model.ev.holds(k.arg, d.env, w)]
+        kv = not failing
+        if view.belief.weights is not None:
+            b = sum((view.belief.weights[w] for w in ws if w not in failing), Fraction(0) if view.belief.exact else 0.0)
+            deg = f"B = {short(b)}"
+        else:
+            deg = "possible worlds only"
+        if kv:
+            parts.append(f"Know({cond_text(k.arg)}) holds ({deg})")
+        else:
+            shown = ", ".join(_world_weight(view.belief, w) for w in failing[:4]) + (" …" if len(failing) > 4 else "")
+            parts.append(f"Know({cond_text(k.arg)}) fails ({deg}): it is false in {shown}")
+    if parts:
+        out += ": " + "; ".join(parts)
+    return out
+
+
+def _world_weight(b: Belief, w: World) -> str:
+    label = ", ".join(w.atom_list()) or "{}"
+    if b.weights is None:
+        return label
+    return f"{label} ({prob(b.weights[w])})"
+
+
+def _knows(e: C.Expr) -> list[C.Know]:
+    if isinstance(e, C.Know):
+        return [e]
+    return [k for c in C.children(e) for k in _knows(c)]
+
+
+# ---------------------------------------------------------------- the explanation
+
+
+@dataclass
+class _Parse:
+    """The trace parsed against a program: ``layers[i]`` maps each configuration reachable after i
+    actions to the ways (previous configuration, option) it was reached."""
+
+    layers: list[dict[Config, list[tuple[Config | None, Option | None]]]]
+    stop: int | None  # index of the first action the program does not allow
+    expected: list[str]
+    decisions: list[str]
+
+
+def _parse(engine: Engine, trace: list[C.GroundAction], beliefs: list[Belief]) -> _Parse:
+    model = engine.model
+    layers: list[dict[Config, list[tuple[Config | None, Option | None]]]] = [{engine.machine.initial(): [(None, None)]}]
+    for i, a in enumerate(trace):
+        if i >= len(beliefs):
+            break
+        agent = model.agent_args(a)
+        nxt: dict[Config, list[tuple[Config | None, Option | None]]] = {}
+        expected: list[str] = []
+        blocked: list[str] = []
+        for cfg in layers[-1]:
+            opts, blk = engine.options(cfg, beliefs[i])
+            for o in opts:
+                if not o.final and o.action is not None and o.action.name == a.name and o.args == agent:
+                    nxt.setdefault(o.next, []).append((cfg, o))
+                else:
+                    expected.append(o.describe())
+            blocked.extend(b.reason for b in blk)
+        if not nxt:
+            decisions = _decisions(engine, layers[-1], beliefs[i])
+            exp = list(dict.fromkeys(expected)) or [f"nothing ({'; '.join(dict.fromkeys(blocked))})" if blocked
+                                                    else "nothing"]
+            return _Parse(layers, i, exp, decisions)
+        layers.append(nxt)
+    return _Parse(layers, None, [], [])
+
+
+def _decisions(engine: Engine, layer: dict[Config, object], b: Belief) -> list[str]:
+    view = View(engine.model, b)
+    out: list[str] = []
+    for cfg in list(layer)[:3]:
+        log: list[Decision] = []
+        engine.machine.options(cfg, view, log)
+        for d in log:
+            text = describe_decision(d, view)
+            if text not in out:
+                out.append(text)
+    return out
+
+
+def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segmenter: Engine | None = None,
+                  model: Model) -> Explanation:
+    """Explain ``trace``. ``engine`` runs the program the verdict is about (a refined high-level program
+    gives the segmentation too); ``segmenter`` (any sequence of refinements) reads a low-level
+    program's trace as high-level actions."""
+    exact = (engine or segmenter).exact  # type: ignore[union-attr]
+    b0 = Belief.initial(model, exact=exact)
+    beliefs = [b0]
+    belief_fail: Failure | None = None
+    worlds: list[Belief | None] = []
+    w_cur: dict[World, Num] = {w: (p if exact else float(p)) for w, p in model.initial_belief()}
+    trace_prob: Num = Fraction(1) if exact else 1.0
+    lik_fail: Failure | None = None
+    for i, a in enumerate(trace):
+        # where the trace can have happened: the exact actions (nature's choices included) in each world
+        nw: dict[World, Num] = {}
+        for w, p in w_cur.items():
+            if model.poss(a, w):
+                q = model.likelihood(a, w)
+                if q:
+                    w2 = model.do(a, w)
+                    nw[w2] = nw.get(w2, 0) + p * (q if exact else float(q))
+        b = beliefs[-1]
+        try:
+            b2 = b.progress(model, a)
+        except ModelError as exc:
+            if exc.diagnostics and exc.diagnostics[0].code == "E720":
+                belief_fail = Failure(i, f"the belief would become empty: {a.pretty()} has probability 0 in every "
+                                         "world the agent considers possible", "belief",
+                                      [f"the agent considered possible: {', '.join(_world_weight(b, w) for w in b.worlds()[:6])}"])
+                break
+            raise
+        if not nw and lik_fail is None:
+            support_zero = all(not model.poss(a, s) or model.likelihood(a, s) == 0 for s in b.support)
+            if support_zero:
+                reason = (f"{a.pretty()} has likelihood 0 in every world the agent considers possible "
+                          f"({', '.join(', '.join(w.atom_list()) for w in b.worlds()[:4])})")
+            else:
+                where = ", ".join(", ".join(w.atom_list()) for w in sorted(w_cur, key=lambda w: w.sort_key())[:4])
+                reason = (f"{a.pretty()} has likelihood 0 in every world where the trace so far can have happened "
+                          f"({where}), though the agent, not seeing nature's choices, still thinks it possible")
+            lik_fail = Failure(i, reason, "likelihood", _likelihood_details(model, a, list(w_cur)[:4]))
+        beliefs.append(b2)
+        trace_prob = sum(nw.values(), Fraction(0) if exact else 0.0)
+        w_cur = nw
+        total = sum(nw.values(), Fraction(0) if exact else 0.0)
+        worlds.append(Belief(frozenset(nw), {w: p / total for w, p in nw.items()}) if total else None)
+    main = engine or segmenter
+    assert main is not None
+    parse = _parse(main, trace, beliefs)
+    prog_fail = None
+    if parse.stop is not None:
+        a = trace[parse.stop]
+        prog_fail = Failure(parse.stop, f"the program does not allow {a.pretty()} here: it would "
+                                        f"{_or(parse.expected)}", "program" if engine is not None else "refinement",
+                            parse.decisions)
+    failures = [f for f in (prog_fail, belief_fail, lik_fail) if f is not None]
+    failure = min(failures, key=lambda f: f.index) if failures else None
+    n_ok = failure.index if failure else len(trace)
+    steps: list[ExplainStep] = []
+    for i in range(n_ok):
+        steps.append(ExplainStep(i, trace[i], beliefs[i + 1], worlds[i] if i < len(worlds) else None,
+                                 _noise(model, trace[i], beliefs[i])))
+    mapping = next((e.mapping for e in (engine, segmenter) if e is not None and e.mapping is not None), None)
+    ex = Explanation("impossible" if failure else "incomplete", trace, b0, steps,
+                     engine.program.path if engine is not None else None,
+                     mapping.path if mapping is not None else None,
+                     trace_prob if not failure else 0, failure)
+    if failure is None:
+        _verdict(ex, main, parse, beliefs[-1])
+    # the high-level reading
+    seg_engine = segmenter if segmenter is not None else (engine if engine is not None and engine.mapping else None)
+    if seg_engine is not None:
+        seg_parse = parse if seg_engine is main else _parse(seg_engine, trace[:n_ok], beliefs)
+        _segment(ex, seg_engine, seg_parse, trace[:n_ok], beliefs, n_ok)
+    return ex
+
+
+def _likelihood_details(model: Model, a: C.GroundAction, ws: list[World]) -> list[str]:
+    out = []
+    for w in ws:
+        if not model.poss(a, w):
+            out.append(f"in {', '.join(w.atom_list())}: {a.pretty()} is not possible")
+        else:
+            out.append(f"in {', '.join(w.atom_list())}: l({a.pretty()}) = {short(model.likelihood(a, w))}")
+    return out
+
+
+def _or(items: list[str]) -> str:
+    items = list(dict.fromkeys(items))
+    shown = items[:6]
+    more = f" (or {len(items) - 6} more)" if len(items) > 6 else ""
+    if len(shown) == 1:
+        return ("do " + shown[0] if shown[0] != "terminate" else "terminate") + more
+    return "do one of " + ", ".join(shown) + more
+
+
+def _verdict(ex: Explanation, engine: Engine, parse: _Parse, b: Belief) -> None:
+    last = parse.layers[-1]
+    nxt: list[str] = []
+    final = False
+    for cfg in last:
+        opts, blocked = engine.options(cfg, b)
+        for o in opts:
+            if o.final:
+                final = True
+            nxt.append(o.describe())
+        if not opts:
+            nxt.extend(f"nothing ({bl.reason})" for bl in blocked)
+    if final:
+        ex.status = "complete"
+    else:
+        ex.status = "incomplete"
+        ex.next_steps = list(dict.fromkeys(nxt))
+        ex.why = _decisions(engine, last, b)
+
+
+def _noise(model: Model, a: C.GroundAction, before: Belief) -> str | None:
+    """A step is noisy when its outcome is not the most likely one in the world the agent thought most
+    likely: a move that went off, a reading that disagrees with the most likely world."""
+    act = model.theory.actions[a.name]
+    if not act.nature_params:
+        return None
+    w = before.worlds()[0]
+    try:
+        nat = model.nature(act, model.agent_args(a), w)
+    except ModelError:
+        return None
+    if not nat:
+        return None
+    best = max(p for _, p in nat)
+    tops = [g for g, p in nat if p == best]
+    if a in tops:
+        return None
+    mine = next((p for g, p in nat if g == a), Fraction(0))
+    where = ", ".join(w.atom_list())
+    if not act.agent_params:
+        return (f"disagrees with the most likely world {where}, where {tops[0].pretty()} has likelihood "
+                f"{short(best)} and {a.pretty()} {short(mine)}")
+    return (f"went off: in the most likely world {where}, {tops[0].pretty()} has likelihood {short(best)} and "
+            f"{a.pretty()} {short(mine)}")
+
+
+def _segment(ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.GroundAction], beliefs: list[Belief],
+             n_ok: int) -> None:
+    """Read the high-level actions off the parse: the segmentations, whether they are unique, and
+    the first index that no refinement explains."""
+    intents = refinement_intents(engine)
+    layers = parse.layers
+    k = len(layers) - 1  # actions explained
+    if parse.stop is not None and parse.stop < n_ok:
+        a = trace[parse.stop]
+        ex.unexplained = Failure(parse.stop, f"no refinement explains {a.pretty()} here: the refinement would "
+                                             f"{_or(parse.expected)}", "refinement", parse.decisions)
+    # closing events after the last explained action (a refinement that ends before the next action)
+    end_events: dict[Config, set[str]] = {}
+    if k < len(beliefs):
+        for cfg in layers[k]:
+            opts, _ = engine.options(cfg, beliefs[k])
+            end_events[cfg] = {e.hl.pretty() for o in opts for e in o.events if e.kind == "end"}
+    # enumerate paths backwards
+    paths: list[list[Option]] = []
+
+    def back(i: int, cfg: Config, acc: list[Option]) -> None:
+        if len(paths) >= MAX_SEGMENTATIONS * 4:
+            return
+        if i == 0:
+            paths.append(list(reversed(acc)))
+            return
+        for prev, opt in layers[i][cfg]:
+            assert prev is not None and opt is not None
+            acc.append(opt)
+            back(i - 1, prev, acc)
+            acc.pop()
+
+    counts = _count_paths(layers)
+    ex.segmentations = 0
+    segsets: list[tuple[tuple[Segment, ...], Config]] = []
+    for cfg in layers[k]:
+        back_start = len(paths)
+        back(k, cfg, [])
+        for path in paths[back_start:]:
+            segs = _segments(path, end_events.get(cfg, set()), intents)
+            key = tuple((s.hl_action, s.start, s.end, s.complete) for s in segs)
+            if key not in [tuple((s.hl_action, s.start, s.end, s.complete) for s in ss) for ss, _ in segsets]:
+                segsets.append((tuple(segs), cfg))
+    ex.segmentations = len(segsets) if sum(counts[-1].values()) <= MAX_SEGMENTATIONS * 4 else sum(counts[-1].values())
+    if not segsets:
+        return
+    best = segsets[0][0]
+    ex.segments = list(best)
+    ex.alternatives = [list(s) for s, _ in segsets[1:MAX_SEGMENTATIONS]]
+    ex.hl_trace = [s.hl_action for s in best if s.complete]
+    for s in best:
+        for i in range(s.start, min(s.end, len(ex.steps))):
+            ex.steps[i].tag = s.hl_action
+    if engine.hl_model is not None:
+        s_h = engine.hl_initial()
+        ex.hl_initial = s_h
+        for seg in best:
+            if not seg.complete or s_h is None:
+                break
+            if not engine.hl_poss(seg.hl_action, s_h):
+                ex.notes.append(f"{seg.hl_action.pretty()} is not possible at the high level in "
+                                f"{', '.join(s_h.atom_list()) or 'the initial state'}")
+            s_h = engine.hl_do(seg.hl_action, s_h)
+            ex.hl_states.append(s_h)
+
+
+def _count_paths(layers: list[dict[Config, list[tuple[Config | None, Option | None]]]]) -> list[dict[Config, int]]:
+    counts: list[dict[Config, int]] = [{c: 1 for c in layers[0]}]
+    for layer in layers[1:]:
+        prev = counts[-1]
+        counts.append({c: sum(prev.get(p, 0) for p, _ in backs if p is not None) for c, backs in layer.items()})
+    return counts
+
+
+def _segments(path: list[Option], closing: set[str], intents: dict[str, list[str]]) -> list[Segment]:
+    segs: list[Segment] = []
+    for i, o in enumerate(path):
+        for e in o.events:
+            if e.kind == "end" and segs and segs[-1].hl_action == e.hl and not segs[-1].complete:
+                segs[-1].complete = True
+                segs[-1].end = i
+            elif e.kind == "begin":
+                segs.append(Segment(e.hl, i, i, False, intents.get(e.hl.pretty(), [])))
+        if segs and not segs[-1].complete:
+            segs[-1].end = i + 1
+    if segs and not segs[-1].complete and segs[-1].hl_action.pretty() in closing:
+        segs[-1].complete = True
+    return segs

@@ -1,0 +1,205 @@
+"""The ``--json`` output: the same result values the terminal shows, as a documented, stable schema.
+
+Ground actions and atoms are written without spaces (``move(-1,0)``, ``Loc(3)``); with ``--exact``
+numbers are strings ``"p/q"``; an infinite expected value is ``null``.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Iterable, Sequence
+
+from . import core as C
+from .errors import Diagnostic
+from .numbers import to_json
+from .semantics.belief import Belief
+
+SCHEMA_VERSION = 1
+
+
+def dumps(obj: object) -> str:
+    return json.dumps(obj, indent=2, ensure_ascii=False)
+
+
+def belief_json(b: Belief) -> list[dict[str, object]]:
+    out = []
+    for w in b.worlds():
+        entry: dict[str, object] = {"world": w.atom_list()}
+        entry["probability"] = to_json(b.weights[w]) if b.weights is not None else None
+        out.append(entry)
+    return out
+
+
+def diagnostics_json(diags: Sequence[Diagnostic], files: Iterable[str]) -> dict[str, object]:
+    return {
+        "schema": SCHEMA_VERSION,
+        "files": list(files),
+        "errors": sum(1 for d in diags if d.is_error),
+        "warnings": sum(1 for d in diags if d.severity == "warning"),
+        "diagnostics": [d.to_json() for d in diags],
+    }
+
+
+def run_json(r: object) -> dict[str, object]:
+    from .semantics.sampling import Run
+
+    assert isinstance(r, Run)
+    steps = []
+    for st in r.steps:
+        s: dict[str, object] = {
+            "index": st.index,
+            "action": str(st.action),
+            "likelihood": to_json(st.likelihood),
+            "world": st.world.atom_list(),
+            "belief": belief_json(st.belief),
+        }
+        if st.tag is not None:
+            s["hl_action"] = str(st.tag)
+        steps.append(s)
+    out: dict[str, object] = {
+        "trace": [str(a) for a in r.trace],
+        "status": r.status,
+        "probability": to_json(r.probability),
+        "initial_world": r.initial_world.atom_list(),
+        "initial_belief": belief_json(r.initial_belief),
+        "steps": steps,
+    }
+    if r.reason:
+        out["reason"] = r.reason
+    if r.hl_initial is not None:
+        out["hl_trace"] = [str(a) for a in r.hl_trace()]
+        out["hl_final_state"] = r.hl_final.atom_list() if r.hl_final is not None else None
+    if r.notes:
+        out["notes"] = r.notes
+    return out
+
+
+def single_run_json(r: object, seed: int | None) -> dict[str, object]:
+    rj = run_json(r)
+    return {
+        "schema": SCHEMA_VERSION,
+        "runs": [rj],
+        "summary": {"runs": 1, "seed": seed, "terminated": int(rj["status"] == "terminated"),
+                    "stuck": int(rj["status"] == "stuck"), "limit": int(rj["status"] == "limit")},
+    }
+
+
+def samples_json(s: object, top: int) -> dict[str, object]:
+    from .semantics.sampling import SampleSummary
+
+    assert isinstance(s, SampleSummary)
+    n = s.runs
+    summary: dict[str, object] = {
+        "runs": n,
+        "seed": s.seed,
+        "terminated": s.status["terminated"],
+        "stuck": s.status["stuck"],
+        "limit": s.status["limit"],
+        "termination_rate": s.termination_rate,
+        "mean_length": s.mean_length(),
+        "length_distribution": {str(k): v / n for k, v in sorted(s.lengths.items())},
+        "traces": [{"trace": list(t), "runs": c, "frequency": c / n} for t, c in s.traces.most_common(top)],
+        "representation": s.representation,
+    }
+    if s.hl_traces:
+        summary["hl_traces"] = [{"trace": list(t), "runs": c, "frequency": c / n}
+                                for t, c in s.hl_traces.most_common(top)]
+    return {"schema": SCHEMA_VERSION, "runs": [], "summary": summary}
+
+
+def _val(v: object) -> object:
+    from .semantics.chain import Interval
+
+    if isinstance(v, Interval):
+        return {"min": to_json(v.min), "max": to_json(v.max)}
+    return to_json(v)  # type: ignore[arg-type]
+
+
+def analysis_json(an: object) -> dict[str, object]:
+    from .semantics.chain import Analysis
+
+    assert isinstance(an, Analysis)
+    out: dict[str, object] = {
+        "schema": SCHEMA_VERSION,
+        "representation": an.representation,
+        "exact": an.exact,
+        "states": an.states,
+        "transitions": an.transitions,
+        "termination_probability": _val(an.termination),
+        "stuck_probability": _val(an.stuck),
+        "expected_actions": _val(an.expected_actions),
+        "length_distribution": {str(k): to_json(v) for k, v in sorted(an.length_distribution.items())},
+        "length_tail": to_json(an.length_tail),
+        "traces": [{"trace": [str(a) for a in t.trace], "probability": to_json(t.probability), "status": t.status}
+                   for t in an.traces],
+        "bounded": an.bound_hit is not None,
+        "bound": an.bound_hit,
+        "unexplored_probability": _val(an.unexplored),
+    }
+    if an.hl_traces or an.hl_stats:
+        out["hl_traces"] = [{"trace": [str(a) for a in tr], "probability": to_json(p), "status": how}
+                            for tr, p, how in an.hl_traces]
+        out["hl_actions"] = [
+            {"hl_action": _compact(h.action), "executions": to_json(h.executions),
+             "expected_actions": to_json(h.expected_actions),
+             "length_distribution": {str(k): to_json(v) for k, v in sorted(h.distribution.items())},
+             "length_tail": to_json(h.tail)}
+            for h in an.hl_stats
+        ]
+    if an.notes:
+        out["notes"] = an.notes
+    if an.strategy_note:
+        out["strategy"] = "random"
+    return out
+
+
+def _compact(s: str) -> str:
+    return s.replace(", ", ",")
+
+
+def ground(a: C.GroundAction) -> str:
+    return str(a)
+
+
+def explanation_json(ex: object) -> dict[str, object]:
+    from .explain import Explanation
+
+    assert isinstance(ex, Explanation)
+
+    def fail(f: object) -> object:
+        if f is None:
+            return None
+        return {"index": f.index, "reason": f.reason, "kind": f.kind, "details": f.details}  # type: ignore[attr-defined]
+
+    return {
+        "schema": SCHEMA_VERSION,
+        "status": ex.status,
+        "program": ex.program,
+        "mapping": ex.mapping,
+        "trace": [str(a) for a in ex.trace],
+        "probability": to_json(ex.probability),
+        "initial_belief": belief_json(ex.initial_belief),
+        "steps": [
+            {
+                "index": st.index,
+                "action": str(st.action),
+                "belief": belief_json(st.belief),
+                "worlds": belief_json(st.worlds) if st.worlds is not None else None,
+                "noise": st.noise,
+                "hl_action": str(st.tag) if st.tag is not None else None,
+            }
+            for st in ex.steps
+        ],
+        "next": ex.next_steps,
+        "why": ex.why,
+        "hl_trace": [str(a) for a in ex.hl_trace],
+        "segments": [{"hl_action": str(s.hl_action), "start": s.start, "end": s.end, "complete": s.complete}
+                     for s in ex.segments],
+        "segmentations": ex.segmentations,
+        "alternatives": [[{"hl_action": str(s.hl_action), "start": s.start, "end": s.end, "complete": s.complete}
+                          for s in alt] for alt in ex.alternatives],
+        "failure": fail(ex.failure),
+        "unexplained": fail(ex.unexplained),
+        "hl_states": [w.atom_list() for w in ex.hl_states],
+        "notes": ex.notes,
+    }

@@ -1,0 +1,64 @@
+"""How dsctl writes numbers: exact rationals as ``p/q`` (JSON strings), floats with enough digits."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Union
+
+Num = Union[Fraction, float, int]
+
+
+def short(x: Num | None, digits: int = 4) -> str:
+    """For people: ``0.2727``, ``1``, ``3/11`` when exact and small, ``inf``."""
+    if x is None:
+        return "–"
+    if isinstance(x, float) and x == float("inf"):
+        return "∞"
+    if isinstance(x, Fraction):
+        if x.denominator == 1:
+            return str(x.numerator)
+        if x.denominator <= 10_000 and abs(x.numerator) <= 10_000_000:
+            return f"{x.numerator}/{x.denominator}"
+        return _g(float(x), digits)
+    if isinstance(x, int):
+        return str(x)
+    return _g(x, digits)
+
+
+def _g(x: float, digits: int) -> str:
+    if x == 0:
+        return "0"
+    if abs(x - round(x)) < 10 ** -(digits + 6) and abs(x) < 1e12:
+        return str(int(round(x)))
+    if 1e-4 <= abs(x) < 1e6:
+        s = f"{x:.{digits}f}".rstrip("0").rstrip(".")
+        if s in ("0", "-0"):
+            return f"{x:.{digits}g}"
+        return s
+    return f"{x:.{digits - 1}e}"
+
+
+def prob(x: Num, digits: int = 3) -> str:
+    """A probability in a table: ``.273``, ``1``, ``0``, ``<.001``."""
+    f = float(x)
+    if f == 1:
+        return "1"
+    if f == 0:
+        return "0"
+    if f < 10 ** -digits:
+        return f"<.{'0' * (digits - 1)}1"
+    s = f"{f:.{digits}f}"
+    return s[1:] if s.startswith("0") else s
+
+
+def to_json(x: Num | None) -> object:
+    """Exact numbers as ``"p/q"`` strings, floats as floats, infinity as None."""
+    if x is None:
+        return None
+    if isinstance(x, Fraction):
+        return str(x.numerator) if x.denominator == 1 else f"{x.numerator}/{x.denominator}"
+    if isinstance(x, float) and (x != x or x in (float("inf"), float("-inf"))):
+        return None
+    if isinstance(x, int):
+        return x
+    return float(x)

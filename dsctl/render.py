@@ -1,0 +1,488 @@
+"""Human output: the only module that imports rich. Results come in as values; this decides how a
+person sees them (tables, side-by-side traces, small bar charts)."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Iterable, Sequence
+
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from . import core as C
+from .errors import Diagnostic, format_diagnostic
+from .numbers import prob, short
+from .semantics.belief import Belief
+from .semantics.model import World, atom_str
+
+SEVERITY_STYLE = {"error": "bold red", "warning": "yellow", "note": "cyan"}
+
+
+def make_console(color: bool | None, width: int | None, stderr: bool = False) -> Console:
+    import os
+    import sys
+
+    stream = sys.stderr if stderr else sys.stdout
+    if width is None and not os.environ.get("COLUMNS") and not stream.isatty():
+        width = 100  # files and pipes get 100 columns, the width the output is laid out for
+    return Console(
+        stderr=stderr,
+        no_color=color is False,
+        force_terminal=True if color else None,
+        color_system="auto" if color is not False else None,
+        width=width,
+        highlight=False,
+        soft_wrap=False,
+    )
+
+
+# ---------------------------------------------------------------- diagnostics
+
+
+def diagnostics(console: Console, diags: Iterable[Diagnostic]) -> None:
+    for d in diags:
+        text = format_diagnostic(d)
+        first, _, rest = text.partition("\n")
+        line = Text(first)
+        tag = f"{d.severity}[{d.code}]"
+        i = first.find(tag)
+        if i >= 0:
+            line.stylize(SEVERITY_STYLE.get(d.severity, ""), i, i + len(tag))
+        console.print(line)
+        if rest:
+            console.print(Text(rest))
+
+
+def summary_line(diags: Sequence[Diagnostic], files: int) -> str:
+    e = sum(1 for d in diags if d.severity == "error")
+    w = sum(1 for d in diags if d.severity == "warning")
+    parts = [f"{files} file{'s' if files != 1 else ''} checked"]
+    parts.append(f"{e} error{'s' if e != 1 else ''}")
+    parts.append(f"{w} warning{'s' if w != 1 else ''}")
+    return ", ".join(parts)
+
+
+# ---------------------------------------------------------------- worlds and beliefs
+
+
+def world_labels(worlds: Sequence[World]) -> dict[World, str]:
+    """Short names for worlds shown together: only the atoms in which they differ."""
+    if not worlds:
+        return {}
+    common = frozenset.intersection(*[w.atoms for w in worlds]) if len(worlds) > 1 else frozenset()
+    out = {}
+    for w in worlds:
+        atoms = sorted(w.atoms - common, key=lambda a: (a[0], tuple(str(x) for x in a[1])))
+        if not atoms:
+            out[w] = "{" + ", ".join(atom_str(a, compact=True) for a in sorted(w.atoms)) + "}" if w.atoms else "{}"
+        else:
+            out[w] = ", ".join(atom_str(a, compact=True) for a in _ordered(atoms))
+    return out
+
+
+def _ordered(atoms: list[tuple[str, tuple[object, ...]]]) -> list[tuple[str, tuple[object, ...]]]:
+    def key(a: tuple[str, tuple[object, ...]]) -> tuple[object, ...]:
+        return (a[0],) + tuple((0, v) if isinstance(v, (int, Fraction)) else (1, str(v)) for v in a[1])
+
+    return sorted(atoms, key=key)
+
+
+def world_str(w: World) -> str:
+    atoms = w.atom_list()
+    return ", ".join(atoms) if atoms else "{} (no atom true)"
+
+
+def belief_inline(b: Belief, limit: int = 3, labels: dict[World, str] | None = None) -> str:
+    """The most likely worlds with their degrees of belief: ``Loc(2) .60  Loc(3) .27  +2``."""
+    ws = b.worlds()
+    labels = labels or world_labels(ws)
+    parts = []
+    for w in ws[:limit]:
+        if b.weights is None:
+            parts.append(labels[w])
+        else:
+            parts.append(f"{labels[w]} {prob(b.weights[w], 2)}")
+    if len(ws) > limit:
+        parts.append(f"+{len(ws) - limit}")
+    return "  ".join(parts)
+
+
+def belief_table(b: Belief, title: str | None = None) -> Table:
+    t = Table(title=title, show_header=True, header_style="bold", box=None, pad_edge=False)
+    t.add_column("world")
+    t.add_column("belief", justify="right")
+    t.add_column("")
+    labels = world_labels(b.worlds())
+    for w in b.worlds():
+        p = b.weights[w] if b.weights is not None else None
+        t.add_row(labels[w], short(p) if p is not None else "possible", bar(float(p), 20) if p is not None else "")
+    return t
+
+
+def bar(x: float, width: int) -> str:
+    """A horizontal bar of ``x`` (0..1) in eighths of a character."""
+    x = max(0.0, min(1.0, x))
+    eighths = int(round(x * width * 8))
+    full, part = divmod(eighths, 8)
+    s = "█" * full + ("" if part == 0 else " ▏▎▍▌▋▊▉"[part])
+    return s
+
+
+def distribution_chart(console: Console, dist: dict[int, object], tail: object = 0, *, label: str = "actions",
+                       max_rows: int = 24) -> None:
+    """Run lengths as a small bar chart: the most likely lengths, in order of length."""
+    if not dist:
+        console.print("  (no run ended within the bound)")
+        return
+    items = sorted(dist.items())
+    total = [float(v) for _, v in items]  # type: ignore[arg-type]
+    if len(items) > max_rows:
+        keep = sorted(sorted(range(len(items)), key=lambda i: -total[i])[:max_rows])
+        shown = [items[i] for i in keep]
+    else:
+        shown = items
+    top = max(float(v) for _, v in shown)  # type: ignore[arg-type]
+    t = Table(box=None, show_header=False, pad_edge=False)
+    t.add_column(justify="right")
+    t.add_column()
+    t.add_column(justify="right")
+    for n, v in shown:
+        f = float(v)  # type: ignore[arg-type]
+        t.add_row(str(n), bar(f / top if top else 0, 30), f"{100 * f:.2f}%" if f >= 1e-4 else f"{f:.1e}")
+    console.print(t)
+    hidden = sum(float(v) for n, v in items if (n, v) not in shown)  # type: ignore[arg-type]
+    notes = []
+    if hidden > 0:
+        notes.append(f"{hidden:.2e} on {len(items) - len(shown)} other lengths")
+    if float(tail) > 0:  # type: ignore[arg-type]
+        notes.append(f"{float(tail):.2e} beyond the last length computed")  # type: ignore[arg-type]
+    if notes:
+        console.print("  (" + "; ".join(notes) + ")", style="dim")
+
+
+def trace_str(trace: Sequence[C.GroundAction], pretty: bool = True) -> str:
+    return ", ".join(a.pretty() if pretty else str(a) for a in trace)
+
+
+# ---------------------------------------------------------------- z_h beside z_l
+
+ZH_WIDTH = 22
+
+
+def zh_cells(segments: Sequence[tuple[C.GroundAction | None, int, int, list[str], str | None]], n: int,
+             width: int = ZH_WIDTH) -> list[Text]:
+    """The z_h column for ``n`` low-level rows: each high-level action on the first row of its segment,
+    what it runs until on the rows below (wrapped to the column), and the state it leads to last."""
+    import textwrap
+
+    cells = [Text("") for _ in range(n)]
+    for hl, a, b, intent, after in segments:
+        if a >= n:
+            continue
+        cells[a] = Text(hl.pretty() if hl is not None else "(none)", style="bold")
+        lines: list[str] = []
+        for it in intent:
+            lines.extend(textwrap.wrap(it, width - 1))
+        room = b - a - 1 - (1 if after else 0)
+        if len(lines) > room and room > 0:
+            lines = lines[:room]
+            lines[-1] = lines[-1][: width - 2] + "…"
+        elif room <= 0:
+            lines = []
+        for k, line in enumerate(lines):
+            cells[a + 1 + k] = Text(" " + line, style="dim")
+        if after and b - a >= 2:
+            cells[b - 1] = Text(" ⇒ " + after, style="dim")
+    return cells
+
+
+# ---------------------------------------------------------------- runs
+
+
+def _segments_of_run(steps: Sequence[object]) -> list[tuple[C.GroundAction | None, int, int]]:
+    """Consecutive steps with the same refinement, split where a high-level action begins."""
+    out: list[tuple[C.GroundAction | None, int, int]] = []
+    for i, st in enumerate(steps):
+        begins = any(e.kind == "begin" for e in st.events)  # type: ignore[attr-defined]
+        tag = st.tag  # type: ignore[attr-defined]
+        if not out or begins or out[-1][0] != tag:
+            out.append((tag, i, i + 1))
+        else:
+            out[-1] = (out[-1][0], out[-1][1], i + 1)
+    return out
+
+
+def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = None, show_world: bool = True,
+        seed: int | None = None, given_world: bool = False) -> None:
+    """One sampled run: the trace with the belief after each action, the high-level actions beside
+    the low-level segments that refine them, and how the run ended."""
+    from .semantics.sampling import Run
+
+    assert isinstance(r, Run)
+    hl = r.hl_initial is not None
+    how = "given" if given_world else (f"drawn from the initial belief, seed {seed}" if seed is not None
+                                       else "drawn from the initial belief")
+    console.print(Text.assemble(("true initial world  ", "bold"), world_str(r.initial_world), (f"  ({how})", "dim")))
+    console.print(Text.assemble(("initial belief      ", "bold"), belief_inline(r.initial_belief)))
+    if hl:
+        console.print(Text.assemble(("high-level state    ", "bold"), world_str(r.hl_initial)))  # type: ignore[arg-type]
+    t = Table(box=None, header_style="bold", pad_edge=False, show_edge=False)
+    if hl:
+        t.add_column("z_h", width=ZH_WIDTH, no_wrap=True)
+    t.add_column("#", justify="right")
+    t.add_column("z_l" if hl else "action", no_wrap=True)
+    if show_world:
+        t.add_column("true world", no_wrap=True)
+    t.add_column("belief after", no_wrap=True, overflow="ellipsis")
+    segs = _segments_of_run(r.steps) if hl else [(None, 0, len(r.steps))]
+    rows = []
+    for tag, a, b in segs:
+        after = _state_after(r, b - 1) if b > a and _ends_after(r, b - 1) else None
+        rows.append((tag, a, b, (intents or {}).get(tag.pretty(), []) if tag is not None else [],
+                     world_str(after) if after is not None else None))
+    zh = zh_cells(rows, len(r.steps)) if hl else []
+    ends = {b - 1 for _, _, b in segs}
+    for i, st in enumerate(r.steps):
+        row: list[object] = [zh[i]] if hl else []
+        row.append(str(i))
+        row.append(st.action.pretty())
+        if show_world:
+            row.append(world_str(st.world))
+        row.append(belief_inline(st.belief))
+        t.add_row(*row, end_section=hl and i in ends and i < len(r.steps) - 1)
+    console.print(t)
+    status = {"terminated": "[green]terminated[/]", "stuck": "[red]stuck[/]",
+              "limit": "[yellow]stopped at the action limit[/]"}[r.status]
+    n = len(r.steps)
+    console.print(f"{status} after {n} action{'s' if n != 1 else ''}; probability of this run {short(r.probability)}")
+    if r.reason:
+        console.print(f"  {r.reason}", style="red" if r.status == "stuck" else "")
+    if hl:
+        console.print(Text.assemble(("z_h = ", "bold"), "⟨" + trace_str(r.hl_trace()) + "⟩",
+                                    f"   ({len(r.hl_trace())} high-level, {n} low-level actions)"))
+        if r.hl_final is not None:
+            console.print(Text.assemble(("final high-level state  ", "bold"), world_str(r.hl_final)))
+    for note in r.notes:
+        console.print(f"note: {note}", style="yellow")
+
+
+def _ends_after(r: object, i: int) -> bool:
+    steps = r.steps  # type: ignore[attr-defined]
+    if i + 1 < len(steps):
+        return any(e.kind == "end" for e in steps[i + 1].events)
+    return any(e.kind == "end" for e in r.final_events)  # type: ignore[attr-defined]
+
+
+def _state_after(r: object, i: int) -> World | None:
+    steps = r.steps  # type: ignore[attr-defined]
+    if i + 1 < len(steps):
+        return steps[i + 1].hl_state
+    return r.hl_final  # type: ignore[attr-defined]
+
+
+def samples(console: Console, s: object, top: int = 5) -> None:
+    from .semantics.sampling import SampleSummary
+
+    assert isinstance(s, SampleSummary)
+    n = s.runs
+    st = s.status
+    pct = (lambda k: f"{100 * st[k] / n:.1f}%") if n else (lambda k: "–")
+    console.print(Text.assemble((f"{n} runs", "bold"), f" (seed {s.seed})" if s.seed is not None else "",
+                                f": terminated {st['terminated']} ({pct('terminated')}), stuck {st['stuck']} "
+                                f"({pct('stuck')}), action limit {st['limit']} ({pct('limit')})"))
+    if n:
+        lens = s.lengths
+        console.print(f"run length: mean {s.mean_length():.2f}, min {min(lens)}, max {max(lens)}")
+        distribution_chart(console, {k: v / n for k, v in lens.items()})
+    console.print(Text("most frequent traces", style="bold"))
+    t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
+    t.add_column("runs", justify="right")
+    t.add_column("share", justify="right")
+    t.add_column("trace", overflow="fold")
+    for tr, c in s.traces.most_common(top):
+        t.add_row(str(c), f"{100 * c / n:.1f}%", "⟨" + ", ".join(tr) + "⟩")
+    console.print(t)
+    if s.hl_traces:
+        console.print(Text("high-level traces", style="bold"))
+        t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
+        t.add_column("runs", justify="right")
+        t.add_column("share", justify="right")
+        t.add_column("z_h", overflow="fold")
+        for tr, c in s.hl_traces.most_common(top):
+            t.add_row(str(c), f"{100 * c / n:.1f}%", "⟨" + ", ".join(tr) + "⟩")
+        console.print(t)
+
+
+# ---------------------------------------------------------------- exact analysis
+
+
+def _value(v: object) -> str:
+    from .semantics.chain import Interval
+
+    if isinstance(v, Interval):
+        if v.min == v.max:
+            return f"{short(v.min)}  (the same for every strategy)"
+        return f"min {short(v.min)}, max {short(v.max)}  (over the agent's choices)"
+    if v is None:
+        return "∞ (some runs never end)"
+    return short(v)  # type: ignore[arg-type]
+
+
+def analysis(console: Console, an: object, program: str) -> None:
+    from .semantics.chain import Analysis
+
+    assert isinstance(an, Analysis)
+    rep = ("support abstraction (exact here: every condition depends only on which worlds are possible)"
+           if an.representation == "support" else "exact beliefs (weights kept: a condition compares degrees "
+                                                   "of belief)")
+    console.print(Text.assemble(("exact analysis of ", "bold"), program))
+    console.print(f"representation: {rep}")
+    console.print(f"states: {an.states}, transitions: {an.transitions}; numbers "
+                  f"{'exact (rationals)' if an.exact else 'in floating point'}")
+    if an.bound_hit:
+        console.print(f"[yellow]bound hit ({an.bound_hit}):[/] the numbers below cover only the runs within it; "
+                      f"probability of reaching unexplored states: {_value(an.unexplored)}")
+    t = Table(box=None, show_header=False, pad_edge=False)
+    t.add_column(style="bold")
+    t.add_column()
+    t.add_row("termination probability", _value(an.termination))
+    t.add_row("stuck probability", _value(an.stuck))
+    ex = an.expected_actions
+    t.add_row("expected number of actions", "unknown (bound hit)" if an.bound_hit and ex is None else _value(ex))
+    console.print(t)
+    for note in an.notes:
+        console.print(f"note: {note}", style="dim")
+    if an.strategy_note:
+        console.print(f"note: {an.strategy_note}", style="dim")
+    console.print(Text("run length (number of actions)", style="bold"))
+    distribution_chart(console, an.length_distribution, an.length_tail)
+    if an.hl_traces:
+        console.print(Text("high-level traces", style="bold"))
+        t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
+        t.add_column("probability", justify="right")
+        t.add_column("ends", justify="left")
+        t.add_column("z_h", overflow="fold")
+        for tr, p, how in an.hl_traces[:10]:
+            t.add_row(short(p), how, "⟨" + trace_str(tr) + "⟩")
+        console.print(t)
+    if an.hl_stats:
+        console.print(Text("low-level actions per high-level action", style="bold"))
+        for h in an.hl_stats:
+            console.print(f"  {h.action}: runs {short(h.executions)} time(s) per run, "
+                          f"{short(h.expected_actions)} low-level actions on average")
+            distribution_chart(console, h.distribution, h.tail, max_rows=8)
+    console.print(Text(f"most likely traces (of {len(an.traces)} shown, together {short(an.trace_mass)})",
+                       style="bold"))
+    t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
+    t.add_column("probability", justify="right")
+    t.add_column("length", justify="right")
+    t.add_column("trace", overflow="fold")
+    for tp in an.traces:
+        status = "" if tp.status == "terminated" else f" [{tp.status}]"
+        t.add_row(short(tp.probability), str(len(tp.trace)), "⟨" + trace_str(tp.trace) + "⟩" + status)
+    console.print(t)
+
+
+# ---------------------------------------------------------------- explanations
+
+
+def explanation(console: Console, ex: object, trace_name: str) -> None:
+    """A trace's verdict and why, z_h beside z_l with the belief after every step, and the noise."""
+    from .explain import Explanation
+
+    assert isinstance(ex, Explanation)
+    against = ex.program or "any sequence of refinements"
+    head = Text.assemble(("explaining ", "bold"), trace_name, (" against ", "bold"), against)
+    if ex.mapping:
+        head.append_text(Text.assemble((" through ", "bold"), ex.mapping))
+    console.print(head)
+    style = {"complete": "bold green", "incomplete": "bold yellow", "impossible": "bold red"}[ex.status]
+    n = len(ex.trace)
+    if ex.status == "complete":
+        console.print(Text.assemble(("verdict: complete", style), f" — all {n} actions are a whole run of the program"))
+    elif ex.status == "incomplete":
+        console.print(Text.assemble(("verdict: incomplete", style),
+                                    f" — the {n} actions are a valid beginning of a run, but the program would go on"))
+        console.print(f"  next it would: {', '.join(ex.next_steps) if ex.next_steps else 'nothing'}")
+        for w in ex.why:
+            console.print(f"  because {w}")
+    else:
+        f = ex.failure
+        assert f is not None
+        console.print(Text.assemble(("verdict: impossible", style), f" at step {f.index} ({ex.trace[f.index].pretty()})"))
+        console.print(f"  {f.reason}")
+        for d in f.details:
+            console.print(f"  because {d}" if f.kind in ("program", "refinement") else f"  {d}")
+    if ex.status != "impossible":
+        console.print(f"probability that nature makes exactly these choices: {short(ex.probability)}", style="dim")
+    hl = ex.mapping is not None and (ex.segments or ex.unexplained is not None)
+    ws = [st.worlds for st in ex.steps]
+    t = Table(box=None, header_style="bold", pad_edge=False, show_edge=False)
+    if hl:
+        t.add_column("z_h", width=ZH_WIDTH, no_wrap=True)
+    t.add_column("#", justify="right")
+    t.add_column("z_l", no_wrap=True)
+    t.add_column("actually", no_wrap=True)
+    t.add_column("belief after", no_wrap=True, overflow="ellipsis")
+    t.add_column("", no_wrap=True)
+    seg_of: dict[int, object] = {}
+    for s in ex.segments:
+        for i in range(s.start, s.end):
+            seg_of[i] = s
+    n = len(ex.steps)
+    rows = []
+    for k, s in enumerate(ex.segments):
+        after = ex.hl_states[k] if s.complete and k < len(ex.hl_states) else None
+        rows.append((s.hl_action, s.start, s.end, s.intent, world_str(after) if after is not None else None))
+    if ex.unexplained is not None and ex.unexplained.index < n:
+        rows.append((None, ex.unexplained.index, n, [], None))
+    zh = zh_cells(rows, n) if hl else []
+    if hl and ex.unexplained is not None and ex.unexplained.index < n:
+        zh[ex.unexplained.index] = Text("(unexplained)", style="red")
+    ends = {s.end - 1 for s in ex.segments}
+    noise_notes = []
+    for st in ex.steps:
+        row: list[object] = [zh[st.index]] if hl else []
+        row.append(str(st.index))
+        row.append(st.action.pretty())
+        w = ws[st.index]
+        row.append(_actually(w))
+        row.append(belief_inline(st.belief))
+        if st.noise:
+            noise_notes.append((st.index, st.action, st.noise))
+            row.append(Text(f"noise[{len(noise_notes)}]", style="magenta"))
+        else:
+            row.append("")
+        t.add_row(*row, end_section=bool(hl and st.index in ends and st.index < n - 1))
+    console.print(t)
+    for k, (i, a, note) in enumerate(noise_notes, 1):
+        console.print(Text(f"noise[{k}] step {i}, {a.pretty()}: {note}", style="magenta"))
+    if ex.mapping is not None:
+        z_h = "⟨" + trace_str(ex.hl_trace) + "⟩"
+        open_seg = [s for s in ex.segments if not s.complete]
+        extra = f" and {open_seg[-1].hl_action.pretty()} in progress" if open_seg else ""
+        console.print(Text.assemble(("z_h = ", "bold"), z_h, extra))
+        if ex.hl_states:
+            console.print(Text.assemble(("high-level state after z_h  ", "bold"), world_str(ex.hl_states[-1])))
+        if ex.segmentations > 1:
+            console.print(f"[yellow]ambiguous:[/] {ex.segmentations} segmentations explain the trace; the others:")
+            for alt in ex.alternatives:
+                console.print("  " + ", ".join(f"{s.hl_action.pretty()} [{s.start}:{s.end}]" for s in alt))
+        elif ex.segments:
+            console.print("the segmentation is unique", style="dim")
+        if ex.unexplained is not None:
+            console.print(Text.assemble(("unexplained from step ", "red"), str(ex.unexplained.index), ": ",
+                                        ex.unexplained.reason))
+            for d in ex.unexplained.details:
+                console.print(f"  because {d}")
+    for note in ex.notes:
+        console.print(f"note: {note}", style="yellow")
+
+
+def _actually(b: Belief | None) -> str:
+    if b is None:
+        return "–"
+    if len(b.support) == 1:
+        return world_str(next(iter(b.support)))
+    return belief_inline(b, limit=2)
