@@ -373,7 +373,7 @@ class Checker:
     def _unknown(self, name: str, span: S.Span | None, scope: Scope, th: C.TheoryDef, ctx: Ctx) -> None:
         cands = set(scope.names()) | set(th.constants) | set(th.fluents) | set(th.actions) | set(th.defs)
         hint = _did_you_mean(name, cands)
-        self.err("E200", f"unknown name '{name}'", span, hint=hint, context=(ctx.what,) if ctx.what else ())
+        self.err("E200", f"unknown name '{name}'", span, hint=hint, context=(f"in {ctx.what}",) if ctx.what else ())
 
     def _app(self, e: S.App, scope: Scope, th: C.TheoryDef, ctx: Ctx) -> tuple[C.Expr, Type]:
         name, args = e.name, e.args
@@ -395,7 +395,7 @@ class Checker:
             f = th.fluents[name]
             if ctx.rigid_only:
                 self.err("E208", f"'{name}' is a fluent, and a rigid definition cannot depend on the state", span,
-                         context=(ctx.what,))
+                         context=(f"in {ctx.what}",))
             elif not ctx.fluents:
                 self.err("E208", f"the fluent '{name}' cannot appear in {ctx.what}", span)
             cs = self._args(e, f.params, scope, th, ctx, f"the fluent {name}")
@@ -563,7 +563,7 @@ class Checker:
                     "initial state uncertain",
                     part.span,
                     hint="wrap the condition in Know(...), or compare B(...) with a threshold",
-                    context=(ctx.what,),
+                    context=(f"in {ctx.what}",),
                 )
         return c
 
@@ -607,7 +607,7 @@ class Checker:
             self.err("E204", f"'{name}' is a fluent, not an action: a test is written ?({name}(...))", span)
         else:
             self.err("E401", f"unknown {what} '{name}'", span, hint=_did_you_mean(name, cands),
-                     context=(ctx.what,))
+                     context=(f"in {ctx.what}",))
         return C.PNil(p.span)
 
     def condition_term(self, a: S.Expr, scope: Scope, th: C.TheoryDef, ctx: Ctx) -> C.Expr:
@@ -1067,9 +1067,19 @@ def _lint_theory(ck: Checker, th: C.TheoryDef) -> None:
                act.span, hint="add  l(a, u) <-> ...  or  l(A(x, y)) = ...")
 
 
+def oi_is_identity(th: C.TheoryDef) -> bool:
+    """No oi axiom, or the axiom  oi(a, a') <-> a = a'."""
+    ax = th.oi
+    if ax is None:
+        return True
+    body = ax.body
+    return (isinstance(body, C.Cmp) and body.op == "=" and not ax.outer
+            and {getattr(body.left, "var", None), getattr(body.right, "var", None)} == {ax.action_var, ax.value_var})
+
+
 def theory_is_deterministic(th: C.TheoryDef) -> bool:
-    """No nature's parameters, no oi axiom, one initial world: there, knowledge is truth."""
-    if th.has_nature or th.oi is not None:
+    """No nature's parameters, oi the identity, one initial world: there, knowledge is truth."""
+    if th.has_nature or not oi_is_identity(th):
         return False
     if th.initial_kind == "known":
         return True
@@ -1129,6 +1139,10 @@ def check_mapping(tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
                   ) -> tuple[C.MappingDef | None, list[Diagnostic]]:
     """Check a .map file: every high-level fluent and action mapped, with matching parameters."""
     ck = Checker(tree.path)
+    if not theory_is_deterministic(high):
+        where = next((d.span for d in tree.directives if d.kind == "high"), _end_span(tree))
+        ck.err("E504", f"the high-level theory {high.path} must be deterministic: no nature's parameters, oi the "
+               "identity, one initial world", where)
     fluents: dict[str, C.FluentMapEntry] = {}
     actions: dict[str, C.ActionMapEntry] = {}
     low_det = theory_is_deterministic(low)

@@ -197,8 +197,9 @@ def _load_program(program: Path, mapping: Path | None) -> Any:
                                       "Know-based) or the full weights.")
 @click.option("--max-actions", type=click.IntRange(0), default=None, metavar="N",
               help="Stop runs (and exploration) after N actions [sampling default: 1000].")
-@click.option("--max-states", type=click.IntRange(1), default=200_000, show_default=True, metavar="N",
-              help="Bound on the states --enumerate explores.")
+@click.option("--max-states", type=click.IntRange(1), default=None, metavar="N",
+              help="Bound on the states --enumerate explores [default: 200000 for the support abstraction, "
+                   "20000 for beliefs with weights].")
 @click.option("--top", type=click.IntRange(0), default=5, show_default=True, help="How many traces to list.")
 @click.option("--no-refine", is_flag=True, help="Run a high-level program on its own theory, without its mapping.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
@@ -206,7 +207,7 @@ def _load_program(program: Path, mapping: Path | None) -> Any:
 @guarded
 def run(state: State, program: Path, mapping: Path | None, seed: int | None, world: str | None,
         samples: int | None, choice: str, enum: bool, exact: bool, representation: str, max_actions: int | None,
-        max_states: int, top: int, no_refine: bool, as_json: bool) -> None:
+        max_states: int | None, top: int, no_refine: bool, as_json: bool) -> None:
     """Run PROGRAM: one sampled run by default, many with --samples, or all of them exactly with
     --enumerate.
 
@@ -227,7 +228,9 @@ def run(state: State, program: Path, mapping: Path | None, seed: int | None, wor
     if enum:
         from .semantics.chain import analyse, explore
 
-        chain = explore(engine, max_states=max_states, max_actions=max_actions)
+        bound = max_states or (200_000 if engine.rep.support_only else 20_000)
+        with _exploring(state, as_json) as tick:
+            chain = explore(engine, max_states=bound, max_actions=max_actions, progress=tick)
         an = analyse(chain, top=top)
         if as_json:
             click.echo(jsonout.dumps(jsonout.analysis_json(an)))
@@ -263,6 +266,34 @@ def _intents(engine: Any) -> dict[str, list[str]]:
     from .explain import refinement_intents
 
     return refinement_intents(engine)
+
+
+class _Exploring:
+    """A spinner with the number of states, for explorations that take a while (terminals only)."""
+
+    def __init__(self, state: State, quiet: bool):
+        self.live = None
+        if not quiet and sys.stderr.isatty():
+            from rich.progress import Progress, SpinnerColumn, TextColumn
+
+            self.live = Progress(SpinnerColumn(), TextColumn("exploring: {task.completed} states"),
+                                 console=state.err(), transient=True)
+
+    def __enter__(self) -> Callable[[int], None] | None:
+        if self.live is None:
+            return None
+        self.live.__enter__()
+        task = self.live.add_task("explore", total=None)
+        live = self.live
+        return lambda n: live.update(task, completed=n)
+
+    def __exit__(self, *a: object) -> None:
+        if self.live is not None:
+            self.live.__exit__(None, None, None)
+
+
+def _exploring(state: State, quiet: bool) -> _Exploring:
+    return _Exploring(state, quiet)
 
 
 class _NoProgress:
@@ -356,6 +387,50 @@ def explain_trace_cmd(state: State, trace: str, program: Path | None, mapping: P
         render.explanation(state.out(), ex, name)
 
 
+# ---------------------------------------------------------------- verify-mapping
+
+
+@main.command("verify-mapping", context_settings=CONTEXT)
+@click.argument("mapping", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--exact", is_flag=True, help="Exact rationals for beliefs with weights.")
+@click.option("--max-pairs", type=click.IntRange(1), default=20_000, show_default=True,
+              help="Bound on the pairs of high-level state and low-level belief explored.")
+@click.option("--max-depth", type=click.IntRange(0), default=None,
+              help="Bound on the length of the high-level traces explored.")
+@click.option("--max-states", type=click.IntRange(1), default=200_000, show_default=True,
+              help="Bound on the states explored for one refinement from one pair.")
+@click.option("--free-vars", type=click.Choice(["forall", "exists"]), default="forall", show_default=True,
+              help="How axioms read variables free on the right only (see explain trace --help).")
+@click.option("--json", "as_json", is_flag=True, help="Print the verdict and violations as JSON.")
+@click.pass_obj
+@guarded
+def verify_mapping_cmd(state: State, mapping: Path, exact: bool, max_pairs: int, max_depth: int | None,
+                       max_states: int, free_vars: str, as_json: bool) -> None:
+    """Prove or refute that MAPPING is a sound and complete abstraction of its low-level theory.
+
+    Explores the pairs of high-level state and low-level belief reachable by high-level actions and
+    their refinements, and checks for each ground high-level action A: the pair is m-isomorphic
+    (the initial pair too); soundness: a terminating run of m(A) implies Poss(A), and ends
+    m-isomorphic to do(A, s_h); completeness: if Poss(A), m(A) terminates with probability 1 and
+    never gets stuck, from every world the agent considers possible. Each violation comes with the
+    high-level trace and a low-level witness trace to replay with 'dsctl explain trace'.
+    Exit status 0 when sound and complete, 1 when not (or when the answer is only bounded), 2 for usage
+    errors.
+    """
+    from . import jsonout, render
+    from .loader import Loader
+    from .verify import verify_mapping
+
+    m = Loader(free_vars=free_vars).mapping(mapping)
+    v = verify_mapping(m, exact=exact, max_pairs=max_pairs, max_depth=max_depth, max_states=max_states)
+    if as_json:
+        click.echo(jsonout.dumps(jsonout.verification_json(v)))
+    else:
+        render.verification(state.out(), v)
+    if not v.ok:
+        raise SystemExit(1)
+
+
 # ---------------------------------------------------------------- export
 
 
@@ -370,7 +445,8 @@ def explain_trace_cmd(state: State, trace: str, program: Path | None, mapping: P
 @click.option("--exact", is_flag=True, help="Write probabilities as exact fractions.")
 @click.option("--representation", type=click.Choice(["auto", "support", "beliefs"]), default="auto",
               show_default=True)
-@click.option("--max-states", type=click.IntRange(1), default=200_000, show_default=True)
+@click.option("--max-states", type=click.IntRange(1), default=200_000, show_default=True,
+              help="Bound on the states explored; states beyond it are labelled \"unexplored\".")
 @click.pass_obj
 @guarded
 def export(state: State, program: Path, fmt: str, output: Path | None, mapping: Path | None, exact: bool,

@@ -132,7 +132,7 @@ def format_diagnostic(d: Diagnostic, display_path: str | None = None) -> str:
     else:
         out.append(f"{d.severity}[{d.code}]: {d.message}")
     for c in d.context:
-        out.append(f"     = while {c}")
+        out.append(f"     = {c}")
     for n in d.notes:
         out.append(f"     = note: {n}")
     if d.hint:

@@ -12,7 +12,7 @@ from . import core as C
 from .errors import SOURCES, ModelError
 from .numbers import prob, short
 from .semantics.belief import Belief, View
-from .semantics.engine import Engine
+from .semantics.engine import Engine, with_step
 from .semantics.model import Model, World
 from .semantics.program import Config, Decision, Option
 
@@ -256,12 +256,15 @@ def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segment
     for i, a in enumerate(trace):
         # where the trace can have happened: the exact actions (nature's choices included) in each world
         nw: dict[World, Num] = {}
-        for w, p in w_cur.items():
-            if model.poss(a, w):
-                q = model.likelihood(a, w)
-                if q:
-                    w2 = model.do(a, w)
-                    nw[w2] = nw.get(w2, 0) + p * (q if exact else float(q))
+        try:
+            for w, p in w_cur.items():
+                if model.poss(a, w):
+                    q = model.likelihood(a, w)
+                    if q:
+                        w2 = model.do(a, w)
+                        nw[w2] = nw.get(w2, 0) + p * (q if exact else float(q))
+        except ModelError as exc:
+            raise with_step(exc, i, a.pretty(), of="trace") from None
         b = beliefs[-1]
         try:
             b2 = b.progress(model, a)
@@ -271,7 +274,7 @@ def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segment
                                          "world the agent considers possible", "belief",
                                       [f"the agent considered possible: {', '.join(_world_weight(b, w) for w in b.worlds()[:6])}"])
                 break
-            raise
+            raise with_step(exc, i, a.pretty(), of="trace") from None
         if not nw and lik_fail is None:
             support_zero = all(not model.poss(a, s) or model.likelihood(a, s) == 0 for s in b.support)
             if support_zero:

@@ -7,7 +7,9 @@ true initial world), ``chain.term`` and ``chain.stuck`` are absorbing, and so ar
 a choice, so absorbing states get a self-loop without reward. Labels: "terminated", "stuck",
 "unexplored"; the reward structure "actions" gives 1 to each choice that performs an action (the
 rewards of ``Chain.mdp``). Probabilities are written exactly: fractions as ``p/q``, floats with
-``repr`` (which reads back as the same double).
+``repr`` (which reads back as the same double); outcomes of a choice that share a successor (nature's
+instances often do) are merged, a float sum rounded once. Storm keeps DRN's state numbers; from PRISM
+it numbers the reachable states itself (the variable ``s`` is the chain's number).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from typing import TYPE_CHECKING, Union
 if TYPE_CHECKING:  # pragma: no cover
     from .semantics.chain import Chain
     from .semantics.markov import MDP
+    from .semantics.program import Config
 
 Num = Union[Fraction, float, int]
 
@@ -55,7 +58,7 @@ def _add(a: Num, b: Num) -> Num:
     return a + b
 
 
-def _merge(succ: list[tuple[int, Num]]) -> list[tuple[int, Num]]:
+def _merge(succ: list[tuple[int, Num]], where: str) -> list[tuple[int, Num]]:
     """Outcomes with the same successor summed (nature's instances often share one), sorted by
     successor, zero probabilities dropped."""
     acc: dict[int, Num] = {}
@@ -63,6 +66,8 @@ def _merge(succ: list[tuple[int, Num]]) -> list[tuple[int, Num]]:
         if not p:
             continue
         acc[t] = _add(acc[t], p) if t in acc else p
+    if not acc:
+        raise ValueError(f"{where} has no outcome of positive probability")
     return sorted(acc.items())
 
 
@@ -126,7 +131,8 @@ def _from_chain(chain: Chain) -> _Model:
                 note = "stuck" if tr.option.action is None else f"{tr.option.describe()} (not possible)"
             else:
                 note = tr.option.describe()
-            out.append(_Choice(_merge([(t, p) for t, p, _ in tr.outcomes]), 1 if acts else 0, note))
+            out.append(_Choice(_merge([(t, p) for t, p, _ in tr.outcomes], f"state {s}: {note}"), 1 if acts else 0,
+                               note))
         choices.append(out)
     labels = {"terminated": {chain.term}, "stuck": {chain.stuck}, "unexplored": set(chain.frontier)}
     return _Model(choices, labels, 0, _chain_title(chain))
@@ -155,12 +161,18 @@ def _from_mdp(mdp: MDP, labels: dict[str, set[int]] | None, init: int) -> _Model
         if not chs:
             choices.append([_Choice([(s, 1)], 0, "absorbing")])
             continue
-        choices.append([_Choice(_merge(list(succ)), r, f"choice {k}") for k, (succ, r) in enumerate(chs)])
+        choices.append([_Choice(_merge(list(succ), f"state {s}, choice {k}"), r, f"choice {k}")
+                        for k, (succ, r) in enumerate(chs)])
     return _Model(choices, {k: set(v) for k, v in (labels or {}).items()}, init,
                   [f"a {'Markov chain' if mdp.deterministic else 'Markov decision process'} of {mdp.n} states"])
 
 
 # ---------------------------------------------------------------- PRISM
+
+
+def _label_order(labels: dict[str, set[int]]) -> list[str]:
+    """Ours first (terminated, stuck, unexplored), then the others by name."""
+    return sorted(labels, key=lambda k: (k not in LABELS, LABELS.index(k) if k in LABELS else 0, k))
 
 
 def _label_name(name: str) -> str:
@@ -183,7 +195,9 @@ def _prism(m: _Model) -> str:
             lab = act.get(ch.reward, "") if ch.reward else ""
             out.append(f"  [{lab}] s={s} -> {upd}; // {ch.note}")
     out += ["endmodule", ""]
-    for name in sorted(m.labels, key=lambda k: (k not in LABELS, LABELS.index(k) if k in LABELS else 0, k)):
+    for name in _label_order(m.labels):
+        if name == "init":
+            continue  # PRISM's own: the initial state
         states = sorted(m.labels[name])
         expr = " | ".join(f"s={i}" for i in states) if states else "false"
         out.append(f'label "{_label_name(name)}" = {expr};')
@@ -220,13 +234,15 @@ def _drn(m: _Model) -> str:
     det = m.deterministic
     by_state: dict[int, list[str]] = {}
     by_state.setdefault(m.init, []).append("init")
-    for name in sorted(m.labels, key=lambda k: (k not in LABELS, LABELS.index(k) if k in LABELS else 0, k)):
+    for name in _label_order(m.labels):
         if name == "init":
             continue
         for s in sorted(m.labels[name]):
             by_state.setdefault(s, []).append(_drn_label(name))
     out = [f"// {line}" for line in m.title]
     out.append(f"// {m.n} states, {m.n_choices} choices, {m.n_transitions} transitions")
+    if not any(ch.reward for c in m.choices for ch in c):
+        out.append(f'// no choice has a reward: Storm reads the reward model "{REWARD}" as empty and refuses it')
     unused = [k for k, v in m.labels.items() if not v]
     if unused:
         out.append(f"// labels without states, so not in the model: {', '.join(sorted(unused))}")
@@ -277,17 +293,27 @@ def _support(b: object, limit: int = 8) -> str:
     return "{" + ", ".join(shown) + "}"
 
 
-def _position(chain: Chain, cfg: object) -> str:
+def _position(chain: Chain, cfg: Config) -> str:
     mach = chain.engine.machine
     parts = []
     try:
         span = mach.where(cfg)
-    except (IndexError, KeyError, AttributeError):  # pragma: no cover - defensive
+        if span is None and cfg:
+            # a jump has no position of its own: the instruction it goes to has
+            ui, pc, _ = cfg[-1]
+            code = mach.units[ui].code
+            for _ in range(len(code)):
+                ins = code[pc]
+                span = getattr(ins, "span", None)
+                if span is not None or not hasattr(ins, "next") or type(ins).__name__ != "Jump":
+                    break
+                pc = ins.next
+    except (IndexError, KeyError, AttributeError, TypeError):  # pragma: no cover - defensive
         span = None
     if span is not None:
         parts.append(f"{Path(span.path).name}:{span.line}:{span.column}")
     else:
-        parts.append("at the end" if not cfg else f"pc {cfg[-1][1]}")  # type: ignore[index]
+        parts.append("at the end" if not cfg else f"pc {cfg[-1][1]}")
     try:
         tag = mach.tag(cfg)
     except (IndexError, KeyError, AttributeError):  # pragma: no cover - defensive

@@ -203,3 +203,29 @@ def explanation_json(ex: object) -> dict[str, object]:
         "hl_states": [w.atom_list() for w in ex.hl_states],
         "notes": ex.notes,
     }
+
+
+def verification_json(v: object) -> dict[str, object]:
+    from .verify import Verification
+
+    assert isinstance(v, Verification)
+    return {
+        "schema": SCHEMA_VERSION,
+        "mapping": v.mapping,
+        "sound": v.sound,
+        "complete": v.complete,
+        "bounded": v.bounded,
+        "bound": v.bound_reason,
+        "representation": v.representation,
+        "pairs": v.pairs,
+        "hl_actions": v.hl_actions,
+        "ll_states": v.ll_states,
+        "violations": [
+            {"kind": x.kind, "hl_trace": [str(a) for a in x.hl_trace], "ll_trace": [str(a) for a in x.ll_trace],
+             "message": x.message, "details": x.details,
+             "hl_action": str(x.hl_action) if x.hl_action is not None else None}
+            for x in v.violations
+        ],
+        "violations_not_listed": v.truncated,
+        "errors": [d.to_json() for d in v.errors],
+    }

@@ -28,8 +28,13 @@ def short(x: Num | None, digits: int = 4) -> str:
 def _g(x: float, digits: int) -> str:
     if x == 0:
         return "0"
-    if abs(x - round(x)) < 10 ** -(digits + 6) and abs(x) < 1e12:
-        return str(int(round(x)))
+    near = round(x)
+    gap = x - near
+    if near != 0 and abs(gap) < 1e-12 * abs(x) and abs(x) < 1e12:
+        return str(int(near))  # floating-point noise around a whole number
+    if near != 0 and abs(gap) < 10 ** -digits:
+        # close to a whole number but not equal to it: say how close, e.g. 1 - 2.2e-11
+        return f"{int(near)} {'+' if gap > 0 else '-'} {abs(gap):.1e}"
     if 1e-4 <= abs(x) < 1e6:
         s = f"{x:.{digits}f}".rstrip("0").rstrip(".")
         if s in ("0", "-0"):

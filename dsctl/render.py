@@ -137,11 +137,10 @@ def distribution_chart(console: Console, dist: dict[int, object], tail: object =
         return
     items = sorted(dist.items())
     total = [float(v) for _, v in items]  # type: ignore[arg-type]
-    if len(items) > max_rows:
-        keep = sorted(sorted(range(len(items)), key=lambda i: -total[i])[:max_rows])
-        shown = [items[i] for i in keep]
-    else:
-        shown = items
+    # the most likely lengths, as many as fit, and none below 0.05% unless that leaves nothing
+    order = sorted(range(len(items)), key=lambda i: -total[i])
+    keep = [i for i in order[:max_rows] if total[i] >= 5e-4] or order[:max_rows]
+    shown = [items[i] for i in sorted(keep)]
     top = max(float(v) for _, v in shown)  # type: ignore[arg-type]
     t = Table(box=None, show_header=False, pad_edge=False)
     t.add_column(justify="right")
@@ -330,7 +329,7 @@ def _value(v: object) -> str:
 
 
 def analysis(console: Console, an: object, program: str) -> None:
-    from .semantics.chain import Analysis
+    from .semantics.chain import Analysis, Interval
 
     assert isinstance(an, Analysis)
     rep = ("support abstraction (exact here: every condition depends only on which worlds are possible)"
@@ -346,8 +345,15 @@ def analysis(console: Console, an: object, program: str) -> None:
     t = Table(box=None, show_header=False, pad_edge=False)
     t.add_column(style="bold")
     t.add_column()
-    t.add_row("termination probability", _value(an.termination))
-    t.add_row("stuck probability", _value(an.stuck))
+    if an.bound_hit and not isinstance(an.unexplored, Interval):
+        hi = lambda v: v + an.unexplored  # noqa: E731 - the unexplored runs may still end either way
+        t.add_row("termination probability", f"at least {_value(an.termination)}, at most "
+                  f"{_value(hi(an.termination))}" if not isinstance(an.termination, Interval) else _value(an.termination))
+        t.add_row("stuck probability", f"at least {_value(an.stuck)}, at most {_value(hi(an.stuck))}"
+                  if not isinstance(an.stuck, Interval) else _value(an.stuck))
+    else:
+        t.add_row("termination probability", _value(an.termination))
+        t.add_row("stuck probability", _value(an.stuck))
     ex = an.expected_actions
     t.add_row("expected number of actions", "unknown (bound hit)" if an.bound_hit and ex is None else _value(ex))
     console.print(t)
@@ -380,7 +386,7 @@ def analysis(console: Console, an: object, program: str) -> None:
     t.add_column("trace", overflow="fold")
     for tp in an.traces:
         status = "" if tp.status == "terminated" else f" [{tp.status}]"
-        t.add_row(short(tp.probability), str(len(tp.trace)), "⟨" + trace_str(tp.trace) + "⟩" + status)
+        t.add_row(short(tp.probability), str(len(tp.trace)), "⟨" + trace_str(tp.trace, pretty=False) + "⟩" + status)
     console.print(t)
 
 
@@ -486,3 +492,43 @@ def _actually(b: Belief | None) -> str:
     if len(b.support) == 1:
         return world_str(next(iter(b.support)))
     return belief_inline(b, limit=2)
+
+
+# ---------------------------------------------------------------- verification
+
+
+def verification(console: Console, v: object) -> None:
+    from .verify import Verification
+
+    assert isinstance(v, Verification)
+
+    def word(x: bool | None) -> Text:
+        if x is None:
+            return Text("bounded (no violation within the bound)", style="yellow")
+        return Text("yes", style="bold green") if x else Text("no", style="bold red")
+
+    console.print(Text.assemble(("verify-mapping ", "bold"), v.mapping))
+    console.print(Text.assemble(("sound: ", "bold"), word(v.sound), ("   complete: ", "bold"), word(v.complete)))
+    rep = ("support abstraction (exact: the refinements' conditions are Know-based)" if v.representation == "support"
+           else "beliefs with weights")
+    console.print(f"explored {v.pairs} pair{'s' if v.pairs != 1 else ''} of high-level state and low-level belief, "
+                  f"{v.hl_actions} ground high-level action{'s' if v.hl_actions != 1 else ''}, {v.ll_states} low-level "
+                  f"states in their refinements; {rep}")
+    if v.errors:
+        console.print("[bold red]the exploration stopped: the theories break a rule of the semantics[/]")
+        diagnostics(console, v.errors)
+    elif v.bounded:
+        console.print(f"[yellow]the answer is bounded[/] ({v.bound_reason}): pairs beyond it were not explored")
+    if not v.violations:
+        return
+    console.print(Text(f"{len(v.violations) + v.truncated} violation{'s' if len(v.violations) + v.truncated != 1 else ''}",
+                       style="bold red"))
+    for k, x in enumerate(v.violations, 1):
+        console.print(Text.assemble((f"[{k}] {x.kind}", "bold red"), ": ", x.message))
+        for d in x.details:
+            console.print(f"    {d}")
+        console.print(f"    high-level trace: ⟨{trace_str(x.hl_trace)}⟩")
+        console.print(f"    low-level witness: ⟨{trace_str(x.ll_trace)}⟩" if x.ll_trace else
+                      "    low-level witness: ⟨⟩ (the initial belief)")
+    if v.truncated:
+        console.print(f"… and {v.truncated} more (see --json)", style="dim")

@@ -1,9 +1,9 @@
 """The printer of ``dsctl show``: what it prints parses back to the same tree.
 
-  (1) every domain file parses, prints, reparses to an equal tree, and printing is idempotent;
-  (2) a table of tricky expressions, programs and files round-trips (some with their exact output);
-  (3) random syntax trees (hypothesis) of expressions, programs, theories, program files, mappings
-      and traces round-trip.
+(1) every domain file parses, prints, reparses to an equal tree, and printing is idempotent;
+(2) a table of tricky expressions, programs and files round-trips (some with their exact output);
+(3) random syntax trees (hypothesis) of expressions, programs, theories, program files, mappings
+    and traces round-trip.
 """
 
 from __future__ import annotations
@@ -120,7 +120,10 @@ EXPRESSIONS = [
     ("a != b & a >= c", "a ≠ b ∧ a ≥ c"),
     ("if a then b elif c then d else e", "if a then b elif c then d else e"),
     ("if a then b else if c then d else e", "if a then b else if c then d else e"),
-    ("if (if a then b else c) then (if d then e else f) else g", "if (if a then b else c) then (if d then e else f) else g"),
+    (
+        "if (if a then b else c) then (if d then e else f) else g",
+        "if (if a then b else c) then (if d then e else f) else g",
+    ),
     ("1 + (if a then b else c) = 2", "1 + (if a then b else c) = 2"),
     ("Θ(if a then b else c, .1)", "Θ(if a then b else c, .1)"),
     ("B(F(x) : .5)", "B(F(x)) = .5"),
@@ -166,13 +169,12 @@ FILES = [
         def c = 3; rigid g(u) := if u = 1 then .5 else 0;
         [a] loc(x) = y <-> a = m(y) | loc(x) = y & ~exists z (a = m(z));
         Poss(a) <-> true;  l(a, u) <-> u = 1;  oi(a, b) <-> a = b;
-        l(m(x, y)) = if x = y then .6 else .4;  □l(noop()) = 1;
+        l(m(x, y)) = (if x = y then .6 else .4);  □l(noop()) = 1;
         initially F & forall x (G(x, a) <-> x = 3);
         initially uniform { H(x) for x in 2..4 for y in {a, b}, G(1, b) for z in D, };
         initially { .7: H(3), 0.3: H(4) for x in P };""",
     ),
     ("bat", "initially {if a then .5 else .25: F};"),
-    ("bat", "Poss(m(a)) <-> true; [a] F;"),  # bad axioms are kept as formulas
     (
         "golog",
         """theory "robot.bat"; mapping "goto.map";
@@ -215,7 +217,16 @@ def test_tricky_program(source: str, printed: str | None) -> None:
 
 @pytest.mark.parametrize(("kind", "source"), FILES, ids=[f"{k}-{i}" for i, (k, _) in enumerate(FILES)])
 def test_tricky_file(kind: str, source: str) -> None:
-    roundtrip_file(parse_text(source, kind, PATH).tree, kind)  # type: ignore[arg-type]
+    roundtrip_file(parse_ok(source, kind), kind)
+
+
+def test_bad_axioms_are_printed_as_formulas() -> None:
+    source = "Poss(m(a)) <-> true; [a] F; x = 1;"
+    tree = parse_text(source, "bat", PATH).tree
+    assert tree is not None and all(isinstance(i, S.BadAxiom) for i in tree.items)  # type: ignore[union-attr]
+    text = format_file(tree)
+    assert parse_text(text, "bat", PATH).tree == tree
+    assert text == "Poss(m(a)) ≡ true;\n\nF;\n\nx = 1;\n"
 
 
 def test_numbers_without_text() -> None:
@@ -294,10 +305,9 @@ def expressions(max_leaves: int = 12) -> st.SearchStrategy:
     def extend(children: st.SearchStrategy) -> st.SearchStrategy:
         return st.one_of(
             st.builds(S.App, NAMES, _tuple_of(children, 0, 2)),
-            children.filter(lambda c: not _positive_literal(c)).map(S.Neg),
+            children.filter(lambda c: not _positive_literal(c)).map(S.Neg) | children.map(S.Not),
             st.builds(S.BinOp, st.sampled_from("+-*/"), children, children),
             st.builds(S.Compare, st.sampled_from(["=", "!=", "<", "<=", ">", ">="]), children, children),
-            children.map(S.Not),
             _flat(S.And, children),
             _flat(S.Or, children),
             st.builds(S.Implies, children, children),
@@ -323,8 +333,7 @@ def programs() -> st.SearchStrategy:
         return st.one_of(
             _flat(S.Seq, children),
             _flat(S.Choice, children),
-            children.map(S.Star),
-            st.builds(S.Pi, VARDECLS, children),
+            children.map(S.Star) | st.builds(S.Pi, VARDECLS, children),
             st.builds(S.If, _tuple_of(st.tuples(SMALL_EXPRS, children), 1, 2), st.none() | children),
             st.builds(S.While, SMALL_EXPRS, children),
         )
@@ -379,8 +388,14 @@ PROGS = programs()
 
 @st.composite
 def program_files(draw: st.DrawFn) -> S.ProgramFile:
-    directives = draw(_tuple_of(st.builds(S.Directive, st.sampled_from(["theory", "mapping"]), DIRECTIVE_TARGETS), 0, 2))
-    procs = draw(_tuple_of(st.builds(S.ProcDecl, NAMES, _tuple_of(st.builds(S.VarDecl, NAMES, st.none() | SORTS), 0, 2), PROGS), 0, 2))
+    directives = draw(
+        _tuple_of(st.builds(S.Directive, st.sampled_from(["theory", "mapping"]), DIRECTIVE_TARGETS), 0, 2)
+    )
+    procs = draw(
+        _tuple_of(
+            st.builds(S.ProcDecl, NAMES, _tuple_of(st.builds(S.VarDecl, NAMES, st.none() | SORTS), 0, 2), PROGS), 0, 2
+        )
+    )
     return S.ProgramFile(PATH, directives, procs, draw(st.none() | PROGS))
 
 

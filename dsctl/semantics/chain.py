@@ -47,6 +47,20 @@ class Chain:
     depth: list[int]
     exact: bool
     bound_hit: str | None = None
+    parents: list[tuple[int, C.GroundAction | None]] = field(default_factory=list)
+
+    def path_to(self, s: int) -> tuple[int, list[C.GroundAction]]:
+        """The start state a breadth-first path to ``s`` leaves from (its index among the starts), and
+        the shortest trace along it."""
+        acts: list[C.GroundAction] = []
+        while True:
+            prev, a = self.parents[s]
+            if prev == 0:
+                starts = [t for t, _, _ in self.trans[0][0].outcomes]
+                return starts.index(s), list(reversed(acts))
+            if a is not None:
+                acts.append(a)
+            s = prev
 
     @property
     def n_states(self) -> int:
@@ -88,22 +102,25 @@ class Chain:
 
 
 def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | None = None,
-            progress: Callable[[int], None] | None = None) -> Chain:
-    """Breadth-first exploration of (configuration, true world, belief) from the initial belief."""
+            progress: Callable[[int], None] | None = None,
+            starts: list[tuple[Config, World, Belief, Num]] | None = None) -> Chain:
+    """Breadth-first exploration of (configuration, true world, belief), from the initial belief (each
+    initial world with its weight as the true world) or from the given ``starts``."""
     exact = engine.exact
     one: Num = Fraction(1) if exact else 1.0
     states: list[tuple[Config, World, Belief] | None] = [None, None, None]
     trans: list[list[Transition]] = [[], [], []]
     depth = [0, 0, 0]
+    parents: list[tuple[int, C.GroundAction | None]] = [(0, None), (0, None), (0, None)]
     term, stuck = 1, 2
     index: dict[tuple[Config, World, object], int] = {}
     stuck_reasons: dict[int, str] = {}
     frontier: set[int] = set()
-    b0 = engine.initial_belief()
+    b0 = engine.initial_belief() if starts is None else None
     start_outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
     queue: deque[int] = deque()
 
-    def intern(cfg: Config, w: World, b: Belief, d: int) -> int:
+    def intern(cfg: Config, w: World, b: Belief, d: int, parent: int, a: C.GroundAction | None) -> int:
         key = (cfg, w, b.key())
         i = index.get(key)
         if i is None:
@@ -112,12 +129,15 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
             states.append((cfg, w, b))
             trans.append([])
             depth.append(d)
+            parents.append((parent, a))
             queue.append(i)
         return i
 
-    config0 = engine.machine.initial()
-    for w, p in engine.initial_worlds():
-        start_outcomes.append((intern(config0, w, b0, 0), p if exact else float(p), None))
+    if starts is None:
+        config0 = engine.machine.initial()
+        starts = [(config0, w, b0, p) for w, p in engine.initial_worlds()]
+    for cfg0, w, b, p in starts:
+        start_outcomes.append((intern(cfg0, w, b, 0, 0, None), p if exact else float(p), None))
     dummy = Option(True, None, (), (), (), None, None)
     trans[0] = [Transition(dummy, start_outcomes)]
     bound_hit = None
@@ -158,13 +178,13 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
                     b2 = engine.progress(b, a)
                 except ModelError as exc:
                     raise with_step(exc, depth[s], a.pretty()) from None
-                t = intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1)
+                t = intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1, s, a)
                 outcomes.append((t, p if exact else float(p), a))
             out.append(Transition(opt, outcomes))
         trans[s] = out
         if progress is not None and len(states) % 1000 == 0:
             progress(len(states))
-    return Chain(engine, states, trans, term, stuck, frontier, stuck_reasons, depth, exact, bound_hit)
+    return Chain(engine, states, trans, term, stuck, frontier, stuck_reasons, depth, exact, bound_hit, parents)
 
 
 # ---------------------------------------------------------------- analysis
@@ -476,7 +496,10 @@ def hl_statistics(chain: Chain, rnd: MDP, max_length: int) -> list[HLStat]:
                     d = begins.setdefault(ev.hl.pretty(), {})
                     d[s] = d.get(s, zero) + v * share
     stats = []
-    for name in sorted(count, key=lambda n: -float(count[n])):
+    first_seen = {name: i for i, name in enumerate(dict.fromkeys(
+        ev.hl.pretty() for s in sorted(visits, key=lambda s: chain.depth[s]) for tr in chain.trans[s]
+        for ev in tr.option.events if ev.kind == "begin"))}
+    for name in sorted(count, key=lambda n: first_seen.get(n, 1 << 30)):
         n_exec = count[name]
         exp = tagged.get(name, zero) / n_exec if n_exec else None
         dist, tail = _segment_lengths(chain, begins.get(name, {}), name, max_length)

@@ -131,8 +131,8 @@ class Engine:
         return self.model.world(atoms)
 
 
-def with_step(exc: ModelError, index: int, action: str | None = None) -> ModelError:
-    where = f"step {index}" + (f" ({action})" if action else "")
+def with_step(exc: ModelError, index: int, action: str | None = None, of: str = "run") -> ModelError:
+    where = f"at step {index} of the {of}" + (f", doing {action}" if action else "")
     return model_error_with(exc, where)
 
 

@@ -134,7 +134,7 @@ def sample_run(engine: Engine, rng: random.Random, *, world: World | None = None
             steps.append(Step(len(steps), a, opt.describe(), lik, opt.tag, opt.events, belief, w, s_h))
             config = opt.next
     except ModelError as exc:
-        if any("step " in c for d in exc.diagnostics for c in d.context):
+        if any(c.startswith("at step ") for d in exc.diagnostics for c in d.context):
             raise
         raise with_step(exc, len(steps)) from None
     return Run(world, b_init, steps, status, prob, reason, final_events, hl0, s_h, notes)
