@@ -331,13 +331,18 @@ def _likelihood_details(model: Model, a: C.GroundAction, ws: list[World]) -> lis
     return out
 
 
-def _or(items: list[str]) -> str:
+def _or(items: list[str], stop: str = "terminate") -> str:
+    """What a program would do instead: 'do move(1)', 'do one of sonar(), move(1)', 'terminate'."""
     items = list(dict.fromkeys(items))
-    shown = items[:6]
-    more = f" (or {len(items) - 6} more)" if len(items) > 6 else ""
-    if len(shown) == 1:
-        return ("do " + shown[0] if shown[0] != "terminate" else "terminate") + more
-    return "do one of " + ", ".join(shown) + more
+    acts = [i for i in items if i != "terminate"]
+    shown = acts[:6]
+    more = f" (or {len(acts) - 6} more)" if len(acts) > 6 else ""
+    parts = []
+    if shown:
+        parts.append(("do " if len(shown) == 1 else "do one of ") + ", ".join(shown) + more)
+    if len(acts) < len(items):
+        parts.append(stop)
+    return " or ".join(parts) if parts else "nothing"
 
 
 def _verdict(ex: Explanation, engine: Engine, parse: _Parse, b: Belief) -> None:
@@ -380,10 +385,9 @@ def _noise(model: Model, a: C.GroundAction, before: Belief) -> str | None:
     mine = next((p for g, p in nat if g == a), Fraction(0))
     where = ", ".join(w.atom_list())
     if not act.agent_params:
-        return (f"disagrees with the most likely world {where}, where {tops[0].pretty()} has likelihood "
-                f"{short(best)} and {a.pretty()} {short(mine)}")
-    return (f"went off: in the most likely world {where}, {tops[0].pretty()} has likelihood {short(best)} and "
-            f"{a.pretty()} {short(mine)}")
+        return (f"disagrees with the most likely world {where} (there {tops[0].pretty()}: {short(best)}, "
+                f"this one: {short(mine)})")
+    return f"went off (in the most likely world {where}: {tops[0].pretty()}: {short(best)}, this one: {short(mine)})"
 
 
 def _segment(ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.GroundAction], beliefs: list[Belief],
@@ -395,8 +399,9 @@ def _segment(ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.Groun
     k = len(layers) - 1  # actions explained
     if parse.stop is not None and parse.stop < n_ok:
         a = trace[parse.stop]
-        ex.unexplained = Failure(parse.stop, f"no refinement explains {a.pretty()} here: the refinement would "
-                                             f"{_or(parse.expected)}", "refinement", parse.decisions)
+        ex.unexplained = Failure(parse.stop, f"no refinement explains {a.pretty()} here: the refinements would "
+                                             f"{_or(parse.expected, 'end the high-level trace here')}",
+                                 "refinement", parse.decisions)
     # closing events after the last explained action (a refinement that ends before the next action)
     end_events: dict[Config, set[str]] = {}
     if k < len(beliefs):

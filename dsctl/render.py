@@ -49,9 +49,9 @@ def diagnostics(console: Console, diags: Iterable[Diagnostic]) -> None:
         i = first.find(tag)
         if i >= 0:
             line.stylize(SEVERITY_STYLE.get(d.severity, ""), i, i + len(tag))
-        console.print(line)
+        console.print(line, soft_wrap=True)  # one diagnostic line stays one line, for tools that read it
         if rest:
-            console.print(Text(rest))
+            console.print(Text(rest), soft_wrap=True)
 
 
 def summary_line(diags: Sequence[Diagnostic], files: int) -> str:
@@ -463,7 +463,7 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         t.add_row(*row, end_section=bool(hl and st.index in ends and st.index < n - 1))
     console.print(t)
     for k, (i, a, note) in enumerate(noise_notes, 1):
-        console.print(Text(f"noise[{k}] step {i}, {a.pretty()}: {note}", style="magenta"))
+        console.print(Text(f"noise[{k}] step {i} {a.pretty()}: {note}", style="magenta"))
     if ex.mapping is not None:
         z_h = "⟨" + trace_str(ex.hl_trace) + "⟩"
         open_seg = [s for s in ex.segments if not s.complete]

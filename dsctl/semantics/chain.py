@@ -150,14 +150,15 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
             frontier.add(s)
             bound_hit = bound_hit or f"--max-states {max_states}"
             continue
-        if max_actions is not None and depth[s] >= max_actions:
-            frontier.add(s)
-            bound_hit = bound_hit or f"--max-actions {max_actions}"
-            continue
         try:
             opts, blocked = engine.options(cfg, b)
         except ModelError as exc:
             raise with_step(exc, depth[s]) from None
+        if max_actions is not None and depth[s] >= max_actions and any(not o.final for o in opts):
+            # at the bound a run may still stop (that takes no action), but not act again
+            frontier.add(s)
+            bound_hit = bound_hit or f"--max-actions {max_actions}"
+            continue
         if not opts:
             stuck_reasons[s] = blocked[0].reason if blocked else "the program cannot continue"
             trans[s] = [Transition(dummy, [(stuck, one, None)])]

@@ -43,6 +43,14 @@ class MDP:
         return pre
 
 
+def absorb(mdp: MDP, states: set[int]) -> MDP:
+    """The same process with ``states`` made absorbing: once a target is reached, what follows it
+    does not matter."""
+    if not any(mdp.choices[s] for s in states):
+        return mdp
+    return MDP([[] if s in states else chs for s, chs in enumerate(mdp.choices)])
+
+
 def _zero(exact: bool) -> Number:
     return Fraction(0) if exact else 0.0
 
@@ -89,6 +97,7 @@ def must_reach_positive(mdp: MDP, targets: set[int]) -> set[int]:
 def almost_surely(mdp: MDP, targets: set[int], mode: str) -> set[int]:
     """States that reach ``targets`` with probability 1: under the best strategy (``max``), under
     every strategy (``min``), or in the chain (``dtmc``)."""
+    mdp = absorb(mdp, targets)
     if mode == "max":
         # Prob1E: greatest fixpoint of states with a choice staying in the set and reaching targets.
         u = set(range(mdp.n))
@@ -220,6 +229,7 @@ def reach(mdp: MDP, targets: set[int], mode: str = "dtmc", exact: bool = False,
           policy: list[int] | None = None) -> list[Number]:
     """The probability of eventually reaching ``targets`` from each state: in the chain (``dtmc``, or
     under a fixed ``policy``), or the ``min``/``max`` over the agent's strategies."""
+    mdp = absorb(mdp, targets)
     if mode in ("min", "max") and not mdp.deterministic:
         return _reach_opt(mdp, targets, mode, exact)
     pol = policy or [0] * mdp.n
@@ -227,6 +237,7 @@ def reach(mdp: MDP, targets: set[int], mode: str = "dtmc", exact: bool = False,
 
 
 def _reach_policy(mdp: MDP, targets: set[int], pol: Sequence[int], exact: bool) -> list[Number]:
+    mdp = absorb(mdp, targets)
     chain = MDP([[mdp.choices[s][pol[s]]] if mdp.choices[s] else [] for s in range(mdp.n)])
     pos = can_reach(chain, targets)
     one = almost_surely(chain, targets, "dtmc")
@@ -295,10 +306,10 @@ def _reach_opt(mdp: MDP, targets: set[int], mode: str, exact: bool) -> list[Numb
 
 def _reach_policy_fixed(mdp: MDP, targets: set[int], pol: Sequence[int], exact: bool, zero: set[int],
                         one: set[int]) -> list[Number]:
-    x = _reach_policy(mdp, targets | one, pol, exact)
-    for s in zero:
-        x[s] = _zero(exact)
-    return x
+    # the states of value 0 and 1 are settled: make them absorbing, so that the policy's system
+    # uses their values instead of what the policy would do there
+    fixed = absorb(mdp, zero | one)
+    return _reach_policy(fixed, targets | one, pol, exact)
 
 
 def _distances(mdp: MDP, targets: set[int]) -> dict[int, int]:
@@ -324,6 +335,7 @@ def expected_reward(mdp: MDP, absorbing: set[int], mode: str = "dtmc", exact: bo
                     ) -> list[Number]:
     """The expected total reward (number of actions) until an ``absorbing`` state: infinite where
     absorption is not certain (under the chain, the worst strategy for ``max``, the best for ``min``)."""
+    mdp = absorb(mdp, absorbing)
     if mode in ("min", "max") and not mdp.deterministic:
         return _reward_opt(mdp, absorbing, mode, exact)
     pol = [0] * mdp.n
