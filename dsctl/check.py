@@ -7,13 +7,13 @@ harmless, and goes on, so that one run of ``dsctl check`` shows everything that 
 from __future__ import annotations
 
 import difflib
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Iterable, Iterator
 
 from . import core as C
 from . import syntax as S
-from .errors import Diagnostic, error, warning
+from .errors import SOURCES, Diagnostic, error, warning
 
 RESERVED = {"Know", "B", "E", "Poss", "l", "oi", "abs", "min", "max"}
 BUILTINS = {"abs": (1, 1), "min": (2, 99), "max": (2, 99)}
@@ -208,6 +208,9 @@ class Checker:
         enums: dict[str, tuple[C.Sort, S.Span | None]] = {}
         ranges: list[C.Sort] = []
         kinds: set[str] = set()
+        if any(isinstance(x, C.Sort) and x.kind == "unknown" for x in (w[1] if isinstance(w, tuple) else w
+                                                                        for w, _ in uses)):
+            return  # an unknown sort was reported where it was named
         for w, sp in uses:
             s = w[1] if isinstance(w, tuple) else w
             if isinstance(s, C.Sort):
@@ -452,6 +455,8 @@ class Checker:
 
     def _check_arg(self, c: C.Expr, t: Type, sort: C.Sort, a: S.Expr, what: str, i: int) -> None:
         pos = f"argument {i + 1} of {what}"
+        if sort.kind == "unknown":
+            return
         if isinstance(t, VarT):
             self._cons.use(t.var, sort, a.span)
             return
@@ -720,7 +725,7 @@ def _sort_ref(ck: Checker, name: str, span: S.Span | None, th: C.TheoryDef) -> C
     s = th.sorts.get(name)
     if s is None:
         ck.err("E202", f"unknown sort '{name}'", span, hint=_did_you_mean(name, th.sorts))
-        return C.Sort(name, "enum", ())
+        return C.Sort(name, "unknown")  # reported once; uses of it are not checked further
     return s
 
 
@@ -806,7 +811,7 @@ def _report_free(ck: Checker, scope: Scope, th: C.TheoryDef, what: str, left: st
     out = []
     for name, v in scope.free.items():
         hint = f"bind it where it is used:  exists {name} (...)"
-        near = suggest(name, set(th.constants))
+        near = suggest(name, set(th.constants) | {"true", "false"})
         notes = ("free variables are quantified universally around the whole axiom, so its right-hand side "
                  f"must hold for every value of {name}",)
         ck.warn("W210", f"'{name}' is free on the right of {what} but not on its left ({left})", v.span,
@@ -916,6 +921,7 @@ def _ssa(ck: Checker, item: S.SuccessorStateAxiom, th: C.TheoryDef, first: dict[
                notes=(f"the first is at {first[f.name]}",))
         return
     first[f.name] = item.span
+    th.ssa_attempts.add(f.name)
     if len(target.args) != f.arity:
         ck.err("E205", f"the fluent {f.name} takes {f.arity} argument(s), got {len(target.args)}", head.span)
         return
@@ -978,7 +984,7 @@ def _likelihood_eq(ck: Checker, item: S.LikelihoodEquation, action: S.App, value
 def _initial(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
     inits = [i for i in tree.items if isinstance(i, S.Initially)]
     if not inits:
-        ck.err("E305", "the theory says nothing about the initial state", S.Span(tree.path, 1, 1, 1, 2),
+        ck.err("E305", "the theory says nothing about the initial state", SOURCES.end(tree.path),
                hint="add  initially <formula>;  (for a known state) or  initially uniform { ... };")
         return
     for extra in inits[1:]:
@@ -1059,7 +1065,7 @@ def _closed_world_parts(path: str, formula: S.Expr, scope: Scope, th: C.TheoryDe
 
 def _lint_theory(ck: Checker, th: C.TheoryDef) -> None:
     for f in th.fluents.values():
-        if f.name not in th.ssas:
+        if f.name not in th.ssas and f.name not in th.ssa_attempts:
             ck.warn("W213", f"the fluent {f.name} has no successor state axiom: no action changes it", f.span)
     if th.has_nature and th.likelihood is None and not th.likelihood_eqs:
         act = next(a for a in th.actions.values() if a.nature_params)
@@ -1095,7 +1101,7 @@ def check_program(tree: S.ProgramFile, th: C.TheoryDef, mapping: C.MappingDef | 
     ck = Checker(tree.path)
     deterministic = theory_is_deterministic(th)
     procs = _declare_procs(ck, tree.procs, th)
-    ctx = Ctx("a program condition", subjective=True, objective_ok=deterministic)
+    ctx = Ctx("the main program", subjective=True, objective_ok=deterministic)
     for pd in tree.procs:
         proc = procs.get(pd.name)
         if proc is None or proc.body is not None:
@@ -1104,7 +1110,7 @@ def check_program(tree: S.ProgramFile, th: C.TheoryDef, mapping: C.MappingDef | 
         proc.body = ck.program(pd.body, scope, th, procs, Ctx(f"the procedure {pd.name}", subjective=True,
                                                                objective_ok=deterministic))
     if tree.main is None:
-        ck.err("E403", "the file has no main program", S.Span(tree.path, 1, 1, 1, 2),
+        ck.err("E403", "the file has no main program", SOURCES.end(tree.path),
                hint="write the program after the procedures, e.g.  sonar(); approach(2)")
         main: C.Prog = C.PNil()
     else:
@@ -1122,8 +1128,8 @@ def _declare_procs(ck: Checker, decls: tuple[S.ProcDecl, ...], th: C.TheoryDef) 
             _declared_twice(ck, "the procedure", pd.name, pd.span, procs[pd.name].span)
             continue
         if pd.name in th.actions or pd.name in th.fluents:
-            ck.err("E201", f"the procedure {pd.name} has the name of a {'n action' if pd.name in th.actions else ' fluent'}"
-                   " of the theory", pd.span)
+            what = "an action" if pd.name in th.actions else "a fluent"
+            ck.err("E201", f"the procedure {pd.name} has the name of {what} of the theory", pd.span)
             continue
         params = tuple(ck.new_var(v, th, need_finite=False, what="parameter") for v in pd.params)
         if len({p.name for p in params}) != len(params):
@@ -1145,6 +1151,7 @@ def check_mapping(tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
                "identity, one initial world", where)
     fluents: dict[str, C.FluentMapEntry] = {}
     actions: dict[str, C.ActionMapEntry] = {}
+    attempted: set[str] = set()  # mapped, but wrongly (reported already)
     low_det = theory_is_deterministic(low)
     for fm in tree.fluents:
         hf = high.fluents.get(fm.name)
@@ -1161,6 +1168,7 @@ def check_mapping(tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
         if len(fm.params) != want:
             ck.err("E502", f"the high-level fluent {fm.name} has {want} parameter(s), the mapping gives "
                    f"{len(fm.params)}", fm.span)
+            attempted.add(fm.name)
             continue
         sorts = list(hf.params) + ([hf.result] if hf.result is not None else [])
         params = tuple(C.VarInfo(p.name, s, p.span) for p, s in zip(fm.params, sorts))
@@ -1184,6 +1192,7 @@ def check_mapping(tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
         if len(am.params) != len(ha.params):
             ck.err("E502", f"the high-level action {am.name} has {len(ha.params)} parameter(s), the mapping gives "
                    f"{len(am.params)}", am.span, notes=(f"declared as  {ha.signature()}",))
+            attempted.add(am.name)
             continue
         params = tuple(C.VarInfo(p.name, hp.sort, p.span) for p, hp in zip(am.params, ha.params))
         scope = Scope({p.name: p for p in params})
@@ -1191,12 +1200,12 @@ def check_mapping(tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
                                                           objective_ok=low_det))
         actions[am.name] = C.ActionMapEntry(ha, params, prog, am.span)
     for name, hf in high.fluents.items():
-        if name not in fluents:
-            ck.err("E500", f"the high-level fluent {name} is not mapped", _end_span(tree),
+        if name not in fluents and name not in attempted:
+            ck.err("E500", f"the high-level fluent {name} is not mapped", SOURCES.end(tree.path),
                    hint=f"add  fluent {name}({', '.join('x' + str(i + 1) for i in range(hf.arity))}) |-> <formula>;")
-    for name, ha in high.actions.items():
-        if name not in actions:
-            ck.err("E501", f"the high-level action {name} is not mapped", _end_span(tree),
+    for name in high.actions:
+        if name not in actions and name not in attempted:
+            ck.err("E501", f"the high-level action {name} is not mapped", SOURCES.end(tree.path),
                    hint=f"add  action {name}(...) |-> <program>")
     ck.settle_sorts(low)
     if ck.failed:

@@ -7,8 +7,9 @@ usage errors and unreadable files. ``--debug`` shows Python tracebacks; otherwis
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable, NoReturn
+from typing import Any, NoReturn
 
 import click
 
@@ -60,6 +61,15 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
             raise exc
         except KeyboardInterrupt:
             raise SystemExit(130) from None
+        except (SystemExit, click.exceptions.Exit, click.ClickException):
+            raise
+        except Exception as exc:  # a bug in dsctl: say so plainly, without a traceback
+            if state.debug:
+                raise
+            state.err().print(f"dsctl: internal error: {type(exc).__name__}: {exc}", markup=False)
+            state.err().print("This is a bug in dsctl. Run the command again with --debug for the traceback.",
+                              markup=False)
+            raise SystemExit(70) from None
 
     wrapper.__name__ = fn.__name__
     wrapper.__doc__ = fn.__doc__
@@ -380,7 +390,10 @@ def explain_trace_cmd(state: State, trace: str, program: Path | None, mapping: P
     steps = load_trace(trace, low)
     ground = [model.ground(act, args) for act, args in steps]
     ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model)
-    name = trace if Path(trace).is_file() else "the trace"
+    try:
+        name = trace if Path(trace).is_file() else "the trace"
+    except OSError:
+        name = "the trace"
     if as_json:
         click.echo(jsonout.dumps(jsonout.explanation_json(ex)))
     else:
@@ -456,7 +469,7 @@ def export(state: State, program: Path, fmt: str, output: Path | None, mapping: 
 
     Labels: "terminated", "stuck" (and "unexplored" when --max-states cuts the exploration); the
     reward structure "actions" counts actions. For example, with Storm:
-    storm --prism robot.prism --prop 'P=? [F "terminated"]'.
+    storm --prism robot.prism --prop 'P=? [F "terminated"]'  (Pmin=? / Pmax=? for a program with choices).
     """
     from .export import export as do_export
     from .semantics.chain import explore

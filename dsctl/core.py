@@ -8,11 +8,14 @@ serve as cheap cache keys.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Iterator, Union
+from typing import TypeVar, Union, dataclass_transform
 
 from .syntax import Span
+
+_T = TypeVar("_T")
 
 Value = Union[int, Fraction, float, str, bool, "GroundAction"]
 
@@ -208,7 +211,10 @@ class VarInfo:
 
 # ---------------------------------------------------------------- expressions
 
-core = dataclass(frozen=True, slots=True, eq=False)
+@dataclass_transform(frozen_default=True, field_specifiers=(field,))
+def core(cls: type[_T]) -> type[_T]:
+    """Core nodes: immutable, slotted, compared by identity."""
+    return dataclass(frozen=True, slots=True, eq=False)(cls)
 
 
 @core
@@ -553,6 +559,7 @@ class TheoryDef:
     oi: ActionAxiom | None = None
     initial_kind: str = "known"
     initial: tuple[InitialAlternative, ...] = ()
+    ssa_attempts: set[str] = field(default_factory=set)  # fluents with an axiom, even a faulty one
 
     @property
     def has_nature(self) -> bool:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Iterable
 
 from .syntax import Span
 
@@ -102,13 +102,30 @@ class Sources:
         text = self._texts.get(path)
         if text is None:
             return None
-        lines = text.splitlines()
+        lines = text.split("\n")  # the parser counts lines by '\n' alone
         if 1 <= line <= len(lines):
-            return lines[line - 1]
+            return lines[line - 1].rstrip("\r")
         return None
+
+    def end(self, path: str) -> Span:
+        """A span just after the last thing in a file (where something missing would go)."""
+        text = self._texts.get(path, "")
+        stripped = text.rstrip()
+        line = stripped.count("\n") + 1
+        col = len(stripped) - (stripped.rfind("\n") + 1) + 1
+        return Span(path, line, col, line, col + 1, len(stripped), len(stripped) + 1)
 
 
 SOURCES = Sources()
+
+
+_INVISIBLE = dict.fromkeys(map(ord, "\t\r\f\v\x1c\x1d\x1e\x85\u2028\u2029"), " ")
+
+
+def visible(line: str) -> str:
+    """A source line as it can be quoted on one terminal line: tabs and other breaks become blanks
+    (one column each, so that the caret stays under the right character)."""
+    return line.translate(_INVISIBLE)
 
 
 def format_diagnostic(d: Diagnostic, display_path: str | None = None) -> str:
@@ -119,7 +136,7 @@ def format_diagnostic(d: Diagnostic, display_path: str | None = None) -> str:
         out.append(f"{path}:{d.span.line}:{d.span.column}: {d.severity}[{d.code}]: {d.message}")
         src = SOURCES.line(d.span.path, d.span.line)
         if src is not None:
-            src = src.replace("\t", " ")
+            src = visible(src)
             gutter = f"{d.span.line:>4} | "
             out.append(gutter + src)
             start = max(d.span.column - 1, 0)

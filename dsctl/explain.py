@@ -316,7 +316,12 @@ def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segment
     # the high-level reading
     seg_engine = segmenter if segmenter is not None else (engine if engine is not None and engine.mapping else None)
     if seg_engine is not None:
-        seg_parse = parse if seg_engine is main else _parse(seg_engine, trace[:n_ok], beliefs)
+        if seg_engine is main:
+            # the high-level reading covers only the actions that can happen
+            seg_parse = _Parse(parse.layers[: n_ok + 1], parse.stop if parse.stop is not None and parse.stop < n_ok
+                               else None, parse.expected, parse.decisions)
+        else:
+            seg_parse = _parse(seg_engine, trace[:n_ok], beliefs)
         _segment(ex, seg_engine, seg_parse, trace[:n_ok], beliefs, n_ok)
     return ex
 
@@ -371,17 +376,29 @@ def _noise(model: Model, a: C.GroundAction, before: Belief) -> str | None:
     act = model.theory.actions[a.name]
     if not act.nature_params:
         return None
-    w = before.worlds()[0]
-    try:
-        nat = model.nature(act, model.agent_args(a), w)
-    except ModelError:
+    ws = before.worlds()
+    if before.weights is not None:  # every world tied for most likely
+        top = before.weights[ws[0]]
+        ws = [w for w in ws if before.weights[w] == top]
+    else:
+        ws = ws[:1]
+    found = None
+    for w in ws:
+        try:
+            nat = model.nature(act, model.agent_args(a), w)
+        except ModelError:
+            return None
+        if not nat:
+            continue
+        best = max(p for _, p in nat)
+        tops = [g for g, p in nat if p == best]
+        if a in tops:
+            return None  # as expected in one of the most likely worlds
+        if found is None:
+            found = (w, nat, best, tops)
+    if found is None:
         return None
-    if not nat:
-        return None
-    best = max(p for _, p in nat)
-    tops = [g for g, p in nat if p == best]
-    if a in tops:
-        return None
+    w, nat, best, tops = found
     mine = next((p for g, p in nat if g == a), Fraction(0))
     where = ", ".join(w.atom_list())
     if not act.agent_params:

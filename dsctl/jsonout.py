@@ -7,7 +7,7 @@ numbers are strings ``"p/q"``; an infinite expected value is ``null``.
 from __future__ import annotations
 
 import json
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 from . import core as C
 from .errors import Diagnostic

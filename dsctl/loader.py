@@ -74,7 +74,11 @@ class Loader:
     def _named(self, loaded: Loaded, d: S.Directive, kind: str) -> Loaded | None:
         base = Path(loaded.path).parent
         target = base / d.target
-        if not target.is_file():
+        try:
+            exists = target.is_file()
+        except OSError:  # a name the file system cannot even look up (too long, ...)
+            exists = False
+        if not exists:
             near = difflib.get_close_matches(Path(d.target).name, [p.name for p in base.glob("*")], n=1)
             loaded.diagnostics.append(error(
                 "E004", f"cannot find '{d.target}' (looked in {base or '.'})", d.span,
@@ -162,7 +166,11 @@ class Loader:
 def load_trace(source: str, theory: C.TheoryDef) -> list[tuple[C.ActionSig, tuple[C.Value, ...]]]:
     """A trace from a file path, or given inline (``"sonar(3), move(-1,0)"``)."""
     p = Path(source)
-    if p.is_file():
+    try:
+        is_file = p.is_file()
+    except OSError:  # text too long to be a file name: it is the trace itself
+        is_file = False
+    if is_file:
         res = parse_file(p, "trace")
     else:
         res = parse_text(source, "trace", "<trace>")

@@ -6,10 +6,12 @@ from __future__ import annotations
 import difflib
 import json
 import re
+import sys
+from collections.abc import Callable
 from fractions import Fraction
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
@@ -37,7 +39,7 @@ def grammar_dir() -> Path:
     raise InputError(error("E001", f"dsctl's grammars are missing (looked in {here / 'grammars'})"))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _parser(kind: str) -> Lark:
     d = grammar_dir()
     text = "\n".join((d / f"{n}.lark").read_text(encoding="utf-8") for n in GRAMMAR_FILES[kind])
@@ -111,19 +113,14 @@ class _Builder(Transformer):  # type: ignore[misc]
     def implies(self, meta: Any, ch: list[Any]) -> S.Implies:
         return S.Implies(ch[0], ch[2], span=self._s(meta))
 
+    # And, Or, Seq and Choice are flattened: grouping does not change their meaning.
     @v_args(meta=True)
     def disj(self, meta: Any, ch: list[Any]) -> S.Or:
-        parts: list[Any] = []
-        for c in (ch[0], ch[2]):
-            parts.extend(c.parts if isinstance(c, S.Or) else [c])
-        return S.Or(tuple(parts), span=self._s(meta))
+        return S.Or(_flatten(S.Or, ch[0::2]), span=self._s(meta))
 
     @v_args(meta=True)
     def conj(self, meta: Any, ch: list[Any]) -> S.And:
-        parts: list[Any] = []
-        for c in (ch[0], ch[2]):
-            parts.extend(c.parts if isinstance(c, S.And) else [c])
-        return S.And(tuple(parts), span=self._s(meta))
+        return S.And(_flatten(S.And, ch[0::2]), span=self._s(meta))
 
     @v_args(meta=True)
     def not_(self, meta: Any, ch: list[Any]) -> S.Not:
@@ -172,8 +169,14 @@ class _Builder(Transformer):  # type: ignore[misc]
 
     @v_args(meta=True)
     def binop(self, meta: Any, ch: list[Any]) -> S.BinOp:
-        op = "-" if _minus(ch[1]) else str(ch[1])
-        return S.BinOp(op, ch[0], ch[2], span=self._s(meta))
+        # a flat chain  t0 op1 t1 op2 t2 ...  associates to the left
+        node = ch[0]
+        for i in range(1, len(ch), 2):
+            op = "-" if _minus(ch[i]) else str(ch[i])
+            right = ch[i + 1]
+            span = _join(node.span, right.span) if i + 2 < len(ch) else self._s(meta)
+            node = S.BinOp(op, node, right, span=span)
+        return node
 
     @v_args(meta=True)
     def neg(self, meta: Any, ch: list[Any]) -> Any:
@@ -216,19 +219,13 @@ class _Builder(Transformer):  # type: ignore[misc]
     # -- programs
     @v_args(meta=True)
     def choice(self, meta: Any, ch: list[Any]) -> S.Choice:
-        parts: list[Any] = []
-        for c in (ch[0], ch[2]):
-            parts.extend(c.parts if isinstance(c, S.Choice) else [c])
-        return S.Choice(tuple(parts), span=self._s(meta))
+        return S.Choice(_flatten(S.Choice, ch[0::2]), span=self._s(meta))
 
     @v_args(meta=True)
     def seq(self, meta: Any, ch: list[Any]) -> Any:
         if len(ch) == 1:
             return ch[0]
-        parts: list[Any] = []
-        for c in ch:
-            parts.extend(c.parts if isinstance(c, S.Seq) else [c])
-        return S.Seq(tuple(parts), span=self._s(meta))
+        return S.Seq(_flatten(S.Seq, ch), span=self._s(meta))
 
     @v_args(meta=True)
     def star(self, meta: Any, ch: list[Any]) -> S.Star:
@@ -434,6 +431,13 @@ class _Builder(Transformer):  # type: ignore[misc]
         return S.TraceAction(str(ch[0]), tuple(c for c in ch[1:] if c is not None), span=self._s(meta))
 
 
+def _flatten(kind: type, items: list[Any]) -> tuple[Any, ...]:
+    out: list[Any] = []
+    for c in items:
+        out.extend(c.parts if isinstance(c, kind) else [c])  # type: ignore[attr-defined]
+    return tuple(out)
+
+
 def _join(a: S.Span | None, b: S.Span | None) -> S.Span | None:
     if a is None or b is None:
         return a or b
@@ -468,6 +472,8 @@ _PRETTY = {
     "NATURE": "'nature'",
     "BOX": "'□'",
     "STRAY_COMMA": "','",
+    "_LANGLE": "'⟨'",
+    "_RANGLE": "'⟩'",
     "$END": "the end of the file",
 }
 
@@ -502,25 +508,27 @@ def _pos_to_linecol(text: str, pos: int) -> tuple[int, int]:
     return line, col
 
 
-_WS_OR_COMMENT = re.compile(r"(\s+|//[^\n]*|#[^\n]*|/\*.*?\*/)*\Z", re.S)
-
-
 def _previous_token_end(text: str, pos: int) -> int:
-    """Where the last token before ``pos`` ends (skipping blanks and comments)."""
+    """Where the last token before ``pos`` ends (skipping blanks, line and block comments)."""
     i = pos
     while i > 0:
         chunk = text[:i]
         stripped = chunk.rstrip()
-        if len(stripped) == len(chunk):
-            # drop a trailing line comment on this line
-            line_start = chunk.rfind("\n") + 1
-            line = chunk[line_start:]
-            m = re.search(r"(//|#).*\Z", line)
-            if m and not line[: m.start()].count('"') % 2:
-                i = line_start + m.start()
+        if len(stripped) != len(chunk):
+            i = len(stripped)
+            continue
+        if chunk.endswith("*/"):
+            start = chunk.rfind("/*")
+            if start >= 0:
+                i = start
                 continue
-            return i
-        i = len(stripped)
+        line_start = chunk.rfind("\n") + 1
+        line = chunk[line_start:]
+        m = re.search(r"(//|#).*\Z", line)
+        if m and not line[: m.start()].count('"') % 2:
+            i = line_start + m.start()
+            continue
+        return i
     return 0
 
 
@@ -534,6 +542,8 @@ def syntax_diagnostic(kind: str, path: str, text: str, exc: UnexpectedInput) -> 
     pos = getattr(exc, "pos_in_stream", None) or 0
     expected: list[str] = []
     found = "this"
+    at_end = False
+    width = 1
     if isinstance(exc, UnexpectedToken):
         tok = exc.token
         names: Any = exc.expected
@@ -545,62 +555,94 @@ def syntax_diagnostic(kind: str, path: str, text: str, exc: UnexpectedInput) -> 
                 pass
         expected = _expected(kind, names)
         if tok.type == "$END":
-            found = "the end of the file"
+            at_end = True
             pos = len(text)
         else:
-            found = f"'{tok}'"
             pos = tok.start_pos if tok.start_pos is not None else pos
+            word = _word_at(text, pos)
+            found = f"'{word or tok}'"
+            width = max(1, len(word or str(tok)))
     elif isinstance(exc, UnexpectedCharacters):
-        found = f"'{text[pos]}'" if pos < len(text) else "the end of the file"
-        expected = _expected(kind, exc.allowed or set())
+        if pos >= len(text):
+            at_end = True
+        else:
+            found = f"'{text[pos]}'"
+            if not _can_start_token(kind, text[pos]):
+                found = f"character '{text[pos]}' (U+{ord(text[pos]):04X}), which dsctl's languages do not use"
+            else:
+                expected = _expected(kind, exc.allowed or set())
     elif isinstance(exc, UnexpectedEOF):
-        found = "the end of the file"
+        at_end = True
         pos = len(text)
         expected = _expected(kind, exc.expected)
-
-    line, col = _pos_to_linecol(text, pos)
-    width = 1
-    if isinstance(exc, UnexpectedToken) and exc.token.type != "$END":
-        width = max(1, len(str(exc.token)))
-    span = S.Span(path, line, col, line, col + width, pos, pos + width)
-    hint = None
-    notes: list[str] = []
+    if at_end:
+        found = "end of file"
 
     prev_end = _previous_token_end(text, pos)
+    if at_end:
+        pos = prev_end  # point just after the last thing written, not at a line that does not exist
+    line, col = _pos_to_linecol(text, pos)
+    span = S.Span(path, line, col, line, col + width, pos, pos + width)
+    hint = None
+
     # A missing ';' is best shown right after the statement it should end.
-    if "';'" in expected and prev_end < pos:
+    if "';'" in expected:
         pline, pcol = _pos_to_linecol(text, prev_end)
-        if pline < line or found == "the end of the file":
+        if pline < line or at_end:
             span = S.Span(path, pline, pcol, pline, pcol + 1, prev_end, prev_end + 1)
             hint = "add ';' here"
-    # A misspelt keyword: the word found, or the word before it, is close to a keyword.
+    # A misspelt keyword: the word found is close to a keyword the grammar wanted there, or the word
+    # before it, standing where a statement starts, is close to some keyword.
     wanted = [e[1:-1] for e in expected if e[1:-1] in _KEYWORDS]
-    word = None
+    close_here: list[str] = []
     if isinstance(exc, UnexpectedToken) and exc.token.type == "NAME":
         close_here = difflib.get_close_matches(str(exc.token), wanted, n=1, cutoff=0.6)
         if close_here:
             hint = f"did you mean '{close_here[0]}'?"
-    else:
-        word = _previous_word(text, prev_end)
-    if word is not None:
-        close = difflib.get_close_matches(word[0], _KEYWORDS, n=1, cutoff=0.75)
-        if close and close[0] != word[0]:
-            wline, wcol = _pos_to_linecol(text, word[1])
-            span = S.Span(path, wline, wcol, wline, wcol + len(word[0]), word[1], word[1] + len(word[0]))
-            hint = f"did you mean '{close[0]}'?"
-    if found != "the end of the file" and pos < len(text):
-        bad = text[pos]
-        if bad in "⊂⇔⇒⇐∈":
-            hint = "dsctl writes implication as '->' or '⊃' and equivalence as '<->' or '≡'"
+    if not close_here and hint is None:
+        word = _previous_word(text, prev_end if not at_end else pos)
+        if word is not None and _starts_statement(text, word[1]):
+            close = difflib.get_close_matches(word[0], _KEYWORDS, n=1, cutoff=0.75)
+            if close and close[0] != word[0]:
+                wline, wcol = _pos_to_linecol(text, word[1])
+                span = S.Span(path, wline, wcol, wline, wcol + len(word[0]), word[1], word[1] + len(word[0]))
+                hint = f"did you mean '{close[0]}'?"
+    if not at_end and pos < len(text) and text[pos] in "⊂⇔⇒⇐∈":
+        hint = "dsctl writes implication as '->' or '⊃' and equivalence as '<->' or '≡'"
 
-    if len(expected) > 12:
-        exp_text = ", ".join(expected[:12]) + ", …"
-    else:
-        exp_text = ", ".join(expected)
+    exp_text = ", ".join(expected[:12]) + (", …" if len(expected) > 12 else "")
     message = f"unexpected {found}"
     if expected:
-        message += f"; expected {exp_text}" if len(expected) > 1 else f"; expected {exp_text}"
-    return error("E100", message, span, hint=hint, notes=notes)
+        message += f"; expected {exp_text}"
+    return error("E100", message, span, hint=hint)
+
+
+def _word_at(text: str, pos: int) -> str | None:
+    m = re.match(r"[^\W\d]\w*'*", text[pos:])
+    return m.group(0) if m else None
+
+
+def _starts_statement(text: str, pos: int) -> bool:
+    """Whether only blanks, comments or a ';' stand between the line's start (or the last ';') and pos."""
+    before = text[:pos]
+    cut = max(before.rfind("\n"), before.rfind(";"))
+    return before[cut + 1:].strip() == ""
+
+
+def _can_start_token(kind: str, ch: str) -> bool:
+    """Whether some terminal of the language can begin with ``ch``."""
+    lark = _parser(kind)
+    for t in lark.terminals:
+        pat = t.pattern
+        try:
+            if pat.type == "str":
+                if pat.value.startswith(ch):
+                    return True
+            elif re.match(pat.to_regexp(), ch + "a0") or re.match(pat.to_regexp(), ch):
+                return True
+        except re.error:  # pragma: no cover
+            return True
+    return ch.isspace()
 
 
 # ---------------------------------------------------------------- entry points
@@ -628,13 +670,22 @@ def parse_text(text: str, kind: str, path: str = "<input>") -> ParseResult:
     if kind == "trace" and text.lstrip().startswith("["):
         return _parse_json_trace(text, path)
     builder = _Builder(path)
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, 20_000))
     try:
         tree = _parser(kind).parse(text)
         node = builder.transform(tree)
     except UnexpectedInput as exc:
         return ParseResult(None, [syntax_diagnostic(kind, path, text, exc)])
-    except VisitError as exc:  # pragma: no cover - a bug in the transformer
-        raise exc.orig_exc from exc
+    except (RecursionError, VisitError) as exc:
+        if isinstance(exc, VisitError) and not isinstance(exc.orig_exc, RecursionError):
+            raise exc.orig_exc from exc  # pragma: no cover - a bug in the transformer
+        return ParseResult(None, [error("E106", "the file nests too deeply for dsctl to read",
+                                        S.Span(path, 1, 1, 1, 2),
+                                        hint="split deeply nested formulas or programs into definitions "
+                                             "or procedures")])
+    finally:
+        sys.setrecursionlimit(old)
     result = _wrap(kind, path, node)
     return ParseResult(result, builder.diagnostics)
 

@@ -3,8 +3,8 @@ person sees them (tables, side-by-side traces, small bar charts)."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from fractions import Fraction
-from typing import Iterable, Sequence
 
 from rich.console import Console
 from rich.table import Table
@@ -167,6 +167,17 @@ def trace_str(trace: Sequence[C.GroundAction], pretty: bool = True) -> str:
 # ---------------------------------------------------------------- z_h beside z_l
 
 ZH_WIDTH = 22
+WORLD_WIDTH = 24
+
+
+def _widest(items: Iterable[str]) -> int:
+    return max((len(x) for x in items), default=1)
+
+
+def _rest(console: Console, widths: list[int], extra_columns: int) -> int:
+    """The width left for the last flexible column of a table without borders."""
+    gaps = 2 * (len(widths) + extra_columns - 1)
+    return max(16, console.width - sum(widths) - gaps)
 
 
 def zh_cells(segments: Sequence[tuple[C.GroundAction | None, int, int, list[str], str | None]], n: int,
@@ -179,6 +190,7 @@ def zh_cells(segments: Sequence[tuple[C.GroundAction | None, int, int, list[str]
     for hl, a, b, intent, after in segments:
         if a >= n:
             continue
+        b = min(b, n)
         cells[a] = Text(hl.pretty() if hl is not None else "(none)", style="bold")
         lines: list[str] = []
         for it in intent:
@@ -229,11 +241,15 @@ def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = N
     t = Table(box=None, header_style="bold", pad_edge=False, show_edge=False)
     if hl:
         t.add_column("z_h", width=ZH_WIDTH, no_wrap=True)
-    t.add_column("#", justify="right")
-    t.add_column("z_l" if hl else "action", no_wrap=True)
+    widths = [ZH_WIDTH] if hl else []
+    widths.append(len(str(len(r.steps))))
+    t.add_column("#", justify="right", width=widths[-1])
+    widths.append(_widest(s.action.pretty() for s in r.steps))
+    t.add_column("z_l" if hl else "action", no_wrap=True, width=widths[-1])
     if show_world:
-        t.add_column("true world", no_wrap=True)
-    t.add_column("belief after", no_wrap=True, overflow="ellipsis")
+        widths.append(min(WORLD_WIDTH, max(10, _widest(world_str(s.world) for s in r.steps))))
+        t.add_column("true world", no_wrap=True, overflow="ellipsis", width=widths[-1])
+    t.add_column("belief after", no_wrap=True, overflow="ellipsis", width=_rest(console, widths, 1))
     segs = _segments_of_run(r.steps) if hl else [(None, 0, len(r.steps))]
     rows = []
     for tag, a, b in segs:
@@ -427,11 +443,16 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
     t = Table(box=None, header_style="bold", pad_edge=False, show_edge=False)
     if hl:
         t.add_column("z_h", width=ZH_WIDTH, no_wrap=True)
-    t.add_column("#", justify="right")
-    t.add_column("z_l", no_wrap=True)
-    t.add_column("actually", no_wrap=True)
-    t.add_column("belief after", no_wrap=True, overflow="ellipsis")
-    t.add_column("", no_wrap=True)
+    widths = [ZH_WIDTH] if hl else []
+    widths.append(len(str(len(ex.steps))))
+    t.add_column("#", justify="right", width=widths[-1])
+    widths.append(_widest(st.action.pretty() for st in ex.steps))
+    t.add_column("z_l", no_wrap=True, width=widths[-1])
+    widths.append(min(WORLD_WIDTH, max(8, _widest(_actually(st.worlds) for st in ex.steps))))
+    t.add_column("actually", no_wrap=True, overflow="ellipsis", width=widths[-1])
+    noise_w = 9 if any(st.noise for st in ex.steps) else 0
+    t.add_column("belief after", no_wrap=True, overflow="ellipsis", width=_rest(console, widths + [noise_w], 1))
+    t.add_column("", no_wrap=True, width=noise_w)
     seg_of: dict[int, object] = {}
     for s in ex.segments:
         for i in range(s.start, s.end):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Union
+from typing import TypeVar, Union, dataclass_transform
 
 
 @dataclass(frozen=True, slots=True)
@@ -27,7 +27,13 @@ def _span() -> Span | None:
     return field(default=None, compare=False, repr=False)  # type: ignore[return-value]
 
 
-node = dataclass(frozen=True, slots=True)
+_T = TypeVar("_T")
+
+
+@dataclass_transform(frozen_default=True, field_specifiers=(field,))
+def node(cls: type[_T]) -> type[_T]:
+    """Syntax nodes: immutable, slotted, compared by structure (spans excluded)."""
+    return dataclass(frozen=True, slots=True)(cls)
 
 
 class Node:

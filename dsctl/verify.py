@@ -104,6 +104,7 @@ class Verifier:
             decidable = decidable and eng.machine.support_decidable
         self.support = decidable  # then beliefs are kept as their support: exact for Know-based refinements
         self.violations: list[Violation] = []
+        self._mapped: dict[tuple[str, tuple[C.Value, ...], World], bool] = {}
         self.truncated = 0
         self.ll_states = 0
 
@@ -115,9 +116,13 @@ class Verifier:
     # ------------------------------------------------------------ m-isomorphism
 
     def mapped_holds(self, f: C.FluentSig, args: tuple[C.Value, ...], w: World) -> bool:
-        entry = self.mapping.fluents[f.name]
-        env = dict(zip(entry.params, args))
-        return self.low.ev.holds(entry.formula, env, w)
+        key = (f.name, args, w)
+        got = self._mapped.get(key)
+        if got is None:
+            entry = self.mapping.fluents[f.name]
+            got = self.low.ev.holds(entry.formula, dict(zip(entry.params, args)), w)
+            self._mapped[key] = got
+        return got
 
     def isomorphism_problems(self, s_h: World, b: Belief) -> list[str]:
         out = []
@@ -236,7 +241,9 @@ class Verifier:
             res.bound = f"--max-states {self.max_states}"
         poss = self.high.poss(g, pair.s_h)
         s_h2 = self.high.do(g, pair.s_h) if poss else None
-        finals = [s for s in range(3, len(chain.states)) if any(tr.option.final for tr in chain.trans[s])]
+        # the states where a run of m(A) terminates (a program that cannot go on is stuck, not terminated)
+        finals = [s for s in range(3, len(chain.states))
+                  if any(tr.option.final and tr.outcomes[0][0] == chain.term for tr in chain.trans[s])]
 
         def witness(s: int) -> list[C.GroundAction]:
             k, acts = chain.path_to(s)
@@ -268,36 +275,47 @@ class Verifier:
                 entry = succ.setdefault(key, (b, {}))
                 entry[1].setdefault(w, witness(s))
         if poss:
-            for key, (b, wit) in succ.items():
+            for b, wit in succ.values():
                 res.successors.append((s_h2, b, wit))  # type: ignore[arg-type]
-            # completeness: from every world, termination with probability 1 and never stuck
+            # completeness: from every world the agent considers possible, m(A) terminates with probability
+            # 1 and never gets stuck (for a refinement with choices: under the agent's best strategy)
             mdp = chain.mdp()
-            stuck_states = [s for s in range(3, len(chain.states)) if any(
-                t == chain.stuck for tr in chain.trans[s] for t, _, _ in tr.outcomes)]
-            if stuck_states:
-                res.complete_broken = True
-                s = stuck_states[0]
-                self._add(Violation("stuck", hl_t, witness(s),
-                                    f"m({g.pretty()}) gets stuck: {chain.stuck_reasons.get(s, 'it cannot continue')}",
-                                    hl_action=g))
             if not chain.frontier:
-                sure = almost_surely(mdp, {chain.term}, "max" if not chain.deterministic else "dtmc")
+                mode = "dtmc" if chain.deterministic else "max"
+                sure = almost_surely(mdp, {chain.term}, mode)
                 starts_idx = [t for t, _, _ in chain.trans[0][0].outcomes]
-                bad_start = [k for k, t in enumerate(starts_idx) if t not in sure]
-                if bad_start:
+                bad = [k for k, t in enumerate(starts_idx) if t not in sure]
+                if bad:
                     res.complete_broken = True
-                    reach_t = can_reach(mdp, {chain.term})
-                    trapped = [s for s in range(3, len(chain.states)) if s not in reach_t and s != chain.stuck]
-                    if trapped:
-                        s = min(trapped, key=lambda x: chain.depth[x])
+                    live = set(range(3, len(chain.states)))
+                    stuck_states = sorted((s for s in live if any(t == chain.stuck for tr in chain.trans[s]
+                                                                  for t, _, _ in tr.outcomes)),
+                                          key=lambda x: chain.depth[x])
+                    silent = [s for s in stuck_states if "loops without" in chain.stuck_reasons.get(s, "")]
+                    real_stuck = [s for s in stuck_states if s not in silent]
+                    if real_stuck:
+                        s = real_stuck[0]
+                        self._add(Violation("stuck", hl_t, witness(s),
+                                            f"m({g.pretty()}) gets stuck: "
+                                            f"{chain.stuck_reasons.get(s, 'it cannot continue')}", hl_action=g))
+                    # runs that go on for ever: states from which no run ends, terminated or stuck
+                    ends = can_reach(mdp, {chain.term, chain.stuck})
+                    forever = sorted((s for s in live if s not in ends), key=lambda x: chain.depth[x])
+                    if silent:
+                        s = silent[0]
+                        self._add(Violation("non-termination", hl_t, witness(s),
+                                            f"m({g.pretty()}) can run forever: {chain.stuck_reasons[s]}",
+                                            hl_action=g))
+                    elif forever:
+                        s = forever[0]
                         cyc = _cycle_hint(chain, s)
                         self._add(Violation(
                             "non-termination", hl_t, witness(s),
                             f"m({g.pretty()}) can run forever: after this trace it can never terminate "
                             f"(true world {', '.join(chain.states[s][1].atom_list())})",  # type: ignore[index]
                             [cyc] if cyc else [], hl_action=g))
-                    elif not stuck_states:
-                        w = worlds[bad_start[0]]
+                    elif not real_stuck:
+                        w = worlds[bad[0]]
                         self._add(Violation("non-termination", hl_t, pair.witness.get(w, []),
                                             f"m({g.pretty()}) does not terminate with probability 1 from the true "
                                             f"world {', '.join(w.atom_list())}", hl_action=g))

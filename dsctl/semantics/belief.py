@@ -4,8 +4,9 @@ progression after an observed action, and the evaluation of Know, B and E (DESIG
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterable
 from fractions import Fraction
-from typing import Iterable, Union
+from typing import Union
 
 from .. import core as C
 from ..errors import ModelError, error

@@ -8,9 +8,10 @@ from __future__ import annotations
 import heapq
 import itertools
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Callable, Union
+from typing import Union
 
 from .. import core as C
 from ..errors import ModelError
@@ -30,6 +31,10 @@ class Transition:
 
     option: Option
     outcomes: list[tuple[int, Num, C.GroundAction | None]]
+
+
+# The pseudo-option of a state where the program cannot go on (a test fails, or it loops without acting).
+BLOCKED = Option(False, None, (), (), (), None, None)
 
 
 @dataclass
@@ -77,7 +82,7 @@ class Chain:
 
     def mdp(self) -> MDP:
         m = MDP()
-        for s, ts in enumerate(self.trans):
+        for ts in self.trans:
             # a choice costs one action when nature picks an instance; stopping, getting stuck and the
             # start's pick of the true world cost none
             m.choices.append([([(t, p) for t, p, _ in tr.outcomes],
@@ -87,7 +92,7 @@ class Chain:
     def random_policy_chain(self) -> MDP:
         """The Markov chain of the random strategy (each option equally likely)."""
         m = MDP()
-        for s, ts in enumerate(self.trans):
+        for ts in self.trans:
             if not ts:
                 m.choices.append([])
                 continue
@@ -138,8 +143,8 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
         starts = [(config0, w, b0, p) for w, p in engine.initial_worlds()]
     for cfg0, w, b, p in starts:
         start_outcomes.append((intern(cfg0, w, b, 0, 0, None), p if exact else float(p), None))
-    dummy = Option(True, None, (), (), (), None, None)
-    trans[0] = [Transition(dummy, start_outcomes)]
+    start = Option(True, None, (), (), (), None, None)
+    trans[0] = [Transition(start, start_outcomes)]
     bound_hit = None
     while queue:
         s = queue.popleft()
@@ -161,7 +166,7 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
             continue
         if not opts:
             stuck_reasons[s] = blocked[0].reason if blocked else "the program cannot continue"
-            trans[s] = [Transition(dummy, [(stuck, one, None)])]
+            trans[s] = [Transition(BLOCKED, [(stuck, one, None)])]
             continue
         out: list[Transition] = []
         for opt in opts:
@@ -386,10 +391,10 @@ def _visits(chain: Chain, rnd: MDP, entry: dict[int, Num], inner: Callable[[int,
     q = deque(entry)
     while q:
         s = q.popleft()
-        for tr, share in _shares(chain, s):
+        for tr, _share in _shares(chain, s):
             if not inner(s, tr):
                 continue
-            for t, p, _ in tr.outcomes:
+            for t, _p, _ in tr.outcomes:
                 if t in (chain.term, chain.stuck) or t in chain.frontier:
                     continue
                 if t not in reachable:
@@ -489,7 +494,7 @@ def hl_statistics(chain: Chain, rnd: MDP, max_length: int) -> list[HLStat]:
                     count[name] = count.get(name, zero) + v * share
             if tr.option.tag is not None and not tr.option.final:
                 name = tr.option.tag.pretty()
-                for t, p, _ in tr.outcomes:
+                for _t, p, _ in tr.outcomes:
                     tagged[name] = tagged.get(name, zero) + v * share * p
             # the states where a refinement begins: the option itself is the first step of the segment
             for ev in tr.option.events:

@@ -112,8 +112,8 @@ class Engine:
 
     def parse_world(self, text: str) -> World:
         """A world given by the user as its true atoms: ``Loc(4)`` or ``Loc(4), Door(open)``."""
-        from ..parse import parse_text
         from .. import syntax as S
+        from ..parse import parse_text
 
         res = parse_text(text, "trace", "<world>")
         if res.tree is None or not isinstance(res.tree, S.TraceFile):

@@ -10,8 +10,9 @@ That keeps successor state, precondition and likelihood axioms cheap to evaluate
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable, Iterator
 from fractions import Fraction
-from typing import TYPE_CHECKING, Callable, Iterator
+from typing import TYPE_CHECKING
 
 from .. import core as C
 from ..errors import ModelError, error

@@ -5,9 +5,10 @@ algebra and value iteration), with the graph precomputations that make both well
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Sequence, Union
+from typing import Union
 
 Number = Union[Fraction, float]
 

@@ -4,8 +4,8 @@ choices and the initial belief, all computed exactly (rationals) and remembered 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterable
 from fractions import Fraction
-from typing import Iterable
 
 from .. import core as C
 from ..errors import Diagnostic, ModelError, error
@@ -243,7 +243,7 @@ class Model:
             sols = self._closed_ssa(ssa, a, w)
             sorts = list(f.params) + ([f.result] if f.result is not None else [])
             for t in sols:
-                for v, s, hv in zip(t, sorts, ssa.head):
+                for v, s, _hv in zip(t, sorts, ssa.head):
                     if v not in s:
                         atom = atom_str((fname, t))
                         raise ModelError(error(

@@ -10,8 +10,9 @@ each high-level action replaced by a call of its refinement, and each condition 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, Protocol
+from typing import Protocol
 
 from .. import core as C
 from ..errors import ModelError, error
@@ -139,7 +140,8 @@ class Option:
     def describe(self) -> str:
         if self.final:
             return "terminate"
-        assert self.action is not None
+        if self.action is None:
+            return "nothing (the program cannot go on)"
         return f"{self.action.name}({', '.join(C.format_value(v) for v in self.args)})"
 
 
