@@ -1,0 +1,19 @@
+// Σ_post with a wrong initial state: it puts the parcel in the office, but the low-level robot's
+// parcel is in the hall. (Used by delivery-initial-parcel.map.)
+sort Room = {mailroom, hall, office};
+sort Obj = {letter, parcel};
+fluent At(Room);
+fluent Holding(Obj);
+fluent In(Obj, Room);
+action goto(r: Room);
+action pick(o: Obj);
+action drop(o: Obj);
+□[a] At(r) ≡ a = goto(r) ∨ ¬∃r2 (a = goto(r2)) ∧ At(r);
+□[a] Holding(o) ≡ a = pick(o) ∨ Holding(o) ∧ a ≠ drop(o);
+□[a] In(o, r) ≡ a = drop(o) ∧ At(r) ∨ In(o, r) ∧ a ≠ pick(o);
+□Poss(a) ≡ ∃r (a = goto(r))
+         ∨ ∃o (a = pick(o) ∧ ¬∃o2 Holding(o2) ∧ ∃r (At(r) ∧ In(o, r)))
+         ∨ ∃o (a = drop(o) ∧ Holding(o));
+□l(a, u) ≡ u = 1;
+□oi(a, a') ≡ a = a';
+initially At(mailroom) ∧ In(letter, mailroom) ∧ In(parcel, office);
