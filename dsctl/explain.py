@@ -425,27 +425,32 @@ def _segment(ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.Groun
         for cfg in layers[k]:
             opts, _ = engine.options(cfg, beliefs[k])
             end_events[cfg] = {e.hl.pretty() for o in opts for e in o.events if e.kind == "end"}
-    # enumerate paths backwards
+    # enumerate paths backwards, iteratively (traces are long), up to a bound
     paths: list[list[Option]] = []
+    limit = MAX_SEGMENTATIONS * 4
 
-    def back(i: int, cfg: Config, acc: list[Option]) -> None:
-        if len(paths) >= MAX_SEGMENTATIONS * 4:
-            return
-        if i == 0:
-            paths.append(list(reversed(acc)))
-            return
-        for prev, opt in layers[i][cfg]:
-            assert prev is not None and opt is not None
-            acc.append(opt)
-            back(i - 1, prev, acc)
-            acc.pop()
+    def back(start: Config) -> None:
+        # (layer, configuration, length of the path kept, the option from it to the next layer)
+        stack: list[tuple[int, Config, int, Option | None]] = [(k, start, 0, None)]
+        acc: list[Option] = []
+        while stack and len(paths) < limit:
+            i, cfg, kept, opt = stack.pop()
+            del acc[kept:]
+            if opt is not None:
+                acc.append(opt)
+            if i == 0:
+                paths.append(list(reversed(acc)))
+                continue
+            for prev, o in reversed(layers[i][cfg]):
+                assert prev is not None and o is not None
+                stack.append((i - 1, prev, len(acc), o))
 
     counts = _count_paths(layers)
     ex.segmentations = 0
     segsets: list[tuple[tuple[Segment, ...], Config]] = []
     for cfg in layers[k]:
         back_start = len(paths)
-        back(k, cfg, [])
+        back(cfg)
         for path in paths[back_start:]:
             segs = _segments(path, end_events.get(cfg, set()), intents)
             key = tuple((s.hl_action, s.start, s.end, s.complete) for s in segs)

@@ -223,7 +223,7 @@ def verification_json(v: object) -> dict[str, object]:
         "violations": [
             {"kind": x.kind, "hl_trace": [str(a) for a in x.hl_trace], "ll_trace": [str(a) for a in x.ll_trace],
              "message": x.message, "details": x.details,
-             "hl_action": str(x.hl_action) if x.hl_action is not None else None}
+             "hl_action": str(x.hl_action) if x.hl_action is not None else None, "occurrences": x.occurrences}
             for x in v.violations
         ],
         "violations_not_listed": v.truncated,

@@ -174,6 +174,39 @@ def _widest(items: Iterable[str]) -> int:
     return max((len(x) for x in items), default=1)
 
 
+class Grid:
+    """A table of fixed-width columns, two blanks apart, one line per row: fast for thousands of rows
+    (a long trace), and laid out the same at any length."""
+
+    def __init__(self) -> None:
+        self.columns: list[tuple[str, int, str]] = []
+        self.rows: list[list[object]] = []
+
+    def column(self, header: str, width: int, justify: str = "left") -> None:
+        self.columns.append((header, width, justify))
+
+    def row(self, *cells: object) -> None:
+        self.rows.append(list(cells))
+
+    @staticmethod
+    def _cell(value: object, width: int, justify: str) -> Text:
+        t = value.copy() if isinstance(value, Text) else Text(str(value))
+        if t.cell_len > width:
+            t.truncate(width, overflow="ellipsis")
+        pad = width - t.cell_len
+        if justify == "right":
+            return Text(" " * pad) + t
+        return t + Text(" " * pad)
+
+    def render(self, console: Console) -> None:
+        lines = [Text("  ").join(self._cell(Text(h, style="bold"), w, j) for h, w, j in self.columns)]
+        for r in self.rows:
+            lines.append(Text("  ").join(self._cell(c, w, j) for c, (_, w, j) in zip(r, self.columns)))
+        for line in lines:
+            line.rstrip()
+        console.print(Text("\n").join(lines), soft_wrap=True)
+
+
 def _rest(console: Console, widths: list[int], extra_columns: int) -> int:
     """The width left for the last flexible column of a table without borders."""
     gaps = 2 * (len(widths) + extra_columns - 1)
@@ -238,18 +271,18 @@ def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = N
     console.print(Text.assemble(("initial belief      ", "bold"), belief_inline(r.initial_belief)))
     if hl:
         console.print(Text.assemble(("high-level state    ", "bold"), world_str(r.hl_initial)))  # type: ignore[arg-type]
-    t = Table(box=None, header_style="bold", pad_edge=False, show_edge=False)
+    t = Grid()
     if hl:
-        t.add_column("z_h", width=ZH_WIDTH, no_wrap=True)
+        t.column("z_h", ZH_WIDTH)
     widths = [ZH_WIDTH] if hl else []
-    widths.append(len(str(len(r.steps))))
-    t.add_column("#", justify="right", width=widths[-1])
-    widths.append(_widest(s.action.pretty() for s in r.steps))
-    t.add_column("z_l" if hl else "action", no_wrap=True, width=widths[-1])
+    widths.append(max(1, len(str(len(r.steps) - 1))))
+    t.column("#", widths[-1], "right")
+    widths.append(max(6, _widest(s.action.pretty() for s in r.steps)))
+    t.column("z_l" if hl else "action", widths[-1])
     if show_world:
         widths.append(min(WORLD_WIDTH, max(10, _widest(world_str(s.world) for s in r.steps))))
-        t.add_column("true world", no_wrap=True, overflow="ellipsis", width=widths[-1])
-    t.add_column("belief after", no_wrap=True, overflow="ellipsis", width=_rest(console, widths, 1))
+        t.column("true world", widths[-1])
+    t.column("belief after", _rest(console, widths, 1))
     segs = _segments_of_run(r.steps) if hl else [(None, 0, len(r.steps))]
     rows = []
     for tag, a, b in segs:
@@ -257,7 +290,6 @@ def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = N
         rows.append((tag, a, b, (intents or {}).get(tag.pretty(), []) if tag is not None else [],
                      world_str(after) if after is not None else None))
     zh = zh_cells(rows, len(r.steps)) if hl else []
-    ends = {b - 1 for _, _, b in segs}
     for i, st in enumerate(r.steps):
         row: list[object] = [zh[i]] if hl else []
         row.append(str(i))
@@ -265,8 +297,8 @@ def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = N
         if show_world:
             row.append(world_str(st.world))
         row.append(belief_inline(st.belief))
-        t.add_row(*row, end_section=hl and i in ends and i < len(r.steps) - 1)
-    console.print(t)
+        t.row(*row)
+    t.render(console)
     status = {"terminated": "[green]terminated[/]", "stuck": "[red]stuck[/]",
               "limit": "[yellow]stopped at the action limit[/]"}[r.status]
     n = len(r.steps)
@@ -394,6 +426,8 @@ def analysis(console: Console, an: object, program: str) -> None:
             console.print(f"  {h.action}: runs {short(h.executions)} time(s) per run, "
                           f"{short(h.expected_actions)} low-level actions on average")
             distribution_chart(console, h.distribution, h.tail, max_rows=8)
+    if not an.traces:
+        return
     console.print(Text(f"most likely traces (of {len(an.traces)} shown, together {short(an.trace_mass)})",
                        style="bold"))
     t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
@@ -440,19 +474,20 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         console.print(f"probability that nature makes exactly these choices: {short(ex.probability)}", style="dim")
     hl = ex.mapping is not None and (ex.segments or ex.unexplained is not None)
     ws = [st.worlds for st in ex.steps]
-    t = Table(box=None, header_style="bold", pad_edge=False, show_edge=False)
+    t = Grid()
     if hl:
-        t.add_column("z_h", width=ZH_WIDTH, no_wrap=True)
+        t.column("z_h", ZH_WIDTH)
     widths = [ZH_WIDTH] if hl else []
-    widths.append(len(str(len(ex.steps))))
-    t.add_column("#", justify="right", width=widths[-1])
-    widths.append(_widest(st.action.pretty() for st in ex.steps))
-    t.add_column("z_l", no_wrap=True, width=widths[-1])
+    widths.append(max(1, len(str(len(ex.steps) - 1))))
+    t.column("#", widths[-1], "right")
+    widths.append(max(3, _widest(st.action.pretty() for st in ex.steps)))
+    t.column("z_l", widths[-1])
     widths.append(min(WORLD_WIDTH, max(8, _widest(_actually(st.worlds) for st in ex.steps))))
-    t.add_column("actually", no_wrap=True, overflow="ellipsis", width=widths[-1])
-    noise_w = 9 if any(st.noise for st in ex.steps) else 0
-    t.add_column("belief after", no_wrap=True, overflow="ellipsis", width=_rest(console, widths + [noise_w], 1))
-    t.add_column("", no_wrap=True, width=noise_w)
+    t.column("actually", widths[-1])
+    noise_w = max((len(f"noise[{k}]") for k in range(1, sum(1 for st in ex.steps if st.noise) + 1)), default=0)
+    t.column("belief after", _rest(console, widths + [noise_w], 1))
+    if noise_w:
+        t.column("", noise_w)
     seg_of: dict[int, object] = {}
     for s in ex.segments:
         for i in range(s.start, s.end):
@@ -467,7 +502,6 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
     zh = zh_cells(rows, n) if hl else []
     if hl and ex.unexplained is not None and ex.unexplained.index < n:
         zh[ex.unexplained.index] = Text("(unexplained)", style="red")
-    ends = {s.end - 1 for s in ex.segments}
     noise_notes = []
     for st in ex.steps:
         row: list[object] = [zh[st.index]] if hl else []
@@ -479,10 +513,10 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         if st.noise:
             noise_notes.append((st.index, st.action, st.noise))
             row.append(Text(f"noise[{len(noise_notes)}]", style="magenta"))
-        else:
+        elif noise_w:
             row.append("")
-        t.add_row(*row, end_section=bool(hl and st.index in ends and st.index < n - 1))
-    console.print(t)
+        t.row(*row)
+    t.render(console)
     for k, (i, a, note) in enumerate(noise_notes, 1):
         console.print(Text(f"noise[{k}] step {i} {a.pretty()}: {note}", style="magenta"))
     if ex.mapping is not None:
@@ -542,10 +576,12 @@ def verification(console: Console, v: object) -> None:
         console.print(f"[yellow]the answer is bounded[/] ({v.bound_reason}): pairs beyond it were not explored")
     if not v.violations:
         return
-    console.print(Text(f"{len(v.violations) + v.truncated} violation{'s' if len(v.violations) + v.truncated != 1 else ''}",
-                       style="bold red"))
+    n = len(v.violations) + v.truncated
+    console.print(Text(f"{n} violation{'s' if n != 1 else ''}", style="bold red"))
     for k, x in enumerate(v.violations, 1):
-        console.print(Text.assemble((f"[{k}] {x.kind}", "bold red"), ": ", x.message))
+        again = f" (and {x.occurrences - 1} more time{'s' if x.occurrences > 2 else ''} in other pairs)" \
+            if x.occurrences > 1 else ""
+        console.print(Text.assemble((f"[{k}] {x.kind}", "bold red"), ": ", x.message, (again, "dim")))
         for d in x.details:
             console.print(f"    {d}")
         console.print(f"    high-level trace: ⟨{trace_str(x.hl_trace)}⟩")

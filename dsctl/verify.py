@@ -39,6 +39,7 @@ class Violation:
     message: str
     details: list[str] = field(default_factory=list)
     hl_action: C.GroundAction | None = None
+    occurrences: int = 1  # pairs where the same violation was found (the first, shortest, is shown)
 
 
 @dataclass
@@ -104,6 +105,7 @@ class Verifier:
             decidable = decidable and eng.machine.support_decidable
         self.support = decidable  # then beliefs are kept as their support: exact for Know-based refinements
         self.violations: list[Violation] = []
+        self._seen: dict[object, Violation] = {}
         self._mapped: dict[tuple[str, tuple[C.Value, ...], World], bool] = {}
         self.truncated = 0
         self.ll_states = 0
@@ -157,7 +159,14 @@ class Verifier:
     # ------------------------------------------------------------ the exploration
 
     def _add(self, v: Violation) -> None:
-        if len(self.violations) < self.max_violations:
+        """Record a violation once per kind, high-level action and reason; breadth-first order makes the
+        first witness the shortest; later ones only count."""
+        key = (v.kind, v.hl_action, _without_world(v.message))
+        seen = self._seen.get(key)
+        if seen is not None:
+            seen.occurrences += 1
+        elif len(self.violations) < self.max_violations:
+            self._seen[key] = v
             self.violations.append(v)
         else:
             self.truncated += 1
@@ -350,6 +359,13 @@ def _cycle_hint(chain: Chain, s: int) -> str | None:
         seen.add(t)
         cur = t
     return "it can go on: " + ", ".join(path) + ", …"
+
+
+def _without_world(message: str) -> str:
+    """A violation's reason without the true world it names, to tell repetitions apart."""
+    import re
+
+    return re.sub(r"\(true world [^)]*\)", "", message)
 
 
 def verify_mapping(mapping: C.MappingDef, **kw: object) -> Verification:

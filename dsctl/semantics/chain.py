@@ -301,7 +301,10 @@ def _finite_or_none(v: Number) -> Num | None:
 
 def length_distribution(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[int, Num], Num]:
     """P(the run ends, terminated or stuck, after exactly n actions), for n up to ``max_length``, and
-    the probability mass left beyond it (runs that are longer, or never end)."""
+    the probability mass left beyond it (runs that are longer, or never end). In floats the bound
+    grows until at most 1e-12 of the mass is left (up to 100 times ``max_length``)."""
+    if not chain.exact:
+        return _length_distribution_float(chain, rnd, max_length)
     exact = chain.exact
     zero: Num = Fraction(0) if exact else 0.0
     cur: dict[int, Num] = {}
@@ -333,30 +336,109 @@ def length_distribution(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[i
     return dist, tail
 
 
+def _length_distribution_float(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[int, Num], Num]:
+    import numpy as np
+    from scipy.sparse import csr_matrix
+
+    n = len(chain.states)
+    absorbing = {chain.term, chain.stuck}
+    rows, cols, vals = [], [], []
+    end = np.zeros(n)
+    for s in range(n):
+        if s in chain.frontier:
+            rows.append(s)
+            cols.append(s)
+            vals.append(1.0)  # never resolved: stays in the tail
+            continue
+        for succ, _r in rnd.choices[s]:
+            for t, p in succ:
+                if t in absorbing:
+                    end[s] += float(p)
+                else:
+                    rows.append(s)
+                    cols.append(t)
+                    vals.append(float(p))
+    step = csr_matrix((vals, (rows, cols)), shape=(n, n)).T.tocsr()  # column vector form: v' = P^T v
+    cur = np.zeros(n)
+    for t, p, _ in chain.trans[0][0].outcomes:
+        cur[t] += float(p)
+    dist: dict[int, Num] = {}
+    frontier = np.array(sorted(chain.frontier), dtype=int)
+    for k in range(100 * max_length + 1):
+        ended = float(end @ cur)
+        if ended:
+            dist[k] = ended
+        cur = step @ cur
+        live = float(cur.sum()) - (float(cur[frontier].sum()) if len(frontier) else 0.0)
+        if live < 1e-15 or (k >= max_length and live < 1e-12):
+            break
+    return dist, float(cur.sum())
+
+
+def completion_bounds(chain: Chain) -> list[float]:
+    """For each state, the probability of the single most likely way to end from it (terminated or
+    stuck), under the random strategy: an upper bound on the probability of any one completion."""
+    n = len(chain.states)
+    pre: list[list[tuple[int, float]]] = [[] for _ in range(n)]
+    for s, ts in enumerate(chain.trans):
+        if not ts:
+            continue
+        share = 1.0 / len(ts)
+        for tr in ts:
+            for t, p, _ in tr.outcomes:
+                if p:
+                    pre[t].append((s, share * float(p)))
+    best = [0.0] * n
+    heap: list[tuple[float, int]] = []
+    for t in (chain.term, chain.stuck):
+        best[t] = 1.0
+        heap.append((-1.0, t))
+    heapq.heapify(heap)
+    done = [False] * n
+    while heap:
+        negv, t = heapq.heappop(heap)
+        if done[t]:
+            continue
+        done[t] = True
+        for s, w in pre[t]:
+            v = -negv * w
+            if v > best[s] * (1 + 1e-12):
+                best[s] = v
+                heapq.heappush(heap, (-v, s))
+    return best
+
+
 def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[list[TraceProb], Num]:
     """The ``k`` most likely complete traces (terminated or stuck), by best-first search over trace
-    prefixes: a prefix is never less likely than its extensions, so traces come out in order."""
+    prefixes ordered by an upper bound on their best completion (A*): each prefix's probability times
+    the most likely way to end from where it stands. Traces come out in order of probability."""
     exact = chain.exact
     zero: Num = Fraction(0) if exact else 0.0
+    if k <= 0:
+        return [], zero
+    bound = completion_bounds(chain)
     start: dict[int, Num] = {}
     for t, p, _ in chain.trans[0][0].outcomes:
         start[t] = start.get(t, zero) + p
+
+    def priority(dist: dict[int, Num]) -> float:
+        return sum(float(m) * bound[s] for s, m in dist.items())
+
     counter = itertools.count()
-    heap: list[tuple[float, int, tuple[C.GroundAction, ...], dict[int, Num]]] = []
-    heapq.heappush(heap, (-float(sum(start.values(), zero)), next(counter), (), start))
+    heap: list[tuple[float, int, tuple[object, ...], dict[int, Num]]] = []
+    heapq.heappush(heap, (-priority(start), next(counter), (), start))
     done: list[TraceProb] = []
     total = zero
     expansions = 0
     while heap and len(done) < k and expansions < max_expansions:
-        negp, _, prefix, dist = heapq.heappop(heap)
+        _, _, prefix, dist = heapq.heappop(heap)
         if not dist:
             continue
         expansions += 1
         if prefix and isinstance(prefix[-1], tuple):  # a finished trace, ready when it is the best left
             status = prefix[-1][0]
-            tr = list(prefix[:-1])
             p = sum(dist.values(), zero)
-            done.append(TraceProb(tr, p, status))  # type: ignore[arg-type]
+            done.append(TraceProb(list(prefix[:-1]), p, status))  # type: ignore[arg-type]
             total += p
             continue
         ext: dict[object, dict[int, Num]] = {}
@@ -371,9 +453,12 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
                     d = ext.setdefault(label, {})
                     d[t] = d.get(t, zero) + m * p * share
         for label, d in ext.items():
-            mass = sum(d.values(), zero)
-            if mass:
-                heapq.heappush(heap, (-float(mass), next(counter), prefix + (label,), d))  # type: ignore[operator]
+            if isinstance(label, tuple):  # finished: its bound is its probability
+                heapq.heappush(heap, (-float(sum(d.values(), zero)), next(counter), prefix + (label,), d))
+            else:
+                pr = priority(d)
+                if pr > 0:
+                    heapq.heappush(heap, (-pr, next(counter), prefix + (label,), d))
     return done, total
 
 

@@ -231,7 +231,7 @@ class Evaluator:
         for tup in w.ext(fl.name):
             bound: list[C.VarInfo] = []
             ok = True
-            for i, v, a in plan:
+            for i, v, _a in plan:
                 val = tup[i]
                 if v is not None:
                     if v in env:
