@@ -587,5 +587,9 @@ def verification(console: Console, v: object) -> None:
         console.print(f"    high-level trace: ⟨{trace_str(x.hl_trace)}⟩")
         console.print(f"    low-level witness: ⟨{trace_str(x.ll_trace)}⟩" if x.ll_trace else
                       "    low-level witness: ⟨⟩ (the initial belief)")
+        if x.ll_trace:
+            replay = ", ".join(str(a) for a in x.ll_trace)
+            console.print(Text(f"    replay: dsctl explain trace '{replay}' --map {v.mapping}", style="dim"),
+                          soft_wrap=True)
     if v.truncated:
         console.print(f"… and {v.truncated} more (see --json)", style="dim")

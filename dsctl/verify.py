@@ -365,7 +365,7 @@ def _without_world(message: str) -> str:
     """A violation's reason without the true world it names, to tell repetitions apart."""
     import re
 
-    return re.sub(r"\(true world [^)]*\)", "", message)
+    return re.sub(r"\(true world [^)]*\)|in the true world \{[^}]*\}", "", message)
 
 
 def verify_mapping(mapping: C.MappingDef, **kw: object) -> Verification:
