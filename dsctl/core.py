@@ -8,7 +8,7 @@ serve as cheap cache keys.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import TypeVar, Union, dataclass_transform
@@ -414,6 +414,48 @@ def children(e: Expr) -> Iterator[Expr]:
             yield otherwise
         case Exists(_, body):
             yield body
+
+
+def map_children(e: Expr, fn: Callable[[Expr], Expr]) -> Expr:
+    """The same node with ``fn`` applied to each child (for passes that rewrite formulas)."""
+    match e:
+        case Arith(op, a, b):
+            return Arith(op, fn(a), fn(b), e.span)
+        case Cmp(op, a, b):
+            return Cmp(op, fn(a), fn(b), e.span)
+        case IffF(a, b):
+            return IffF(fn(a), fn(b), e.span)
+        case Negate(a):
+            return Negate(fn(a), e.span)
+        case NotF(a):
+            return NotF(fn(a), e.span)
+        case Know(a):
+            return Know(fn(a), e.span)
+        case Bel(a):
+            return Bel(fn(a), e.span)
+        case Expect(a):
+            return Expect(fn(a), e.span)
+        case AndF(parts):
+            return AndF(tuple(fn(p) for p in parts), e.span)
+        case OrF(parts):
+            return OrF(tuple(fn(p) for p in parts), e.span)
+        case Exists(vs, body):
+            return Exists(vs, fn(body), e.span)
+        case Builtin(name, args):
+            return Builtin(name, tuple(fn(a) for a in args), e.span)
+        case DefCall(d, args):
+            return DefCall(d, tuple(fn(a) for a in args), e.span)
+        case ActionTerm(act, args):
+            return ActionTerm(act, tuple(fn(a) for a in args), e.span)
+        case FluentValue(f, args):
+            return FluentValue(f, tuple(fn(a) for a in args), e.span)
+        case Atom(f, args):
+            return Atom(f, tuple(fn(a) for a in args), e.span)
+        case Mapped(entry, args):
+            return Mapped(entry, tuple(fn(a) for a in args), e.span)
+        case IfTerm(branches, otherwise):
+            return IfTerm(tuple((fn(c), fn(t)) for c, t in branches), fn(otherwise), e.span)
+    return e
 
 
 def free_vars(e: Expr) -> frozenset[VarInfo]:

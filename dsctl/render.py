@@ -342,23 +342,20 @@ def samples(console: Console, s: object, top: int = 5) -> None:
         lens = s.lengths
         console.print(f"run length: mean {s.mean_length():.2f}, min {min(lens)}, max {max(lens)}")
         distribution_chart(console, {k: v / n for k, v in lens.items()})
-    console.print(Text("most frequent traces", style="bold"))
+    _frequent(console, "most frequent traces", "trace", s.traces, n, top)
+    if s.hl_traces:
+        _frequent(console, "high-level traces", "z_h", s.hl_traces, n, top)
+
+
+def _frequent(console: Console, title: str, column: str, counts: object, n: int, top: int) -> None:
+    console.print(Text(title, style="bold"))
     t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
     t.add_column("runs", justify="right")
     t.add_column("share", justify="right")
-    t.add_column("trace", overflow="fold")
-    for tr, c in s.traces.most_common(top):
+    t.add_column(column, overflow="fold")
+    for tr, c in counts.most_common(top):  # type: ignore[attr-defined]
         t.add_row(str(c), f"{100 * c / n:.1f}%", "⟨" + ", ".join(tr) + "⟩")
     console.print(t)
-    if s.hl_traces:
-        console.print(Text("high-level traces", style="bold"))
-        t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
-        t.add_column("runs", justify="right")
-        t.add_column("share", justify="right")
-        t.add_column("z_h", overflow="fold")
-        for tr, c in s.hl_traces.most_common(top):
-            t.add_row(str(c), f"{100 * c / n:.1f}%", "⟨" + ", ".join(tr) + "⟩")
-        console.print(t)
 
 
 # ---------------------------------------------------------------- exact analysis

@@ -274,14 +274,7 @@ def _reach_opt(mdp: MDP, targets: set[int], mode: str, exact: bool) -> list[Numb
         zero = set(range(mdp.n)) - must_reach_positive(mdp, targets)
     one = almost_surely(mdp, targets, mode)
     # initial policy: for max, a choice that moves towards the targets; for min, any choice
-    pol = [0] * mdp.n
-    if mode == "max":
-        dist = _distances(mdp, targets)
-        for s in range(mdp.n):
-            chs = mdp.choices[s]
-            if chs:
-                pol[s] = min(range(len(chs)), key=lambda c: min(
-                    (dist.get(t, 1 << 30) for t, p in chs[c][0] if p), default=1 << 30))
+    pol = _towards(mdp, targets) if mode == "max" else [0] * mdp.n
     better = (lambda a, b: a > b) if mode == "max" else (lambda a, b: a < b)
     eps = Fraction(0) if exact else 1e-12
     for _ in range(10_000):
@@ -311,6 +304,19 @@ def _reach_policy_fixed(mdp: MDP, targets: set[int], pol: Sequence[int], exact: 
     # uses their values instead of what the policy would do there
     fixed = absorb(mdp, zero | one)
     return _reach_policy(fixed, targets | one, pol, exact)
+
+
+def _towards(mdp: MDP, targets: set[int]) -> list[int]:
+    """A policy that picks, in every state, a choice with a successor closest to the targets."""
+    dist = _distances(mdp, targets)
+    far = 1 << 30
+    pol = [0] * mdp.n
+    for s in range(mdp.n):
+        chs = mdp.choices[s]
+        if chs:
+            pol[s] = min(range(len(chs)), key=lambda c: min((dist.get(t, far) for t, p in chs[c][0] if p),
+                                                             default=far))
+    return pol
 
 
 def _distances(mdp: MDP, targets: set[int]) -> dict[int, int]:
@@ -373,14 +379,8 @@ def _reward_opt(mdp: MDP, absorbing: set[int], mode: str, exact: bool) -> list[N
     restricted = MDP([[(succ, r) for succ, r in mdp.choices[s]
                        if s not in sure or all(t in sure or t in absorbing for t, p in succ if p)]
                       for s in range(mdp.n)])
-    pol = [0] * mdp.n
-    if mode == "min":
-        dist = _distances(restricted, absorbing)
-        for s in range(mdp.n):
-            chs = restricted.choices[s]
-            if chs:
-                pol[s] = min(range(len(chs)), key=lambda c: min(
-                    (dist.get(t, 1 << 30) for t, p in chs[c][0] if p), default=1 << 30))
+    # for min, start from a policy that is absorbed for sure (every state moves towards absorption)
+    pol = _towards(restricted, absorbing) if mode == "min" else [0] * mdp.n
     better = (lambda a, b: a > b) if mode == "max" else (lambda a, b: a < b)
     eps = Fraction(0) if exact else 1e-12
     for _ in range(10_000):

@@ -405,26 +405,9 @@ def lift_condition(c: C.Expr, mapping: C.MappingDef) -> C.Expr:
         if not C.mentions_fluents(c):
             return c
         return C.Know(map_formula(c, mapping), c.span)
-    match c:
-        case C.Know(f):
-            return C.Know(map_formula(f, mapping), c.span)
-        case C.Bel(f):
-            return C.Bel(map_formula(f, mapping), c.span)
-        case C.Expect(t):
-            return C.Expect(map_formula(t, mapping), c.span)
-        case C.NotF(a):
-            return C.NotF(lift_condition(a, mapping), c.span)
-        case C.AndF(parts):
-            return C.AndF(tuple(lift_condition(p, mapping) for p in parts), c.span)
-        case C.OrF(parts):
-            return C.OrF(tuple(lift_condition(p, mapping) for p in parts), c.span)
-        case C.IffF(a, b):
-            return C.IffF(lift_condition(a, mapping), lift_condition(b, mapping), c.span)
-        case C.Cmp(op, a, b):
-            return C.Cmp(op, lift_condition(a, mapping), lift_condition(b, mapping), c.span)
-        case C.Exists(vs, body):
-            return C.Exists(vs, lift_condition(body, mapping), c.span)
-    return c
+    if isinstance(c, (C.Know, C.Bel, C.Expect)):
+        return C.map_children(c, lambda a: map_formula(a, mapping))
+    return C.map_children(c, lambda a: lift_condition(a, mapping))
 
 
 def map_formula(f: C.Expr, mapping: C.MappingDef) -> C.Expr:
@@ -436,20 +419,4 @@ def map_formula(f: C.Expr, mapping: C.MappingDef) -> C.Expr:
         case C.FluentValue(fl, _):
             raise ModelError(error("E733", f"the high-level functional fluent {fl.name} cannot be read through a "
                                    "mapping in a condition", f.span, hint=f"compare with an atom: {fl.name}(...) = v"))
-        case C.NotF(a):
-            return C.NotF(map_formula(a, mapping), f.span)
-        case C.AndF(parts):
-            return C.AndF(tuple(map_formula(p, mapping) for p in parts), f.span)
-        case C.OrF(parts):
-            return C.OrF(tuple(map_formula(p, mapping) for p in parts), f.span)
-        case C.IffF(a, b):
-            return C.IffF(map_formula(a, mapping), map_formula(b, mapping), f.span)
-        case C.Exists(vs, body):
-            return C.Exists(vs, map_formula(body, mapping), f.span)
-        case C.Cmp(op, a, b):
-            return C.Cmp(op, map_formula(a, mapping), map_formula(b, mapping), f.span)
-        case C.Know(a):
-            return C.Know(map_formula(a, mapping), f.span)
-        case C.Bel(a):
-            return C.Bel(map_formula(a, mapping), f.span)
-    return f
+    return C.map_children(f, lambda a: map_formula(a, mapping))
