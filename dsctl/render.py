@@ -75,9 +75,9 @@ def world_labels(worlds: Sequence[World]) -> dict[World, str]:
     for w in worlds:
         atoms = sorted(w.atoms - common, key=lambda a: (a[0], tuple(str(x) for x in a[1])))
         if not atoms:
-            out[w] = "{" + ", ".join(atom_str(a, compact=True) for a in sorted(w.atoms)) + "}" if w.atoms else "{}"
+            out[w] = "{" + ", ".join(atom_str(a, True, w.functional) for a in sorted(w.atoms)) + "}" if w.atoms else "{}"
         else:
-            out[w] = ", ".join(atom_str(a, compact=True) for a in _ordered(atoms))
+            out[w] = ", ".join(atom_str(a, True, w.functional) for a in _ordered(atoms))
     return out
 
 

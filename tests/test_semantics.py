@@ -225,3 +225,27 @@ def test_choices_give_minimum_and_maximum(tmp_path: Path) -> None:
     # best: stop after heads, toss again after tails (1/2 + 1/4); worst: the opposite (1/4)
     assert (an.termination.min, an.termination.max) == (F(1, 4), F(3, 4))  # type: ignore[union-attr]
     assert (an.expected_actions.min, an.expected_actions.max) == (2, 2)  # type: ignore[union-attr]
+
+
+def test_functional_fluent_beliefs_match_the_relational_robot() -> None:
+    rel = Model(Loader().theory(ROBOT / "robot.bat"))
+    fun = Model(Loader().theory(TEXTBOOK / "loc.bat"))
+    trace = [("sonar", (3,)), ("move", (-1, 0)), ("sonar", (3,)), ("move", (-1, -1)), ("sonar", (2,))]
+    b1, b2 = Belief.initial(rel, exact=True), Belief.initial(fun, exact=True)
+    for name, args in trace:
+        b1 = b1.progress(rel, rel.ground_named(name, args))
+        b2 = b2.progress(fun, fun.ground_named(name, args))
+        assert {w.atom_list()[0][4:-1]: p for w, p in b1.rows()} == {w.atom_list()[0][4:]: p for w, p in b2.rows()}
+    assert fun.initial_belief()[0][0].atom_list() == ["loc=3"]
+
+
+def test_expected_value_and_degree_of_belief_conditions() -> None:
+    prog = Loader().program(TEXTBOOK / "loc.golog")
+    engine = Engine(prog, exact=True)
+    assert engine.rep.name == "beliefs"  # E(...) and B(...) < 0.95 need the weights
+    run = sample_run(engine, random.Random(4))
+    assert run.status == "terminated"
+    last = run.steps[-1].belief
+    e = sum(p * int(w.atom_list()[0][4:]) for w, p in last.rows())
+    beyond = sum(p for w, p in last.rows() if int(w.atom_list()[0][4:]) > 5)
+    assert e >= 6 and beyond >= F(95, 100)

@@ -19,16 +19,17 @@ class World:
     """A state: the set of its true ground atoms (closed world). Interned by the model, so worlds
     compare by identity."""
 
-    __slots__ = ("atoms", "_ext", "index", "_str", "__weakref__")
+    __slots__ = ("atoms", "_ext", "index", "_str", "functional", "__weakref__")
 
-    def __init__(self, atoms: frozenset[Atom], index: int):
+    def __init__(self, atoms: frozenset[Atom], index: int, functional: frozenset[str] = frozenset()):
         self.atoms = atoms
+        self.functional = functional  # names of functional fluents, written  loc = 3
         ext: dict[str, set[tuple[C.Value, ...]]] = {}
         for name, args in atoms:
             ext.setdefault(name, set()).add(args)
         self._ext = {k: frozenset(v) for k, v in ext.items()}
         self.index = index
-        self._str = ", ".join(atom_str(a) for a in sorted(atoms, key=_atom_key))
+        self._str = ", ".join(atom_str(a, functional=functional) for a in sorted(atoms, key=_atom_key))
 
     def ext(self, fluent: str) -> frozenset[tuple[C.Value, ...]]:
         return self._ext.get(fluent, _EMPTY)
@@ -44,7 +45,7 @@ class World:
 
     def atom_list(self) -> list[str]:
         """The true atoms, written ``Loc(3)``, in a stable order."""
-        return [atom_str(a, compact=True) for a in sorted(self.atoms, key=_atom_key)]
+        return [atom_str(a, compact=True, functional=self.functional) for a in sorted(self.atoms, key=_atom_key)]
 
     def __str__(self) -> str:
         return "{" + self._str + "}"
@@ -61,11 +62,16 @@ def _atom_key(a: Atom) -> tuple[object, ...]:
                         for v in a[1]))
 
 
-def atom_str(a: Atom, compact: bool = False) -> str:
+def atom_str(a: Atom, compact: bool = False, functional: frozenset[str] = frozenset()) -> str:
+    """``Loc(3)``, or for a functional fluent ``loc=3`` (``loc = 3`` when not compact)."""
     name, args = a
+    sep = "," if compact else ", "
+    if name in functional:
+        key, value = args[:-1], args[-1]
+        head = f"{name}({sep.join(C.format_value(v) for v in key)})" if key else name
+        return f"{head}={C.format_value(value)}" if compact else f"{head} = {C.format_value(value)}"
     if not args:
         return name
-    sep = "," if compact else ", "
     return f"{name}({sep.join(C.format_value(v) for v in args)})"
 
 
@@ -85,6 +91,7 @@ class Model:
         self._nature: dict[tuple[str, tuple[C.Value, ...], World], tuple[tuple[C.GroundAction, Fraction], ...]] = {}
         self._all: list[C.GroundAction] | None = None
         self._fluent_order = sorted(theory.fluents)
+        self._functional = frozenset(f.name for f in theory.fluents.values() if f.functional)
         self.empty_world = self.world(frozenset())
 
     # ------------------------------------------------------------ interning
@@ -93,7 +100,7 @@ class Model:
         key = frozenset(atoms)
         w = self._worlds.get(key)
         if w is None:
-            w = World(key, len(self._worlds))
+            w = World(key, len(self._worlds), self._functional)
             self._worlds[key] = w
         return w
 
