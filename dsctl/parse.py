@@ -475,6 +475,7 @@ _PRETTY = {
     "_LANGLE": "'⟨'",
     "_RANGLE": "'⟩'",
     "$END": "the end of the file",
+    "FORMULA": "a formula or a term",
 }
 
 _KEYWORDS = (
@@ -496,7 +497,18 @@ def _describe_terminal(kind: str, name: str) -> str:
     return name.lower()
 
 
+_EXPR_START = {"NAME", "NUMBER", "LPAR", "NOT", "MINUS"}
+
+
 def _expected(kind: str, names: set[str] | frozenset[str] | list[str]) -> list[str]:
+    names = set(names)
+    if _EXPR_START <= names:
+        # where any formula or term may start, say so instead of listing every way one can start
+        lark = _parser(kind)
+        starters = {t.name for t in lark.terminals
+                    if t.pattern.type == "str" and t.pattern.value in ("exists", "forall", "∃", "∀", "true", "false",
+                                                                      "⊤", "⊥", "if")}
+        names = (names - _EXPR_START - starters) | {"FORMULA"}
     hidden = {"STRAY_COMMA", "COMMENT"}
     descs = sorted({_describe_terminal(kind, n) for n in names if n not in hidden})
     return descs
@@ -676,7 +688,8 @@ def parse_text(text: str, kind: str, path: str = "<input>") -> ParseResult:
         tree = _parser(kind).parse(text)
         node = builder.transform(tree)
     except UnexpectedInput as exc:
-        return ParseResult(None, [syntax_diagnostic(kind, path, text, exc)])
+        first = syntax_diagnostic(kind, path, text, exc)
+        return ParseResult(None, [first] + (_more_syntax_errors(text, path, first) if kind == "bat" else []))
     except (RecursionError, VisitError) as exc:
         if isinstance(exc, VisitError) and not isinstance(exc.orig_exc, RecursionError):
             raise exc.orig_exc from exc  # pragma: no cover - a bug in the transformer
@@ -688,6 +701,61 @@ def parse_text(text: str, kind: str, path: str = "<input>") -> ParseResult:
         sys.setrecursionlimit(old)
     result = _wrap(kind, path, node)
     return ParseResult(result, builder.diagnostics)
+
+
+def _statements(text: str) -> list[tuple[int, int]]:
+    """The top-level statements of a theory: spans ending in a ';' outside brackets, strings and
+    comments."""
+    out: list[tuple[int, int]] = []
+    depth = 0
+    start = 0
+    i = 0
+    n = len(text)
+    while i < n:
+        c = text[i]
+        if text.startswith("//", i) or c == "#":
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+            continue
+        if text.startswith("/*", i):
+            j = text.find("*/", i + 2)
+            i = n if j < 0 else j + 2
+            continue
+        if c == '"':
+            j = text.find('"', i + 1)
+            i = n if j < 0 else j + 1
+            continue
+        if c in "([{":
+            depth += 1
+        elif c in ")]}":
+            depth = max(0, depth - 1)
+        elif c == ";" and depth == 0:
+            out.append((start, i + 1))
+            start = i + 1
+        i += 1
+    if text[start:].strip():
+        out.append((start, n))
+    return out
+
+
+def _more_syntax_errors(text: str, path: str, first: Diagnostic, limit: int = 20) -> list[Diagnostic]:
+    """After the first syntax error of a theory, parse its other statements one by one (each in
+    place, so that positions stay right) and report their syntax errors too."""
+    assert first.span is not None
+    out: list[Diagnostic] = []
+    for start, end in _statements(text):
+        if end <= first.span.start or start <= first.span.start < end:
+            continue  # before the first error, or the statement that holds it
+        chunk = "".join(ch if ch == "\n" else " " for ch in text[:start]) + text[start:end]
+        try:
+            _parser("bat").parse(chunk)
+        except UnexpectedInput as exc:
+            out.append(syntax_diagnostic("bat", path, chunk, exc))
+            if len(out) >= limit:
+                break
+        except Exception:  # pragma: no cover - deep nesting and the like: the first error stands
+            break
+    return out
 
 
 def _wrap(kind: str, path: str, tree: Any) -> S.SourceFile:

@@ -478,3 +478,13 @@ def test_format_diagnostic_quotes_the_right_line(sep: str) -> None:
     _, diags = check_theory(res.tree)  # type: ignore[arg-type]
     d = next(x for x in diags if x.code == "E202")
     assert_formatted(d, text.split("\n")[d.span.line - 1])
+
+
+def test_every_syntax_error_of_a_theory_is_reported(tmp_path: Path) -> None:
+    """After the first syntax error, the theory's other statements are still parsed (in place)."""
+    (tmp_path / "t.bat").write_text("sort P = {a, b};\nfluent F(P)\naction go(P);\n"
+                                    "[a] F(x) <-> a = go(x) | F(x);\nPoss(a) <-> true &;\ninitially F(a) F(b);\n")
+    _, diags = check_paths([str(tmp_path / "t.bat")])
+    assert [(d.code, d.span.line, d.span.column) for d in diags] == [("E100", 2, 12), ("E100", 5, 19),
+                                                                     ("E100", 6, 16)]
+    assert "expected a formula or a term" in diags[1].message
