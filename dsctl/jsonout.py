@@ -104,7 +104,8 @@ def samples_json(s: object, top: int) -> dict[str, object]:
     if s.hl_traces:
         summary["hl_traces"] = [{"trace": list(t), "runs": c, "frequency": c / n}
                                 for t, c in s.hl_traces.most_common(top)]
-    return {"schema": SCHEMA_VERSION, "runs": [], "summary": summary}
+    runs = [{"trace": list(s.trace_ids[i]), "status": st, "probability": to_json(p)} for i, st, p in s.outcomes]
+    return {"schema": SCHEMA_VERSION, "runs": runs, "summary": summary}
 
 
 def _val(v: object) -> object:

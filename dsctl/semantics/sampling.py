@@ -164,6 +164,8 @@ class SampleSummary:
     traces: Counter[tuple[str, ...]]
     hl_traces: Counter[tuple[str, ...]]
     representation: str
+    outcomes: list[tuple[int, str, Number]] = field(default_factory=list)  # (trace id, status, probability)
+    trace_ids: list[tuple[str, ...]] = field(default_factory=list)  # the distinct traces, by first occurrence
 
     @property
     def termination_rate(self) -> float:
@@ -182,14 +184,18 @@ def sample_many(engine: Engine, n: int, seed: int | None, *, world: World | None
     traces: Counter[tuple[str, ...]] = Counter()
     hl: Counter[tuple[str, ...]] = Counter()
     keep = not engine.machine.support_decidable
+    ids: dict[tuple[str, ...], int] = {}
+    outcomes: list[tuple[int, str, Number]] = []
     for i in range(n):
         run = sample_run(engine, rng, world=world, strategy=strategy, max_actions=max_actions, keep_beliefs=keep)
         status[run.status] += 1
         lengths[len(run.steps)] += 1
-        traces[tuple(str(a) for a in run.trace)] += 1
+        tr = tuple(str(a) for a in run.trace)
+        traces[tr] += 1
+        outcomes.append((ids.setdefault(tr, len(ids)), run.status, run.probability))
         if engine.mapping is not None:
             hl[tuple(str(a) for a in run.hl_trace())] += 1
         if progress is not None:
             progress(i + 1)
     rep = "support" if not keep else "beliefs"
-    return SampleSummary(n, seed, status, lengths, traces, hl, rep)
+    return SampleSummary(n, seed, status, lengths, traces, hl, rep, outcomes, list(ids))
