@@ -328,10 +328,10 @@ class Checker:
             case S.Cond(branches, otherwise):
                 bs = []
                 types = []
-                for c, t in branches:
-                    cc, ct = self.expr(c, scope, th, ctx)
-                    self._want_bool(ct, c)
-                    tc, tt = self.expr(t, scope, th, ctx)
+                for cond, term in branches:
+                    cc, ct = self.expr(cond, scope, th, ctx)
+                    self._want_bool(ct, cond)
+                    tc, tt = self.expr(term, scope, th, ctx)
                     bs.append((cc, tc))
                     types.append(tt)
                 oc, ot = self.expr(otherwise, scope, th, ctx)
@@ -401,25 +401,25 @@ class Checker:
                          context=(f"in {ctx.what}",))
             elif not ctx.fluents:
                 self.err("E208", f"the fluent '{name}' cannot appear in {ctx.what}", span)
-            cs = self._args(e, f.params, scope, th, ctx, f"the fluent {name}")
+            fargs = self._args(e, f.params, scope, th, ctx, f"the fluent {name}")
             if f.functional:
                 assert f.result is not None
-                return C.FluentValue(f, cs, e.span), _sort_type(f.result)
-            return C.Atom(f, cs, e.span), BOOL
+                return C.FluentValue(f, fargs, e.span), _sort_type(f.result)
+            return C.Atom(f, fargs, e.span), BOOL
         if name in th.actions:
-            a = th.actions[name]
+            act = th.actions[name]
             if not ctx.actions:
                 self.err("E208", f"the action '{name}' cannot appear in {ctx.what}", span)
-            cs = self._args(e, tuple(p.sort for p in a.params), scope, th, ctx, f"the action {name}",
-                            action=a)
-            return C.ActionTerm(a, cs, e.span), ACT
+            aargs = self._args(e, tuple(p.sort for p in act.params), scope, th, ctx, f"the action {name}",
+                               action=act)
+            return C.ActionTerm(act, aargs, e.span), ACT
         if name in th.defs:
             d = th.defs[name]
             if len(args) != len(d.params):
                 self.err("E205", f"{name} takes {len(d.params)} argument(s), got {len(args)}", e.span,
                          notes=(f"{name} is defined at {d.span}",) if d.span else ())
-            cs = tuple(self.expr(a, scope, th, ctx)[0] for a in args)
-            return C.DefCall(d, cs, e.span), ANY
+            dargs = tuple(self.expr(a, scope, th, ctx)[0] for a in args)
+            return C.DefCall(d, dargs, e.span), ANY
         v = scope.lookup(name)
         if v is not None:
             self.err("E204", f"'{name}' is a variable and cannot be applied to arguments", span)
@@ -561,7 +561,8 @@ class Checker:
         self._want_bool(t, cond)
         if not ctx.objective_ok:
             for part in C.objective_parts(c):
-                name = part.fluent.name if isinstance(part, (C.Atom, C.FluentValue)) else part.entry.fluent.name
+                name = part.fluent.name if isinstance(part, (C.Atom, C.FluentValue)) else \
+                    part.entry.fluent.name  # type: ignore[union-attr]
                 self.err(
                     "E400",
                     f"the agent cannot evaluate the fluent '{name}' directly: this theory is noisy or its "
@@ -1235,7 +1236,7 @@ def check_trace(tree: S.TraceFile, th: C.TheoryDef) -> tuple[list[tuple[C.Action
                                                                list[Diagnostic]]:
     """Resolve a trace's actions against a theory: names, arities (nature's arguments included) and sorts."""
     ck = Checker(tree.path)
-    out = []
+    out: list[tuple[C.ActionSig, tuple[C.Value, ...]]] = []
     for i, a in enumerate(tree.actions):
         act = th.actions.get(a.name)
         if act is None:

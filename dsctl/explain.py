@@ -4,6 +4,7 @@ z_h through a mapping (DESIGN.md 1.4)."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Union
@@ -227,7 +228,7 @@ def _parse(engine: Engine, trace: list[C.GroundAction], beliefs: list[Belief]) -
     return _Parse(layers, None, [], [])
 
 
-def _decisions(engine: Engine, layer: dict[Config, object], b: Belief) -> list[str]:
+def _decisions(engine: Engine, layer: Iterable[Config], b: Belief) -> list[str]:
     view = View(engine.model, b)
     out: list[str] = []
     for cfg in list(layer)[:3]:

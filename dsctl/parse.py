@@ -586,7 +586,7 @@ def syntax_diagnostic(kind: str, path: str, text: str, exc: UnexpectedInput) -> 
     elif isinstance(exc, UnexpectedEOF):
         at_end = True
         pos = len(text)
-        expected = _expected(kind, exc.expected)
+        expected = _expected(kind, [str(x) for x in exc.expected])
     if at_end:
         found = "end of file"
 
@@ -612,12 +612,12 @@ def syntax_diagnostic(kind: str, path: str, text: str, exc: UnexpectedInput) -> 
         if close_here:
             hint = f"did you mean '{close_here[0]}'?"
     if not close_here and hint is None:
-        word = _previous_word(text, prev_end if not at_end else pos)
-        if word is not None and _starts_statement(text, word[1]):
-            close = difflib.get_close_matches(word[0], _KEYWORDS, n=1, cutoff=0.75)
-            if close and close[0] != word[0]:
-                wline, wcol = _pos_to_linecol(text, word[1])
-                span = S.Span(path, wline, wcol, wline, wcol + len(word[0]), word[1], word[1] + len(word[0]))
+        before = _previous_word(text, prev_end if not at_end else pos)
+        if before is not None and _starts_statement(text, before[1]):
+            close = difflib.get_close_matches(before[0], _KEYWORDS, n=1, cutoff=0.75)
+            if close and close[0] != before[0]:
+                wline, wcol = _pos_to_linecol(text, before[1])
+                span = S.Span(path, wline, wcol, wline, wcol + len(before[0]), before[1], before[1] + len(before[0]))
                 hint = f"did you mean '{close[0]}'?"
     if not at_end and pos < len(text) and text[pos] in "⊂⇔⇒⇐∈":
         hint = "dsctl writes implication as '->' or '⊃' and equivalence as '<->' or '≡'"

@@ -3,7 +3,7 @@ person sees them (tables, side-by-side traces, small bar charts)."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from fractions import Fraction
 
 from rich.console import Console
@@ -81,8 +81,8 @@ def world_labels(worlds: Sequence[World]) -> dict[World, str]:
     return out
 
 
-def _ordered(atoms: list[tuple[str, tuple[object, ...]]]) -> list[tuple[str, tuple[object, ...]]]:
-    def key(a: tuple[str, tuple[object, ...]]) -> tuple[object, ...]:
+def _ordered(atoms: list[tuple[str, tuple[C.Value, ...]]]) -> list[tuple[str, tuple[C.Value, ...]]]:
+    def key(a: tuple[str, tuple[C.Value, ...]]) -> tuple[object, ...]:
         return (a[0],) + tuple((0, v) if isinstance(v, (int, Fraction)) else (1, str(v)) for v in a[1])
 
     return sorted(atoms, key=key)
@@ -129,7 +129,7 @@ def bar(x: float, width: int) -> str:
     return s
 
 
-def distribution_chart(console: Console, dist: dict[int, object], tail: object = 0, *, label: str = "actions",
+def distribution_chart(console: Console, dist: Mapping[int, object], tail: object = 0, *, label: str = "actions",
                        max_rows: int = 24) -> None:
     """Run lengths as a small bar chart: the most likely lengths, in order of length."""
     if not dist:
@@ -150,7 +150,7 @@ def distribution_chart(console: Console, dist: dict[int, object], tail: object =
         f = float(v)  # type: ignore[arg-type]
         t.add_row(str(n), bar(f / top if top else 0, 30), f"{100 * f:.2f}%" if f >= 1e-4 else f"{f:.1e}")
     console.print(t)
-    hidden = sum(float(v) for n, v in items if (n, v) not in shown)  # type: ignore[arg-type]
+    hidden = sum(float(v) for n, v in items if (n, v) not in shown)  # type: ignore[arg-type, misc]
     notes = []
     if hidden > 0:
         notes.append(f"{hidden:.2e} on {len(items) - len(shown)} other lengths")
@@ -490,7 +490,7 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         for i in range(s.start, s.end):
             seg_of[i] = s
     n = len(ex.steps)
-    rows = []
+    rows: list[tuple[C.GroundAction | None, int, int, list[str], str | None]] = []
     for k, s in enumerate(ex.segments):
         after = ex.hl_states[k] if s.complete and k < len(ex.hl_states) else None
         rows.append((s.hl_action, s.start, s.end, s.intent, world_str(after) if after is not None else None))
@@ -504,8 +504,7 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         row: list[object] = [zh[st.index]] if hl else []
         row.append(str(st.index))
         row.append(st.action.pretty())
-        w = ws[st.index]
-        row.append(_actually(w))
+        row.append(_actually(ws[st.index]))
         row.append(belief_inline(st.belief))
         if st.noise:
             noise_notes.append((st.index, st.action, st.noise))

@@ -174,7 +174,7 @@ class Verifier:
     def run(self) -> Verification:
         s_h0 = self._hl_initial()
         b0 = Belief.initial(self.low, exact=self.exact, support_only=self.support)
-        init_w = {w: [] for w in b0.support}
+        init_w: dict[World, list[C.GroundAction]] = {w: [] for w in b0.support}
         probs = self.isomorphism_problems(s_h0, b0)
         for p in probs:
             self._add(Violation("initial state", [], [], p))

@@ -6,7 +6,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable
 from fractions import Fraction
-from typing import Union
+from typing import Union, cast
 
 from .. import core as C
 from ..errors import ModelError, error
@@ -172,8 +172,8 @@ class View:
             case C.Exists(vs, body):
                 return any(self.value(body, env2) for env2 in _assignments(vs, env))
             case C.Arith(op, a, b):
-                return m.ev.ev(C.Arith(op, C.Const(self._num(a, env)), C.Const(self._num(b, env))), env,
-                               m.empty_world)
+                x, y = cast(C.Value, self._num(a, env)), cast(C.Value, self._num(b, env))
+                return m.ev.ev(C.Arith(op, C.Const(x), C.Const(y)), env, m.empty_world)
             case C.Negate(a):
                 return -self._num(a, env)  # type: ignore[operator]
             case C.Builtin() | C.DefCall() | C.IfTerm():

@@ -139,6 +139,7 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
         return i
 
     if starts is None:
+        assert b0 is not None
         config0 = engine.machine.initial()
         starts = [(config0, w, b0, p) for w, p in engine.initial_worlds()]
     for cfg0, w, b, p in starts:

@@ -10,7 +10,7 @@ That keeps successor state, precondition and likelihood axioms cheap to evaluate
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Generator, Iterator
 from fractions import Fraction
 from typing import TYPE_CHECKING
 
@@ -102,8 +102,12 @@ class Evaluator:
             case C.Builtin(name, args):
                 vals = [_num(self.ev(a, env, w), name, e.span) for a in args]
                 if name == "abs":
-                    return abs(vals[0])
-                return min(vals) if name == "min" else max(vals)
+                    return abs(vals[0])  # type: ignore[return-value]
+                best: int | Fraction | float = vals[0]
+                for x in vals[1:]:
+                    if (x < best) if name == "min" else (x > best):  # type: ignore[operator]
+                        best = x
+                return best
             case C.DefCall(defn, args):
                 assert defn.body is not None
                 inner: Env = {p: self.ev(a, env, w) for p, a in zip(defn.params, args)}
@@ -147,7 +151,7 @@ class Evaluator:
         return out
 
     def solve(self, f: C.Expr, targets: tuple[C.VarInfo, ...] | list[C.VarInfo], env: Env, w: World
-              ) -> Iterator[None]:
+              ) -> Generator[None, None, None]:
         """Yield once per satisfying assignment of ``targets``, with ``env`` extended by it (in place;
         the bindings are removed again when the generator moves on or is closed)."""
         todo = [v for v in targets if v not in env]
@@ -276,15 +280,15 @@ class Evaluator:
             return
         bound: list[C.VarInfo] = []
         try:
-            for arg, v in zip(term.args, val.args):
+            for arg, x in zip(term.args, val.args):
                 if isinstance(arg, C.Var) and arg.var not in env:
-                    if not _admits(arg.var, v):
+                    if not _admits(arg.var, x):
                         return
-                    env[arg.var] = v
+                    env[arg.var] = x
                     bound.append(arg.var)
                 elif C.free_vars(arg) - set(env):
                     continue  # checked below, once the simple arguments are bound
-                elif not _eq(self.ev(arg, env, w), v):
+                elif not _eq(self.ev(arg, env, w), x):
                     return
             rest = [v for v in unbound if v not in env]
             if rest:

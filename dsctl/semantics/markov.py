@@ -219,8 +219,8 @@ def _solve_float(rows: dict[int, dict[int, float]], rhs: dict[int, float]) -> di
 
 def _solve(rows: dict[int, dict[int, Number]], rhs: dict[int, Number], exact: bool) -> dict[int, Number]:
     if exact:
-        return _solve_exact(rows, rhs)  # type: ignore[arg-type]
-    return _solve_float(rows, rhs)  # type: ignore[arg-type]
+        return dict(_solve_exact(rows, rhs))  # type: ignore[arg-type]
+    return dict(_solve_float(rows, rhs))  # type: ignore[arg-type]
 
 
 # ---------------------------------------------------------------- reachability

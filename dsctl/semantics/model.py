@@ -6,6 +6,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable
 from fractions import Fraction
+from typing import cast
 
 from .. import core as C
 from ..errors import Diagnostic, ModelError, error
@@ -187,8 +188,9 @@ class Model:
         if ax is None:
             return Fraction(1)
         assert ax.value_var is not None
-        vals = self._closed(ax, {ax.action_var: a}, w, ax.value_var, f"the likelihood of {a.pretty()}")
-        return self._check_likelihood(a, w, {v[0] for v in vals}, ax.span)  # type: ignore[union-attr]
+        vals = cast(frozenset[tuple[C.Value, ...]],
+                    self._closed(ax, {ax.action_var: a}, w, ax.value_var, f"the likelihood of {a.pretty()}"))
+        return self._check_likelihood(a, w, {v[0] for v in vals}, ax.span)
 
     def _check_likelihood(self, a: C.GroundAction, w: World, vals: set[C.Value], span: object) -> Fraction:
         if len(vals) != 1:
@@ -286,8 +288,9 @@ class Model:
         if not ssa.outer:
             return self.ev.solutions(ssa.body, ssa.head, env, w)
         results = self._per_outer(ssa.outer, lambda e: frozenset(self.ev.solutions(ssa.body, ssa.head, e, w)), env)
-        return set(self._agree(results, ssa.outer, f"the successor state axiom of {ssa.fluent.name}", a, w, ssa.span,
-                               lambda r: _show_atoms(ssa.fluent.name, r)))
+        agreed = self._agree(results, ssa.outer, f"the successor state axiom of {ssa.fluent.name}", a, w, ssa.span,
+                             lambda r: _show_atoms(ssa.fluent.name, r))
+        return set(cast(frozenset[tuple[C.Value, ...]], agreed))
 
     def _closed(self, ax: C.ActionAxiom, env: Env, w: World, target: C.VarInfo | None, what: str) -> object:
         """Evaluate an action axiom's right-hand side: a truth value, or the set of values of ``target``.

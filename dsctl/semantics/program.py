@@ -12,7 +12,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Protocol, cast
 
 from .. import core as C
 from ..errors import ModelError, error
@@ -306,12 +306,13 @@ class Machine:
         out: list[Option] = []
         blocked: list[Blocked] = []
         seen: set[object] = set()
-        holds = view.holds
+        holds: Callable[[C.Expr, Env], bool] = view.holds
         if log is not None:
-            def holds(c: C.Expr, env: Env) -> bool:
+            def logged(c: C.Expr, env: Env) -> bool:
                 v = view.holds(c, env)
                 log.append(Decision(c, env, v))
                 return v
+            holds = logged
         self._walk(config, (), view, holds, out, blocked, seen, set())
         return out, blocked
 
@@ -319,7 +320,7 @@ class Machine:
               out: list[Option], blocked: list[Blocked], seen: set[object], path: set[Config]) -> None:
         while True:
             if not config:
-                key = ((), events)
+                key: object = ((), events)
                 if key not in seen:
                     seen.add(key)
                     out.append(Option(True, None, (), (), events, None, None))
@@ -336,7 +337,7 @@ class Machine:
                     config = config[:-1] + ((ui, nxt, vals),)
                 case Act(act, args, nxt, span):
                     env = self.env(config[-1])
-                    values = tuple(view.value(a, env) for a in args)  # type: ignore[misc]
+                    values = cast(tuple[C.Value, ...], tuple(view.value(a, env) for a in args))
                     nxt_cfg = config[:-1] + ((ui, nxt, vals),)
                     key = (nxt_cfg, events, act.name, values)
                     if key not in seen:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import random
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Union
@@ -72,7 +72,7 @@ def choose(options: list[Option], strategy: str, rng: random.Random) -> Option:
     return options[rng.randrange(len(options))]
 
 
-def draw(pairs: tuple[tuple[object, Fraction], ...] | list[tuple[object, Fraction]], rng: random.Random) -> object:
+def draw(pairs: Sequence[tuple[object, Fraction]], rng: random.Random) -> object:
     r = rng.random()
     acc = 0.0
     for x, p in pairs:
