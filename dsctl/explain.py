@@ -15,7 +15,7 @@ from .numbers import prob, short
 from .semantics.belief import Belief, View
 from .semantics.engine import Engine, with_step
 from .semantics.model import Model, World
-from .semantics.program import Config, Decision, Option
+from .semantics.program import Config, Decision, Event, Option
 
 Num = Union[Fraction, float]
 MAX_SEGMENTATIONS = 10
@@ -313,7 +313,7 @@ def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segment
                      mapping.path if mapping is not None else None,
                      trace_prob if not failure else 0, failure)
     if failure is None:
-        _verdict(ex, main, parse, beliefs[-1])
+        _verdict(ex, main, parse, beliefs[-1], worlds[-1] if worlds else None)
     # the high-level reading
     seg_engine = segmenter if segmenter is not None else (engine if engine is not None and engine.mapping else None)
     if seg_engine is not None:
@@ -351,24 +351,34 @@ def _or(items: list[str], stop: str = "terminate") -> str:
     return " or ".join(parts) if parts else "nothing"
 
 
-def _verdict(ex: Explanation, engine: Engine, parse: _Parse, b: Belief) -> None:
+def _verdict(ex: Explanation, engine: Engine, parse: _Parse, b: Belief, where: Belief | None) -> None:
     last = parse.layers[-1]
     nxt: list[str] = []
     final = False
+    acts: list[Option] = []
     for cfg in last:
         opts, blocked = engine.options(cfg, b)
         for o in opts:
             if o.final:
                 final = True
+            else:
+                acts.append(o)
             nxt.append(o.describe())
         if not opts:
             nxt.extend(f"nothing ({bl.reason})" for bl in blocked)
     if final:
         ex.status = "complete"
-    else:
-        ex.status = "incomplete"
-        ex.next_steps = list(dict.fromkeys(nxt))
-        ex.why = _decisions(engine, last, b)
+        return
+    ex.status = "incomplete"
+    ex.next_steps = list(dict.fromkeys(nxt))
+    ex.why = _decisions(engine, last, b)
+    # the next action may be impossible wherever the trace can have got to: then the run is stuck here
+    worlds = where.worlds() if where is not None else b.worlds()
+    if acts and worlds and all(o.action is not None and not engine.model.nature(o.action, o.args, w)
+                               for o in acts for w in worlds):
+        shown = ", ".join(dict.fromkeys(o.describe() for o in acts))
+        ex.notes.append(f"the program is stuck here: {shown} is not possible in any world where the trace can have "
+                        f"got to ({', '.join(', '.join(w.atom_list()) for w in worlds[:4])})")
 
 
 def _noise(model: Model, a: C.GroundAction, before: Belief) -> str | None:
@@ -420,12 +430,17 @@ def _segment(ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.Groun
         ex.unexplained = Failure(parse.stop, f"no refinement explains {a.pretty()} here: the refinements would "
                                              f"{_or(parse.expected, 'end the high-level trace here')}",
                                  "refinement", parse.decisions)
-    # closing events after the last explained action (a refinement that ends before the next action)
-    end_events: dict[Config, set[str]] = {}
+    # what happens after the last explained action, before the next one or the end: refinements that
+    # end, and high-level actions whose refinement does no action at all
+    tail: dict[Config, tuple[Event, ...]] = {}
+    finishes: dict[Config, bool] = {}
     if k < len(beliefs):
         for cfg in layers[k]:
             opts, _ = engine.options(cfg, beliefs[k])
-            end_events[cfg] = {e.hl.pretty() for o in opts for e in o.events if e.kind == "end"}
+            final = [o for o in opts if o.final]
+            finishes[cfg] = bool(final)
+            chosen = final[0] if final else (opts[0] if opts else None)
+            tail[cfg] = chosen.events if chosen is not None else ()
     # enumerate paths backwards, iteratively (traces are long), up to a bound
     paths: list[list[Option]] = []
     limit = MAX_SEGMENTATIONS * 4
@@ -449,13 +464,16 @@ def _segment(ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.Groun
     counts = _count_paths(layers)
     ex.segmentations = 0
     segsets: list[tuple[tuple[Segment, ...], Config]] = []
-    for cfg in layers[k]:
+    seen: set[object] = set()
+    # the readings of a run that can end here come first: they agree with a 'complete' verdict
+    for cfg in sorted(layers[k], key=lambda c: not finishes.get(c, False)):
         back_start = len(paths)
         back(cfg)
         for path in paths[back_start:]:
-            segs = _segments(path, end_events.get(cfg, set()), intents)
+            segs = _segments(path, tail.get(cfg, ()), intents)
             key = tuple((s.hl_action, s.start, s.end, s.complete) for s in segs)
-            if key not in [tuple((s.hl_action, s.start, s.end, s.complete) for s in ss) for ss, _ in segsets]:
+            if key not in seen:
+                seen.add(key)
                 segsets.append((tuple(segs), cfg))
     ex.segmentations = len(segsets) if sum(counts[-1].values()) <= MAX_SEGMENTATIONS * 4 else sum(counts[-1].values())
     if not segsets:
@@ -488,17 +506,25 @@ def _count_paths(layers: list[dict[Config, list[tuple[Config | None, Option | No
     return counts
 
 
-def _segments(path: list[Option], closing: set[str], intents: dict[str, list[str]]) -> list[Segment]:
+def _segments(path: list[Option], tail: tuple[Event, ...], intents: dict[str, list[str]]) -> list[Segment]:
+    """The high-level actions along a path of options: each begins and ends by its events; ``tail``
+    are the events after the last action (before the next one, or the end of the run)."""
     segs: list[Segment] = []
-    for i, o in enumerate(path):
-        for e in o.events:
+
+    def events(evs: tuple[Event, ...], i: int) -> None:
+        for e in evs:
             if e.kind == "end" and segs and segs[-1].hl_action == e.hl and not segs[-1].complete:
                 segs[-1].complete = True
                 segs[-1].end = i
             elif e.kind == "begin":
                 segs.append(Segment(e.hl, i, i, False, intents.get(e.hl.pretty(), [])))
+
+    for i, o in enumerate(path):
+        events(o.events, i)
         if segs and not segs[-1].complete:
             segs[-1].end = i + 1
-    if segs and not segs[-1].complete and segs[-1].hl_action.pretty() in closing:
-        segs[-1].complete = True
-    return segs
+    before = len(segs)
+    events(tail, len(path))
+    # of what begins after the last action, keep only what also ends there (a refinement that does
+    # no action); the rest belongs to actions not in the trace
+    return segs[:before] + [sg for sg in segs[before:] if sg.complete]

@@ -138,6 +138,25 @@ def _from_chain(chain: Chain) -> _Model:
     return _Model(choices, labels, 0, _chain_title(chain))
 
 
+def _from_quotient(chain: Chain) -> _Model:
+    """A program with choices as the decision process the agent faces: one state per (program
+    position, belief), the true world averaged out by its weight in the belief, so that Storm's
+    strategies, like the agent's, choose by what the agent believes and not by the true world."""
+    from .semantics.chain import quotient
+
+    q, _, frontier = quotient(chain)
+    m = _from_mdp(q, {"terminated": {chain.term}, "stuck": {chain.stuck}, "unexplored": frontier}, 0)
+    m.title = _chain_title(chain)[:2] + [
+        f"{q.n - 3} decision states (program position and belief; the true world weighed by its belief), "
+        f"state 0: start; state {chain.term}: terminated; state {chain.stuck}: stuck",
+    ]
+    return m
+
+
+def _model_of(chain: Chain) -> _Model:
+    return _from_chain(chain) if chain.deterministic else _from_quotient(chain)
+
+
 def _chain_title(chain: Chain) -> list[str]:
     eng = chain.engine
     name = Path(eng.program.path).name if getattr(eng.program, "path", None) else "program"
@@ -198,8 +217,7 @@ def _prism(m: _Model) -> str:
     for name in _label_order(m.labels):
         if name == "init":
             continue  # PRISM's own: the initial state
-        states = sorted(m.labels[name])
-        expr = " | ".join(f"s={i}" for i in states) if states else "false"
+        expr = _state_set(sorted(m.labels[name]))
         out.append(f'label "{_label_name(name)}" = {expr};')
     out += ["", f'rewards "{REWARD}"']
     if rewards:
@@ -210,10 +228,25 @@ def _prism(m: _Model) -> str:
     return "\n".join(out)
 
 
+def _state_set(states: list[int]) -> str:
+    """A set of states as a PRISM expression, runs of consecutive numbers as ranges (a label of
+    thousands of states would otherwise be an expression too deep for Storm's parser)."""
+    if not states:
+        return "false"
+    runs: list[tuple[int, int]] = []
+    for s in states:
+        if runs and s == runs[-1][1] + 1:
+            runs[-1] = (runs[-1][0], s)
+        else:
+            runs.append((s, s))
+    parts = [f"s={a}" if a == b else f"(s>={a} & s<={b})" for a, b in runs]
+    return " | ".join(parts)
+
+
 def to_prism(chain: Chain) -> str:
     """The chain in the PRISM language: a ``dtmc`` (an ``mdp`` when the program has choices) with one
     state variable ``s``, initial state 0, the labels and the reward structure "actions"."""
-    return _prism(_from_chain(chain))
+    return _prism(_model_of(chain))
 
 
 def mdp_to_prism(mdp: MDP, labels: dict[str, set[int]] | None = None, init: int = 0) -> str:
@@ -262,7 +295,7 @@ def _drn(m: _Model) -> str:
 def to_drn(chain: Chain) -> str:
     """The chain in Storm's explicit format (DRN): states with their labels, each choice ``action k``
     with its reward in the model "actions", and its transitions ``target : probability``."""
-    return _drn(_from_chain(chain))
+    return _drn(_model_of(chain))
 
 
 def mdp_to_drn(mdp: MDP, labels: dict[str, set[int]] | None = None, init: int = 0) -> str:

@@ -80,7 +80,8 @@ def single_run_json(r: object, seed: int | None) -> dict[str, object]:
         "schema": SCHEMA_VERSION,
         "runs": [rj],
         "summary": {"runs": 1, "seed": seed, "terminated": int(rj["status"] == "terminated"),
-                    "stuck": int(rj["status"] == "stuck"), "limit": int(rj["status"] == "limit")},
+                    "stuck": int(rj["status"] == "stuck"), "limit": int(rj["status"] == "limit"),
+                    "diverged": int(rj["status"] == "diverged")},
     }
 
 
@@ -95,6 +96,7 @@ def samples_json(s: object, top: int) -> dict[str, object]:
         "terminated": s.status["terminated"],
         "stuck": s.status["stuck"],
         "limit": s.status["limit"],
+        "diverged": s.status["diverged"],
         "termination_rate": s.termination_rate,
         "mean_length": s.mean_length(),
         "length_distribution": {str(k): v / n for k, v in sorted(s.lengths.items())},
@@ -137,6 +139,12 @@ def analysis_json(an: object) -> dict[str, object]:
         "bound": an.bound_hit,
         "unexplored_probability": _val(an.unexplored),
     }
+    if an.bound_hit:
+        # cut off: the values above are lower bounds; the unexplored runs may add up to this much
+        from .semantics.chain import bounds
+
+        out["termination_probability_at_most"] = to_json(bounds(an.termination, an.unexplored)[1])
+        out["stuck_probability_at_most"] = to_json(bounds(an.stuck, an.unexplored)[1])
     if an.hl_traces or an.hl_stats:
         out["hl_traces"] = [{"trace": [str(a) for a in tr], "probability": to_json(p), "status": how}
                             for tr, p, how in an.hl_traces]

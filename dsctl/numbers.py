@@ -19,10 +19,26 @@ def short(x: Num | None, digits: int = 4) -> str:
             return str(x.numerator)
         if x.denominator <= 10_000 and abs(x.numerator) <= 10_000_000:
             return f"{x.numerator}/{x.denominator}"
-        return _g(float(x), digits)
+        f = float(x)
+        if f == 0.0 or f in (1.0, -1.0) and x not in (1, -1):
+            return _tiny(x)  # too close to 0 (or 1) for a float: say how close
+        return _g(f, digits)
     if isinstance(x, int):
         return str(x)
     return _g(x, digits)
+
+
+def _tiny(x: Fraction) -> str:
+    """A rational too close to 0 or 1 for floating point, written as 10 to a power."""
+    import math
+
+    near = round(x)
+    gap = abs(x - near)
+    if gap == 0:
+        return str(near)
+    exp = math.floor(math.log10(gap.numerator) - math.log10(gap.denominator))
+    around = "" if near == 0 else f"{near} {'-' if x < near else '+'} "
+    return f"{around}≈1e{exp}"
 
 
 def _g(x: float, digits: int) -> str:

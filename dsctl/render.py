@@ -300,10 +300,16 @@ def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = N
         t.row(*row)
     t.render(console)
     status = {"terminated": "[green]terminated[/]", "stuck": "[red]stuck[/]",
+              "diverged": "[red]runs for ever without acting[/]",
               "limit": "[yellow]stopped at the action limit[/]"}[r.status]
     n = len(r.steps)
-    console.print(f"{status} after {n} action{'s' if n != 1 else ''}; probability of this run {short(r.probability)}")
-    if r.reason:
+    done = f"after {n} action{'s' if n != 1 else ''}"
+    if r.status == "diverged":
+        console.print(f"[red]diverged[/] {done}: the program loops for ever without acting; probability of this "
+                      f"run {short(r.probability)}")
+    else:
+        console.print(f"{status} {done}; probability of this run {short(r.probability)}")
+    if r.reason and r.status != "diverged":
         console.print(f"  {r.reason}", style="red" if r.status == "stuck" else "")
     if hl:
         console.print(Text.assemble(("z_h = ", "bold"), "⟨" + trace_str(r.hl_trace()) + "⟩",
@@ -337,7 +343,9 @@ def samples(console: Console, s: object, top: int = 5) -> None:
     pct = (lambda k: f"{100 * st[k] / n:.1f}%") if n else (lambda k: "–")
     console.print(Text.assemble((f"{n} runs", "bold"), f" (seed {s.seed})" if s.seed is not None else "",
                                 f": terminated {st['terminated']} ({pct('terminated')}), stuck {st['stuck']} "
-                                f"({pct('stuck')}), action limit {st['limit']} ({pct('limit')})"))
+                                f"({pct('stuck')}), action limit {st['limit']} ({pct('limit')})"
+                                + (f", run for ever without acting {st['diverged']} ({pct('diverged')})"
+                                   if st["diverged"] else "")))
     if n:
         lens = s.lengths
         console.print(f"run length: mean {s.mean_length():.2f}, min {min(lens)}, max {max(lens)}")
@@ -374,12 +382,11 @@ def _value(v: object) -> str:
 
 
 def analysis(console: Console, an: object, program: str) -> None:
-    from .semantics.chain import Analysis, Interval
+    from .semantics.chain import Analysis, Interval, bounds
 
     assert isinstance(an, Analysis)
-    rep = ("support abstraction (exact here: every condition depends only on which worlds are possible)"
-           if an.representation == "support" else "exact beliefs (weights kept: a condition compares degrees "
-                                                   "of belief)")
+    rep = (f"support abstraction ({an.representation_reason})" if an.representation == "support"
+           else f"beliefs with their weights ({an.representation_reason})")
     console.print(Text.assemble(("exact analysis of ", "bold"), program))
     console.print(f"representation: {rep}")
     console.print(f"states: {an.states}, transitions: {an.transitions}; numbers "
@@ -390,12 +397,13 @@ def analysis(console: Console, an: object, program: str) -> None:
     t = Table(box=None, show_header=False, pad_edge=False)
     t.add_column(style="bold")
     t.add_column()
-    if an.bound_hit and not isinstance(an.unexplored, Interval):
-        hi = lambda v: v + an.unexplored  # noqa: E731 - the unexplored runs may still end either way
-        t.add_row("termination probability", f"at least {_value(an.termination)}, at most "
-                  f"{_value(hi(an.termination))}" if not isinstance(an.termination, Interval) else _value(an.termination))
-        t.add_row("stuck probability", f"at least {_value(an.stuck)}, at most {_value(hi(an.stuck))}"
-                  if not isinstance(an.stuck, Interval) else _value(an.stuck))
+    if an.bound_hit:
+        # the unexplored runs may still end either way: each value lies between what the explored part
+        # gives and that plus the probability of reaching the unexplored part
+        for label, v in (("termination probability", an.termination), ("stuck probability", an.stuck)):
+            lo, hi = bounds(v, an.unexplored)
+            t.add_row(label, f"at least {short(lo)}, at most {short(hi)}" + (
+                "  (over the agent's choices)" if isinstance(v, Interval) else ""))
     else:
         t.add_row("termination probability", _value(an.termination))
         t.add_row("stuck probability", _value(an.stuck))
@@ -512,7 +520,8 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         elif noise_w:
             row.append("")
         t.row(*row)
-    t.render(console)
+    if ex.steps:
+        t.render(console)
     for k, (i, a, note) in enumerate(noise_notes, 1):
         console.print(Text(f"noise[{k}] step {i} {a.pretty()}: {note}", style="magenta"))
     if ex.mapping is not None:
@@ -525,7 +534,8 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         if ex.segmentations > 1:
             console.print(f"[yellow]ambiguous:[/] {ex.segmentations} segmentations explain the trace; the others:")
             for alt in ex.alternatives:
-                console.print("  " + ", ".join(f"{s.hl_action.pretty()} [{s.start}:{s.end}]" for s in alt))
+                console.print("  " + ", ".join(f"{s.hl_action.pretty()} [{s.start}:{s.end}]"
+                                               + ("" if s.complete else " (in progress)") for s in alt))
         elif ex.segments:
             console.print("the segmentation is unique", style="dim")
         if ex.unexplained is not None:

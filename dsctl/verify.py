@@ -23,7 +23,7 @@ from . import core as C
 from .errors import Diagnostic, ModelError
 from .numbers import prob, short
 from .semantics.belief import Belief
-from .semantics.chain import Chain, explore
+from .semantics.chain import BLOCKED, Chain, explore, quotient
 from .semantics.engine import Engine
 from .semantics.markov import almost_surely, can_reach
 from .semantics.model import Model, World, model_error_with
@@ -102,8 +102,10 @@ class Verifier:
         for g in self.actions:
             eng = Engine(self._program_for(g), exact=exact, representation="beliefs", model=self.low)
             self.engines[g] = eng
-            decidable = decidable and eng.machine.support_decidable
-        self.support = decidable  # then beliefs are kept as their support: exact for Know-based refinements
+            decidable = decidable and eng.machine.support_decidable and not eng.machine.has_choices
+        # beliefs are kept as their support when that is exact: Know-based refinements without choices
+        # (the agent makes its choices by its whole belief)
+        self.support = decidable
         self.violations: list[Violation] = []
         self._seen: dict[object, Violation] = {}
         self._mapped: dict[tuple[str, tuple[C.Value, ...], World], bool] = {}
@@ -217,8 +219,6 @@ class Verifier:
                         for p in probs:
                             self._add(Violation("isomorphism", pair.hl_trace + [g], w0, p, hl_action=g))
                     queue.append(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1))
-        if not self.support:
-            bounded_reason = bounded_reason or "beliefs with weights (a condition compares degrees of belief)"
         if errors:
             bounded_reason = "the exploration stopped at an error of the theories"
         bounded = bounded_reason is not None
@@ -290,18 +290,26 @@ class Verifier:
             # 1 and never gets stuck (for a refinement with choices: under the agent's best strategy)
             mdp = chain.mdp()
             if not chain.frontier:
-                mode = "dtmc" if chain.deterministic else "max"
-                sure = almost_surely(mdp, {chain.term}, mode)
                 starts_idx = [t for t, _, _ in chain.trans[0][0].outcomes]
-                bad = [k for k, t in enumerate(starts_idx) if t not in sure]
+                if chain.deterministic:
+                    sure = almost_surely(mdp, {chain.term}, "dtmc")
+                    bad = [k for k, t in enumerate(starts_idx) if t not in sure]
+                else:
+                    # some strategy of the agent, choosing by what it believes (not by the true world),
+                    # terminates from every world it considers possible
+                    q, group, _ = quotient(chain)
+                    qsure = almost_surely(q, {chain.term}, "max")
+                    bad = [] if group[starts_idx[0]] in qsure else list(range(len(starts_idx)))
                 if bad:
                     res.complete_broken = True
                     live = set(range(3, len(chain.states)))
                     stuck_states = sorted((s for s in live if any(t == chain.stuck for tr in chain.trans[s]
                                                                   for t, _, _ in tr.outcomes)),
                                           key=lambda x: chain.depth[x])
-                    silent = [s for s in stuck_states if "loops without" in chain.stuck_reasons.get(s, "")]
-                    real_stuck = [s for s in stuck_states if s not in silent]
+                    # a program that loops without acting is a state that only goes back to itself
+                    silent = sorted((s for s in live if chain.trans[s] and chain.trans[s][0].option is BLOCKED
+                                     and chain.trans[s][0].outcomes[0][0] == s), key=lambda x: chain.depth[x])
+                    real_stuck = stuck_states
                     if real_stuck:
                         s = real_stuck[0]
                         self._add(Violation("stuck", hl_t, witness(s),

@@ -24,13 +24,14 @@ class Belief:
     change what the agent knows. With ``weights`` None the belief is only its support (the support
     abstraction)."""
 
-    __slots__ = ("support", "weights", "_key", "_order")
+    __slots__ = ("support", "weights", "_key", "_order", "_sorted")
 
     def __init__(self, support: frozenset[World], weights: dict[World, Number] | None):
         self.support = support
         self.weights = weights
         self._key: object = None
         self._order: list[World] | None = None
+        self._sorted: list[World] | None = None
 
     @staticmethod
     def initial(model: Model, exact: bool = True, support_only: bool = False) -> Belief:
@@ -51,6 +52,13 @@ class Belief:
         if self.weights is None:
             return False
         return all(isinstance(p, Fraction) for p in self.weights.values())
+
+    def ordered(self) -> list[World]:
+        """The support in the order of the worlds' atoms: the order in which sums are taken, the same
+        in every process (float addition depends on the order)."""
+        if self._sorted is None:
+            self._sorted = sorted(self.support, key=lambda w: w.order)
+        return self._sorted
 
     def worlds(self) -> list[World]:
         """The support in a stable order (most likely first when weights are known)."""
@@ -84,7 +92,7 @@ class Belief:
         cls = model.oi_class(a)
         new_support: set[World] = set()
         acc: dict[World, Number] = {}
-        for s in self.support:
+        for s in self.ordered():
             # the agent does the action in every world it considers possible: its instances' likelihoods
             # must sum to 1 there too (model.nature checks that)
             if act.nature_params:
@@ -110,7 +118,7 @@ class Belief:
         support = frozenset(new_support)
         if self.weights is None:
             return Belief(support, None)
-        total = sum(acc.values())
+        total = sum(acc[w] for w in sorted(acc, key=lambda w: w.order))
         if total == 0:  # pragma: no cover - only float underflow gets here
             n = len(support)
             return Belief(support, {w: 1.0 / n for w in support})
@@ -193,19 +201,20 @@ class View:
         return all(ev.holds(f, env, w) for w in self.belief.support)
 
     def degree(self, f: C.Expr, env: Env) -> object:
+        """B(f). It is exactly 1 (or 0) when f holds in every (no) possible world, decided from the
+        support whatever the weights say; otherwise the weights' sum."""
         ev = self.model.ev
         b = self.belief
+        sat = [w for w in b.ordered() if ev.holds(f, env, w)]
+        if len(sat) == len(b.support):
+            return 1
+        if not sat:
+            return 0
         if b.weights is None:
-            sat = [ev.holds(f, env, w) for w in b.support]
-            if all(sat):
-                return 1
-            if not any(sat):
-                return 0
             return _BETWEEN
         total: Number = 0
-        for w in b.support:
-            if ev.holds(f, env, w):
-                total += b.weights[w]
+        for w in sat:
+            total += b.weights[w]
         return total
 
     def expect(self, t: C.Expr, env: Env) -> object:
@@ -213,7 +222,7 @@ class View:
         if b.weights is None:
             raise ModelError(error("E724", "E(...) needs the weights of the belief", t.span))  # type: ignore[arg-type]
         total: Number = 0
-        for w in b.support:
+        for w in b.ordered():
             v = self.model.ev.ev(t, env, w)
             if isinstance(v, bool) or not isinstance(v, (int, Fraction, float)):
                 raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}",
@@ -243,6 +252,12 @@ def _compare(op: str, x: object, y: object, e: C.Expr) -> bool:
         # Against 0 or 1, any degree strictly between them compares alike: take 1/2.
         half = Fraction(1, 2)
         x, y = (half if x is _BETWEEN else x), (half if y is _BETWEEN else y)
+    if isinstance(x, float) or isinstance(y, float):
+        # A degree of belief or an expected value in floating point that is within rounding of the
+        # number it is compared with counts as equal to it, as it would in exact arithmetic:
+        # 0.35 / 0.5 is 0.69999999999999996 in floats, and B(phi) >= 0.7 must still hold.
+        if abs(float(x) - float(y)) <= TIE * max(1.0, abs(float(x)), abs(float(y))):  # type: ignore[arg-type]
+            return op in ("=", "<=", ">=")
     if op == "=":
         return x == y
     if op == "!=":
@@ -254,3 +269,6 @@ def _compare(op: str, x: object, y: object, e: C.Expr) -> bool:
     if op == ">":
         return x > y  # type: ignore[operator]
     return x >= y  # type: ignore[operator]
+
+
+TIE = 1e-9

@@ -14,7 +14,7 @@ from fractions import Fraction
 from typing import Union
 
 from .. import core as C
-from ..errors import ModelError
+from ..errors import ModelError, error
 from .belief import Belief
 from .engine import Engine, with_step
 from .markov import INF, MDP, Number, expected_reward, reach
@@ -147,6 +147,7 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
     start = Option(True, None, (), (), (), None, None)
     trans[0] = [Transition(start, start_outcomes)]
     bound_hit = None
+    sink = [-1]  # the state that stands for every run going beyond --max-actions
     while queue:
         s = queue.popleft()
         st = states[s]
@@ -159,20 +160,34 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
         try:
             opts, blocked = engine.options(cfg, b)
         except ModelError as exc:
+            if exc.diagnostics and exc.diagnostics[0].code == "E731":  # calls nested too deep: a bound
+                frontier.add(s)
+                bound_hit = bound_hit or f"calls nested deeper than {engine.machine.max_depth}"
+                continue
             raise with_step(exc, depth[s]) from None
-        if max_actions is not None and depth[s] >= max_actions and any(not o.final for o in opts):
-            # at the bound a run may still stop (that takes no action), but not act again
-            frontier.add(s)
-            bound_hit = bound_hit or f"--max-actions {max_actions}"
-            continue
         if not opts:
-            stuck_reasons[s] = blocked[0].reason if blocked else "the program cannot continue"
-            trans[s] = [Transition(BLOCKED, [(stuck, one, None)])]
+            loops = [bl for bl in blocked if bl.loops]
+            stuck_reasons[s] = (loops or blocked)[0].reason if blocked else "the program cannot continue"
+            # a program that can only loop without acting runs for ever (a self-loop); a failed test is stuck
+            trans[s] = [Transition(BLOCKED, [(s if loops else stuck, one, None)])]
             continue
+        at_bound = max_actions is not None and depth[s] >= max_actions
         out: list[Transition] = []
         for opt in opts:
             if opt.final:
                 out.append(Transition(opt, [(term, one, None)]))
+                continue
+            if at_bound:
+                # at the bound a run may still stop (that takes no action), but not act again
+                if sink[0] < 0:
+                    sink[0] = len(states)
+                    states.append(None)
+                    trans.append([])
+                    depth.append(depth[s] + 1)
+                    parents.append((s, None))
+                    frontier.add(sink[0])
+                bound_hit = bound_hit or f"--max-actions {max_actions}"
+                out.append(Transition(opt, [(sink[0], one, None)]))
                 continue
             nat = engine.nature(opt, w)
             if not nat:
@@ -180,11 +195,14 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
                 out.append(Transition(opt, [(stuck, one, None)]))
                 continue
             outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
+            keep_weights = not engine.hybrid or engine.machine.may_choose(opt.next)
             for a, p in nat:
                 try:
                     b2 = engine.progress(b, a)
                 except ModelError as exc:
                     raise with_step(exc, depth[s], a.pretty()) from None
+                if not keep_weights and b2.weights is not None:
+                    b2 = Belief(b2.support, None)
                 t = intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1, s, a)
                 outcomes.append((t, p if exact else float(p), a))
             out.append(Transition(opt, outcomes))
@@ -192,6 +210,74 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
         if progress is not None and len(states) % 1000 == 0:
             progress(len(states))
     return Chain(engine, states, trans, term, stuck, frontier, stuck_reasons, depth, exact, bound_hit, parents)
+
+
+# ---------------------------------------------------------------- the agent's decision process
+
+
+def quotient(chain: Chain) -> tuple[MDP, list[int], set[int]]:
+    """The decision process the agent faces: states of the chain that differ only in the true world
+    are one state, since the agent's choices can depend only on what it knows (its program position
+    and its belief), not on the true world. Within such a state each true world counts with its
+    weight in the belief, which is the probability of that world given what the agent observed.
+
+    Returns the process (0 start, 1 terminated, 2 stuck, as in the chain), the state of each chain
+    state, and the states that are unexplored."""
+    exact = chain.exact
+    zero: Num = Fraction(0) if exact else 0.0
+    n = len(chain.states)
+    group = [0, 1, 2] + [-1] * (n - 3)
+    members: list[list[int]] = [[0], [1], [2]]
+    keys: dict[object, int] = {}
+    for s in range(3, n):
+        st = chain.states[s]
+        # only where the agent chooses must the true world be averaged out; elsewhere a state stays
+        # as it is (then no weights are needed: after the last choice they are not kept)
+        chooses = st is not None and len(chain.trans[s]) > 1
+        key: object = (st[0], st[2].key()) if chooses else ("alone", s)  # type: ignore[index]
+        g = keys.get(key)
+        if g is None:
+            g = keys[key] = len(members)
+            members.append([])
+        group[s] = g
+        members[g].append(s)
+    frontier = {group[s] for s in chain.frontier}
+    q = MDP([[] for _ in members])
+    for g, ms in enumerate(members):
+        if g in (1, 2) or g in frontier:
+            continue
+        if g == 0:
+            acc: dict[int, Num] = {}
+            total: Num = sum((p for _, p, _ in chain.trans[0][0].outcomes), zero)
+            for t, p, _ in chain.trans[0][0].outcomes:
+                acc[group[t]] = acc.get(group[t], zero) + p / total
+            q.choices[0] = [(list(acc.items()), 0)]
+            continue
+        weights = []
+        for s in ms:
+            st = chain.states[s]
+            assert st is not None
+            b = st[2]
+            if len(ms) == 1:
+                weights.append(Fraction(1) if exact else 1.0)
+                continue
+            if b.weights is None:
+                raise ModelError(error("E743", "the agent's choices need its belief with weights; explore with "
+                                       "--representation beliefs", None))
+            weights.append(b.weights[st[1]])
+        wsum = sum(weights, zero)
+        norm = [w / wsum if wsum else 1 / len(ms) for w in weights]
+        for c in range(len(chain.trans[ms[0]])):
+            succ: dict[int, Num] = {}
+            reward: Num = zero
+            for s, w in zip(ms, norm):
+                tr = chain.trans[s][c]
+                if any(a is not None for _, _, a in tr.outcomes):
+                    reward += w
+                for t, p, _ in tr.outcomes:
+                    succ[group[t]] = succ.get(group[t], zero) + w * p
+            q.choices[g].append((list(succ.items()), reward))  # type: ignore[arg-type]
+    return q, group, frontier
 
 
 # ---------------------------------------------------------------- analysis
@@ -233,6 +319,7 @@ class Analysis:
     representation: str
     exact: bool
     states: int
+    representation_reason: str
     transitions: int
     has_choices: bool
     termination: Value
@@ -251,13 +338,26 @@ class Analysis:
     strategy_note: str | None = None
 
 
+def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
+    """A value computed on a cut-off chain, as the interval it is known to lie in: what the explored
+    part gives, and that plus the probability of reaching the unexplored part."""
+    lo = v.min if isinstance(v, Interval) else v
+    hi = v.max if isinstance(v, Interval) else v
+    gap = unexplored.max if isinstance(unexplored, Interval) else unexplored
+    return lo, min(hi + gap, 1)  # type: ignore[operator, return-value]
+
+
 def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = True) -> Analysis:
     exact = chain.exact
-    mdp = chain.mdp()
     det = chain.deterministic
-    term, stuck = {chain.term}, {chain.stuck}
-    frontier = set(chain.frontier)
     notes: list[str] = []
+    if det:
+        mdp = chain.mdp()
+        frontier = set(chain.frontier)
+    else:
+        # the minimum and maximum over the agent's strategies: strategies that see only its belief
+        mdp, _, frontier = quotient(chain)
+    term, stuck = {chain.term}, {chain.stuck}
 
     def value(targets: set[int]) -> Value:
         if det:
@@ -279,11 +379,11 @@ def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = Tru
         lo = expected_reward(mdp, absorbing, "min", exact)[0]
         hi = expected_reward(mdp, absorbing, "max", exact)[0]
         expected = Interval(lo, hi)  # type: ignore[arg-type]
-    rnd = chain.random_policy_chain() if not det else mdp
+    rnd = chain.random_policy_chain() if not det else chain.mdp()
     dist, tail = length_distribution(chain, rnd, max_length)
     traces, mass = top_traces(chain, top)
     an = Analysis(
-        chain.engine.rep.name, exact, chain.n_states, chain.n_transitions, not det, termination, stuck_v,
+        chain.engine.rep.name, exact, chain.n_states, chain.engine.rep_reason, chain.n_transitions, not det, termination, stuck_v,
         unexplored, expected, dist, tail, traces, mass, chain.bound_hit, notes=notes,
         strategy_note=None if det else "distributions and traces are for the random strategy (each option equally "
                                        "likely)",
@@ -376,37 +476,43 @@ def _length_distribution_float(chain: Chain, rnd: MDP, max_length: int) -> tuple
     return dist, float(cur.sum())
 
 
-def completion_bounds(chain: Chain) -> list[float]:
-    """For each state, the probability of the single most likely way to end from it (terminated or
-    stuck), under the random strategy: an upper bound on the probability of any one completion."""
+def completion_bounds(chain: Chain, rounds: int = 60) -> list[float]:
+    """For each state, an upper bound on the probability of any one completion from it (one
+    sequence of actions to the end, terminated or stuck) under the random strategy.
+
+    A trace's next action may come from several options and outcomes at once (two options doing the
+    same action), so the bound of a state is the best, over the next action, of the sum over the ways
+    to do it. Starting from 1 and applying that equation keeps a bound at every round, and each round
+    tightens it."""
     n = len(chain.states)
-    pre: list[list[tuple[int, float]]] = [[] for _ in range(n)]
+    edges: list[list[list[tuple[int, float]]]] = [[] for _ in range(n)]  # per state: per label: (t, w)
     for s, ts in enumerate(chain.trans):
-        if not ts:
+        if not ts or s in chain.frontier:
             continue
         share = 1.0 / len(ts)
+        by: dict[object, list[tuple[int, float]]] = {}
         for tr in ts:
-            for t, p, _ in tr.outcomes:
+            for t, p, a in tr.outcomes:
                 if p:
-                    pre[t].append((s, share * float(p)))
-    best = [0.0] * n
-    heap: list[tuple[float, int]] = []
-    for t in (chain.term, chain.stuck):
-        best[t] = 1.0
-        heap.append((-1.0, t))
-    heapq.heapify(heap)
-    done = [False] * n
-    while heap:
-        negv, t = heapq.heappop(heap)
-        if done[t]:
-            continue
-        done[t] = True
-        for s, w in pre[t]:
-            v = -negv * w
-            if v > best[s] * (1 + 1e-12):
-                best[s] = v
-                heapq.heappush(heap, (-v, s))
-    return best
+                    label = a if a is not None else ("end", t)
+                    by.setdefault(label, []).append((t, share * float(p)))
+        edges[s] = list(by.values())
+    h = [1.0] * n
+    for t in chain.frontier:
+        h[t] = 1.0
+    for _ in range(rounds):
+        change = 0.0
+        for s in range(n):
+            if not edges[s]:
+                continue
+            v = max(sum(w * h[t] for t, w in group) for group in edges[s])
+            v = min(v, 1.0)
+            change = max(change, h[s] - v)
+            h[s] = v
+        if change < 1e-12:
+            break
+    h[chain.term] = h[chain.stuck] = 1.0
+    return h
 
 
 def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[list[TraceProb], Num]:
@@ -464,9 +570,10 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
 
 
 def _visits(chain: Chain, rnd: MDP, entry: dict[int, Num], inner: Callable[[int, Transition], bool]
-            ) -> dict[int, Num]:
+            ) -> tuple[dict[int, Num], Num]:
     """Expected visits of each state, starting from ``entry``, following only the transitions for
-    which ``inner`` holds (the others leave the region)."""
+    which ``inner`` holds (the others leave the region); and the probability of entering a part of
+    the region that is never left (runs that go on there for ever, visiting it infinitely often)."""
     from .markov import _solve
 
     exact = chain.exact
@@ -486,16 +593,47 @@ def _visits(chain: Chain, rnd: MDP, entry: dict[int, Num], inner: Callable[[int,
                 if t not in reachable:
                     reachable.add(t)
                     q.append(t)
-    for t in reachable:
-        rows[t] = {}
+    # the states that can leave the region (by a transition that is not inner, or into an end)
+    pre: dict[int, set[int]] = {s: set() for s in reachable}
+    leaves: set[int] = set()
     for s in reachable:
+        for tr, _share in _shares(chain, s):
+            if not inner(s, tr):
+                leaves.add(s)
+                continue
+            for t, _p, _ in tr.outcomes:
+                if t in pre:
+                    pre[t].add(s)
+                else:
+                    leaves.add(s)
+        if s in chain.frontier or not chain.trans[s]:
+            leaves.add(s)
+    can_leave = set(leaves)
+    todo = list(leaves)
+    while todo:
+        t = todo.pop()
+        for s in pre[t]:
+            if s not in can_leave:
+                can_leave.add(s)
+                todo.append(s)
+    for t in can_leave:
+        rows[t] = {}
+    forever: Num = sum((m for s, m in entry.items() if s not in can_leave), zero)
+    for s in can_leave:
         for tr, share in _shares(chain, s):
             if not inner(s, tr):
                 continue
             for t, p, _ in tr.outcomes:
                 if t in rows:
                     rows[t][s] = rows[t].get(s, zero) + p * share
-    return _solve(rows, {s: m for s, m in entry.items()}, exact)  # type: ignore[arg-type]
+    visits = _solve(rows, {s: m for s, m in entry.items() if s in can_leave}, exact)  # type: ignore[arg-type]
+    for s in can_leave:
+        for tr, share in _shares(chain, s):
+            if inner(s, tr):
+                for t, p, _ in tr.outcomes:
+                    if t in reachable and t not in can_leave:
+                        forever += visits.get(s, zero) * p * share
+    return visits, forever
 
 
 def _shares(chain: Chain, s: int) -> list[tuple[Transition, Num]]:
@@ -529,7 +667,10 @@ def hl_trace_distribution(chain: Chain, rnd: MDP, max_prefixes: int = 200
     while work and seen < max_prefixes:
         prefix, entry = work.popleft()
         seen += 1
-        visits = _visits(chain, rnd, entry, inner)
+        visits, forever = _visits(chain, rnd, entry, inner)
+        if forever:
+            key = (prefix, "never ends")
+            results[key] = results.get(key, zero) + forever
         exits: dict[tuple[C.GroundAction, ...], dict[int, Num]] = {}
         for s, v in visits.items():
             if not v:
@@ -565,10 +706,9 @@ def hl_statistics(chain: Chain, rnd: MDP, max_length: int) -> list[HLStat]:
     start: dict[int, Num] = {}
     for t, p, _ in chain.trans[0][0].outcomes:
         start[t] = start.get(t, zero) + p
-    try:
-        visits = _visits(chain, rnd, start, lambda s, tr: True)
-    except (ArithmeticError, ValueError, ZeroDivisionError):
-        return []
+    visits, forever = _visits(chain, rnd, start, lambda s, tr: True)
+    if forever:
+        return []  # some runs never end: the expected numbers are infinite
     begins: dict[str, dict[int, Num]] = {}
     count: dict[str, Num] = {}
     tagged: dict[str, Num] = {}

@@ -44,12 +44,33 @@ class Engine:
         self.hl_model = Model(self.mapping.high) if self.mapping is not None else None
         self.exact = exact
         if representation == "auto":
-            representation = "support" if self.machine.support_decidable else "beliefs"
+            # the support abstraction is exact for a program without choices whose conditions are
+            # Know-based; the agent's choices may depend on its whole belief, weights included
+            exact_support = self.machine.support_decidable and not self.machine.has_choices
+            representation = "support" if exact_support else "beliefs"
         if representation == "support" and not self.machine.support_decidable:
             raise ModelError(error(
                 "E740", "the support abstraction is not exact for this program: a condition compares a degree of "
                 "belief with a threshold other than 0 or 1, or uses E(...)", None))
+        if representation == "support" and self.machine.has_choices:
+            raise ModelError(error(
+                "E740", "the support abstraction cannot give the minimum and maximum over the agent's choices: "
+                "the agent chooses by its belief, weights included", None, hint="use --representation beliefs"))
         self.rep = Representation(representation, exact)
+        # With choices, exact analysis keeps the weights (the agent chooses by them) only as long as a
+        # choice may still come; after the last one, the support is all the conditions need.
+        self.hybrid = (representation == "beliefs" and self.machine.has_choices
+                       and self.machine.support_decidable)
+        if representation == "support":
+            self.rep_reason = "exact here: every condition depends only on which worlds are possible"
+        elif self.machine.has_choices:
+            self.rep_reason = ("the program has choices, which the agent makes by its whole belief; after its last "
+                               "choice, the possible worlds are enough" if self.hybrid else
+                               "the program has choices, which the agent makes by its whole belief")
+        elif not self.machine.support_decidable:
+            self.rep_reason = "a condition compares degrees of belief"
+        else:
+            self.rep_reason = "as asked"
         self._options: dict[tuple[Config, object], tuple[list[Option], list[Blocked]]] = {}
         self._progress: dict[tuple[object, C.GroundAction], Belief] = {}
 
@@ -127,6 +148,11 @@ class Engine:
             want = f.arity + (1 if f.functional else 0)
             if len(a.args) != want:
                 raise ModelError(error("E742", f"{a.name} takes {want} argument(s) in a world, got {len(a.args)}"))
+            sorts = list(f.params) + ([f.result] if f.result is not None else [])
+            for v, srt in zip(a.args, sorts):
+                if v not in srt:
+                    raise ModelError(error("E742", f"{C.format_value(v)} is not a value of {srt.describe()} "
+                                           f"(in {a.name} of the world {text!r})"))
             atoms.append((a.name, tuple(a.args)))
         return self.model.world(atoms)
 

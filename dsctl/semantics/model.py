@@ -20,7 +20,7 @@ class World:
     """A state: the set of its true ground atoms (closed world). Interned by the model, so worlds
     compare by identity."""
 
-    __slots__ = ("atoms", "_ext", "index", "_str", "functional", "__weakref__")
+    __slots__ = ("atoms", "_ext", "index", "_str", "functional", "order", "__weakref__")
 
     def __init__(self, atoms: frozenset[Atom], index: int, functional: frozenset[str] = frozenset()):
         self.atoms = atoms
@@ -31,6 +31,9 @@ class World:
         self._ext = {k: frozenset(v) for k, v in ext.items()}
         self.index = index
         self._str = ", ".join(atom_str(a, functional=functional) for a in sorted(atoms, key=_atom_key))
+        # a key that orders worlds by their atoms: the same in every process, unlike hashes, so that
+        # sums over worlds are added up in the same order every time
+        self.order = tuple(_atom_key(a) for a in sorted(atoms, key=_atom_key))
 
     def ext(self, fluent: str) -> frozenset[tuple[C.Value, ...]]:
         return self._ext.get(fluent, _EMPTY)
@@ -55,7 +58,7 @@ class World:
         return f"World{{{self._str}}}"
 
     def sort_key(self) -> tuple[object, ...]:
-        return tuple(_atom_key(a) for a in sorted(self.atoms, key=_atom_key))
+        return self.order
 
 
 def _atom_key(a: Atom) -> tuple[object, ...]:

@@ -10,7 +10,7 @@ each high-level action replaced by a call of its refinement, and each condition 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, cast
 
@@ -156,10 +156,12 @@ class Decision:
 
 @dataclass(eq=False)
 class Blocked:
-    """A path through the silent steps that ends without an option, and why."""
+    """A path through the silent steps that ends without an option, and why: a test that fails, or
+    a loop that goes on for ever without any action."""
 
     reason: str
     span: Span | None
+    loops: bool = False
 
 
 # ---------------------------------------------------------------- compilation
@@ -179,6 +181,7 @@ class Machine:
         self._refine_units: dict[str, int] = {}
         self._mapped: dict[int, C.Expr] = {}
         self.conditions: list[C.Expr] = []
+        self._may: list[list[bool]] | None = None
         main = self._new_unit("main", "main", ())
         for name, proc in program.procs.items():
             self._proc_units[name] = self._new_unit(name, "proc", proc.params)
@@ -195,6 +198,55 @@ class Machine:
             for name, entry in self.mapping.actions.items():
                 self._compile_unit(self._refine_units[name], entry.program, lifted=False)
         self.main = main
+
+    @property
+    def has_choices(self) -> bool:
+        """Whether the program makes choices of its own (|, *, pi): then it is a decision process."""
+        return any(isinstance(i, (Choose, Pick)) for u in self.units for i in u.code)
+
+    def may_choose(self, config: Config) -> bool:
+        """Whether the agent may still make a choice of its own from ``config`` on (in the frame that
+        runs, or after a return in one that waits)."""
+        if self._may is None:
+            self._may = self._compute_may_choose()
+        return any(self._may[f[0]][f[1]] for f in config)
+
+    def _compute_may_choose(self) -> list[list[bool]]:
+        may = [[isinstance(i, (Choose, Pick)) for i in u.code] for u in self.units]
+        changed = True
+        while changed:  # a fixpoint over the control flow, calls included
+            changed = False
+            for ui, u in enumerate(self.units):
+                for pc, ins in enumerate(u.code):
+                    if may[ui][pc]:
+                        continue
+                    nxt: list[bool] = []
+                    match ins:
+                        case Act(_, _, n, _) | Test(_, n, _) | Jump(n) | Pick(_, _, n, _):
+                            nxt = [may[ui][n]]
+                        case Branch(_, a, b, _, _):
+                            nxt = [may[ui][a], may[ui][b]]
+                        case Call(callee, _, n, _):
+                            nxt = [may[callee][0], may[ui][n]]
+                        case Choose():
+                            nxt = [True]
+                    if any(nxt):
+                        may[ui][pc] = True
+                        changed = True
+        return may
+
+    def _returns(self, unit: Unit, pc: int) -> bool:
+        """Whether the code at pc does nothing more than return."""
+        seen = set()
+        while pc not in seen:
+            seen.add(pc)
+            ins = unit.code[pc]
+            if isinstance(ins, Ret):
+                return True
+            if not isinstance(ins, Jump):
+                return False
+            pc = ins.next
+        return False
 
     @property
     def support_decidable(self) -> bool:
@@ -233,10 +285,12 @@ class Machine:
             case C.PTest(cond):
                 return self._emit(unit, Test(self._cond(cond, lifted), k, p.span))
             case C.PAction(act, args):
+                self.conditions.extend(args)  # arguments are read against the belief too (E(loc), ...)
                 if lifted and self.mapping is not None:
                     return self._emit(unit, Call(self._refine_units[act.name], args, k, p.span))
                 return self._emit(unit, Act(act, args, k, p.span))
             case C.PCall(proc, args):
+                self.conditions.extend(args)
                 return self._emit(unit, Call(self._proc_units[proc.name], args, k, p.span))
             case C.PSeq(parts):
                 for q in reversed(parts):
@@ -326,7 +380,8 @@ class Machine:
                     out.append(Option(True, None, (), (), events, None, None))
                 return
             if config in path:
-                blocked.append(Blocked("the program loops without doing any action", self.where(config)))
+                blocked.append(Blocked("the program loops for ever without doing any action", self.where(config),
+                                       loops=True))
                 return
             path = path | {config}
             ui, pc, vals = config[-1]
@@ -338,6 +393,7 @@ class Machine:
                 case Act(act, args, nxt, span):
                     env = self.env(config[-1])
                     values = cast(tuple[C.Value, ...], tuple(view.value(a, env) for a in args))
+                    _check_sorts(values, [p.sort for p in act.agent_params], f"the action {act.name}", span)
                     nxt_cfg = config[:-1] + ((ui, nxt, vals),)
                     key = (nxt_cfg, events, act.name, values)
                     if key not in seen:
@@ -376,16 +432,30 @@ class Machine:
                     env = self.env(config[-1])
                     cu = self.units[callee]
                     argv = [view.value(a, env) for a in args]
+                    _check_sorts(argv, [p.sort for p in cu.params], f"the {'procedure' if cu.kind == 'proc' else 'action'} "
+                                 f"{cu.name}", span)
                     cvals = tuple(argv) + tuple(UNSET for _ in cu.slots[len(argv):])
                     frame: Frame = (callee, 0, cvals)
                     if cu.kind == "refine":
                         events = events + (Event("begin", self._hl(cu, frame)),)
-                    config = config[:-1] + ((ui, nxt, vals), frame)
+                    if unit.kind == "proc" and self._returns(unit, nxt):
+                        config = config[:-1] + (frame,)  # a tail call: the caller has nothing left to do
+                    else:
+                        config = config[:-1] + ((ui, nxt, vals), frame)
                 case Ret():
                     if unit.kind == "refine":
                         events = events + (Event("end", self._hl(unit, config[-1])),)
                     config = config[:-1]
 
+
+
+def _check_sorts(values: Sequence[object], sorts: list[C.Sort | None], what: str,
+                 span: Span | None) -> None:
+    """Arguments computed during a run must stay in their declared sorts."""
+    for i, (v, s) in enumerate(zip(values, sorts)):
+        if s is not None and s.finite and v not in s:
+            raise ModelError(error("E734", f"argument {i + 1} of {what} is {C.format_value(v)}, which is not in "
+                                   f"{s.describe()}", span, hint="values that leave their sort are errors"))
 
 
 class Judge(Protocol):

@@ -38,7 +38,9 @@ class Step:
 
 @dataclass
 class Run:
-    """A sampled run: its trace, status (terminated, stuck or limit) and probability."""
+    """A sampled run: its trace, status and probability. Status: terminated; stuck (no instance of
+    the next action is possible in the true world, or a test fails); diverged (the program loops for
+    ever without acting); limit (stopped at the action limit)."""
 
     initial_world: World
     initial_belief: Belief
@@ -106,8 +108,9 @@ def sample_run(engine: Engine, rng: random.Random, *, world: World | None = None
         while True:
             opts, blocked = engine.options(config, belief)
             if not opts:
-                status = "stuck"
-                reason = blocked[0].reason if blocked else "the program cannot continue"
+                loops = [bl for bl in blocked if bl.loops]
+                status = "diverged" if loops else "stuck"  # loops for ever without acting, or a test fails
+                reason = (loops or blocked)[0].reason if blocked else "the program cannot continue"
                 break
             opt = choose(opts, strategy, rng)
             if opt.final:
