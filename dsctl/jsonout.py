@@ -18,6 +18,10 @@ SCHEMA_VERSION = 1
 
 
 def dumps(obj: object) -> str:
+    """Indented for reading; very large results (long traces) on one line, which is much faster."""
+    text = json.dumps(obj, ensure_ascii=False, separators=(",", ":"))
+    if len(text) > 2_000_000:
+        return text
     return json.dumps(obj, indent=2, ensure_ascii=False)
 
 

@@ -681,6 +681,10 @@ def parse_text(text: str, kind: str, path: str = "<input>") -> ParseResult:
     SOURCES.add(path, text)
     if kind == "trace" and text.lstrip().startswith("["):
         return _parse_json_trace(text, path)
+    if kind == "trace":
+        fast = _fast_trace(text, path)
+        if fast is not None:
+            return ParseResult(fast, [])
     builder = _Builder(path)
     old = sys.getrecursionlimit()
     sys.setrecursionlimit(max(old, 20_000))
@@ -756,6 +760,55 @@ def _more_syntax_errors(text: str, path: str, first: Diagnostic, limit: int = 20
         except Exception:  # pragma: no cover - deep nesting and the like: the first error stands
             break
     return out
+
+
+_TRACE_SKIP = re.compile(r"(?:\s+|//[^\n]*|#[^\n]*|/\*.*?\*/)*", re.S)
+_TRACE_ACTION = re.compile(r"([^\W\d]\w*'*)\s*(?:\(([^()]*)\))?")
+_TRACE_VALUE = re.compile(r"\s*(?:([-−]?\s*(?:\d+(?:\.\d+)?|\.\d+))|([^\W\d]\w*'*))\s*\Z")
+
+
+def _fast_trace(text: str, path: str) -> S.TraceFile | None:
+    """Traces of thousands of actions, read without the general parser: the same language (the
+    grammar in grammars/trace.lark), or None to let the parser read it and report what is wrong."""
+    pos = _TRACE_SKIP.match(text, 0).end()  # type: ignore[union-attr]
+    m = re.compile(r"[^\W\d]\w*'*\s*=(?!=)").match(text, pos)
+    if m:
+        pos = _TRACE_SKIP.match(text, m.end()).end()  # type: ignore[union-attr]
+    if pos < len(text) and text[pos] in "<⟨〈":
+        pos = _TRACE_SKIP.match(text, pos + 1).end()  # type: ignore[union-attr]
+    actions: list[S.TraceAction] = []
+    line_starts = [0] + [i + 1 for i, c in enumerate(text) if c == "\n"]
+
+    def where(i: int) -> tuple[int, int]:
+        import bisect
+
+        k = bisect.bisect_right(line_starts, i) - 1
+        return k + 1, i - line_starts[k] + 1
+
+    while pos < len(text):
+        if text[pos] in ">⟩〉":
+            pos = _TRACE_SKIP.match(text, pos + 1).end()  # type: ignore[union-attr]
+            return S.TraceFile(path, tuple(actions)) if pos == len(text) else None
+        m = _TRACE_ACTION.match(text, pos)
+        if not m:
+            return None
+        args: list[int | Fraction | str] = []
+        if m.group(2) is not None and m.group(2).strip():
+            for part in m.group(2).split(","):
+                v = _TRACE_VALUE.match(part)
+                if not v:
+                    return None
+                if v.group(1) is not None:
+                    num = v.group(1).replace("−", "-").replace(" ", "")
+                    args.append(_number(num.lstrip("-")) * (-1 if num.startswith("-") else 1))
+                else:
+                    args.append(v.group(2))
+        (l1, c1), (l2, c2) = where(m.start()), where(m.end())
+        actions.append(S.TraceAction(m.group(1), tuple(args), span=S.Span(path, l1, c1, l2, c2, m.start(), m.end())))
+        pos = _TRACE_SKIP.match(text, m.end()).end()  # type: ignore[union-attr]
+        if pos < len(text) and text[pos] == ",":
+            pos = _TRACE_SKIP.match(text, pos + 1).end()  # type: ignore[union-attr]
+    return S.TraceFile(path, tuple(actions))
 
 
 def _wrap(kind: str, path: str, tree: Any) -> S.SourceFile:

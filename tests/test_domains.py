@@ -48,3 +48,33 @@ def test_trace_files_parse(path: Path) -> None:
     res = parse_file(path)
     assert res.tree is not None and not res.diagnostics
     assert res.tree.actions  # type: ignore[union-attr]
+
+
+def _lark_trace(text: str):  # type: ignore[no-untyped-def]
+    from dsctl.parse import _Builder, _parser, _wrap
+
+    return _wrap("trace", "t", _Builder("t").transform(_parser("trace").parse(text)))
+
+
+def test_the_fast_trace_reader_reads_as_the_grammar_does() -> None:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from dsctl.parse import _fast_trace
+
+    for path in [p for p in FILES if p.suffix == ".trace"]:
+        text = path.read_text(encoding="utf-8")
+        assert _fast_trace(text, "t") == _lark_trace(text)
+
+    value = st.one_of(st.integers(-30, 30).map(str), st.sampled_from(["near", "far", ".5", "−1", "2.25"]))
+    action = st.tuples(st.sampled_from(["sonar", "move", "go", "a'"]), st.lists(value, max_size=3),
+                       st.booleans()).map(lambda t: t[0] + ("(" + ", ".join(t[1]) + ")" if t[1] or t[2] else ""))
+    seps = st.sampled_from([", ", ",", "\n", " ", ",\n  // note\n"])
+
+    @settings(max_examples=150, deadline=None)
+    @given(st.lists(action, max_size=6), seps, st.sampled_from([("", ""), ("<", ">"), ("⟨", "⟩"), ("z = ⟨", "⟩")]))
+    def same(actions: list[str], sep: str, brackets: tuple[str, str]) -> None:
+        text = brackets[0] + sep.join(actions) + brackets[1]
+        assert _fast_trace(text, "t") == _lark_trace(text)
+
+    same()
