@@ -476,43 +476,35 @@ def _length_distribution_float(chain: Chain, rnd: MDP, max_length: int) -> tuple
     return dist, float(cur.sum())
 
 
-def completion_bounds(chain: Chain, rounds: int = 60) -> list[float]:
+def completion_bounds(chain: Chain) -> list[float]:
     """For each state, an upper bound on the probability of any one completion from it (one
     sequence of actions to the end, terminated or stuck) under the random strategy.
 
     A trace's next action may come from several options and outcomes at once (two options doing the
     same action), so the bound of a state is the best, over the next action, of the sum over the ways
-    to do it. Starting from 1 and applying that equation keeps a bound at every round, and each round
-    tightens it."""
+    to do it: the maximal probability of reaching the end in a decision process whose choices are the
+    next actions (and whose missing mass goes to a sink)."""
     n = len(chain.states)
-    edges: list[list[list[tuple[int, float]]]] = [[] for _ in range(n)]  # per state: per label: (t, w)
+    sink = n
+    m = MDP([[] for _ in range(n + 1)])
     for s, ts in enumerate(chain.trans):
         if not ts or s in chain.frontier:
             continue
         share = 1.0 / len(ts)
-        by: dict[object, list[tuple[int, float]]] = {}
+        by: dict[object, dict[int, float]] = {}
         for tr in ts:
             for t, p, a in tr.outcomes:
                 if p:
                     label = a if a is not None else ("end", t)
-                    by.setdefault(label, []).append((t, share * float(p)))
-        edges[s] = list(by.values())
-    h = [1.0] * n
-    for t in chain.frontier:
-        h[t] = 1.0
-    for _ in range(rounds):
-        change = 0.0
-        for s in range(n):
-            if not edges[s]:
-                continue
-            v = max(sum(w * h[t] for t, w in group) for group in edges[s])
-            v = min(v, 1.0)
-            change = max(change, h[s] - v)
-            h[s] = v
-        if change < 1e-12:
-            break
-    h[chain.term] = h[chain.stuck] = 1.0
-    return h
+                    d = by.setdefault(label, {})
+                    d[t] = d.get(t, 0.0) + share * float(p)
+        for d in by.values():
+            mass = sum(d.values())
+            succ = list(d.items()) + ([(sink, 1.0 - mass)] if mass < 1.0 - 1e-15 else [])
+            m.choices[s].append((succ, 0))
+    ends = {chain.term, chain.stuck} | set(chain.frontier)
+    h = reach(m, ends, "max", exact=False)
+    return [min(1.0, float(x)) for x in h[:n]]
 
 
 def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[list[TraceProb], Num]:
@@ -566,6 +558,8 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
                 pr = priority(d)
                 if pr > 0:
                     heapq.heappush(heap, (-pr, next(counter), prefix + (label,), d))
+    # equally likely traces in a fixed order (by their actions), whatever order the search met them in
+    done.sort(key=lambda t: (-round(float(t.probability), 12), [str(a) for a in t.trace]))
     return done, total
 
 
