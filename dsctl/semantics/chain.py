@@ -500,7 +500,9 @@ def completion_bounds(chain: Chain) -> list[float]:
                     d[t] = d.get(t, 0.0) + share * float(p)
         for d in by.values():
             mass = sum(d.values())
-            succ = list(d.items()) + ([(sink, 1.0 - mass)] if mass < 1.0 - 1e-15 else [])
+            succ: list[tuple[int, Num]] = list(d.items())
+            if mass < 1.0 - 1e-15:
+                succ.append((sink, 1.0 - mass))
             m.choices[s].append((succ, 0))
     ends = {chain.term, chain.stuck} | set(chain.frontier)
     h = reach(m, ends, "max", exact=False)
