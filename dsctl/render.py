@@ -207,6 +207,20 @@ class Grid:
         console.print(Text("\n").join(lines), soft_wrap=True)
 
 
+def _trace_grid(hl: bool, actions: Sequence[C.GroundAction], label: str) -> tuple[Grid, list[int]]:
+    """The left columns of a trace table: z_h (for refined programs), the step number, the action."""
+    t = Grid()
+    widths: list[int] = []
+    if hl:
+        t.column("z_h", ZH_WIDTH)
+        widths.append(ZH_WIDTH)
+    widths.append(max(1, len(str(len(actions) - 1))))
+    t.column("#", widths[-1], "right")
+    widths.append(max(len(label), _widest(a.pretty() for a in actions)))
+    t.column(label, widths[-1])
+    return t, widths
+
+
 def _rest(console: Console, widths: list[int], extra_columns: int) -> int:
     """The width left for the last flexible column of a table without borders."""
     gaps = 2 * (len(widths) + extra_columns - 1)
@@ -271,14 +285,7 @@ def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = N
     console.print(Text.assemble(("initial belief      ", "bold"), belief_inline(r.initial_belief)))
     if hl:
         console.print(Text.assemble(("high-level state    ", "bold"), world_str(r.hl_initial)))  # type: ignore[arg-type]
-    t = Grid()
-    if hl:
-        t.column("z_h", ZH_WIDTH)
-    widths = [ZH_WIDTH] if hl else []
-    widths.append(max(1, len(str(len(r.steps) - 1))))
-    t.column("#", widths[-1], "right")
-    widths.append(max(6, _widest(s.action.pretty() for s in r.steps)))
-    t.column("z_l" if hl else "action", widths[-1])
+    t, widths = _trace_grid(hl, [s.action for s in r.steps], "z_l" if hl else "action")
     if show_world:
         widths.append(min(WORLD_WIDTH, max(10, _widest(world_str(s.world) for s in r.steps))))
         t.column("true world", widths[-1])
@@ -479,14 +486,7 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         console.print(f"probability that nature makes exactly these choices: {short(ex.probability)}", style="dim")
     hl = ex.mapping is not None and (ex.segments or ex.unexplained is not None)
     ws = [st.worlds for st in ex.steps]
-    t = Grid()
-    if hl:
-        t.column("z_h", ZH_WIDTH)
-    widths = [ZH_WIDTH] if hl else []
-    widths.append(max(1, len(str(len(ex.steps) - 1))))
-    t.column("#", widths[-1], "right")
-    widths.append(max(3, _widest(st.action.pretty() for st in ex.steps)))
-    t.column("z_l", widths[-1])
+    t, widths = _trace_grid(hl, [st.action for st in ex.steps], "z_l")
     widths.append(min(WORLD_WIDTH, max(8, _widest(_actually(st.worlds) for st in ex.steps))))
     t.column("actually", widths[-1])
     noise_w = max((len(f"noise[{k}]") for k in range(1, sum(1 for st in ex.steps if st.noise) + 1)), default=0)
