@@ -484,7 +484,7 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
             console.print(f"  because {d}" if f.kind in ("program", "refinement") else f"  {d}")
     if ex.status != "impossible":
         console.print(f"probability that nature makes exactly these choices: {short(ex.probability)}", style="dim")
-    hl = ex.mapping is not None and (ex.segments or ex.unexplained is not None)
+    hl = ex.mapping is not None and (bool(ex.segments) or ex.unexplained is not None)
     ws = [st.worlds for st in ex.steps]
     t, widths = _trace_grid(hl, [st.action for st in ex.steps], "z_l")
     widths.append(min(WORLD_WIDTH, max(8, _widest(_actually(st.worlds) for st in ex.steps))))
