@@ -11,7 +11,7 @@ from typing import Union
 
 from . import core as C
 from .errors import SOURCES, ModelError
-from .numbers import prob, short
+from .numbers import one_of, prob, short, zero_of
 from .semantics.belief import Belief, View
 from .semantics.engine import Engine, with_step
 from .semantics.model import Model, World
@@ -160,7 +160,7 @@ def describe_decision(d: Decision, view: View) -> str:
         failing = [w for w in ws if not view.model.ev.holds(k.arg, d.env, w)]
         kv = not failing
         if view.belief.weights is not None:
-            b = sum((view.belief.weights[w] for w in ws if w not in failing), Fraction(0) if view.belief.exact else 0.0)
+            b = sum((view.belief.weights[w] for w in ws if w not in failing), zero_of(view.belief.exact))
             deg = f"B = {short(b)}"
         else:
             deg = "possible worlds only"
@@ -252,7 +252,7 @@ def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segment
     belief_fail: Failure | None = None
     worlds: list[Belief | None] = []
     w_cur: dict[World, Num] = {w: (p if exact else float(p)) for w, p in model.initial_belief()}
-    trace_prob: Num = Fraction(1) if exact else 1.0
+    trace_prob: Num = one_of(exact)
     lik_fail: Failure | None = None
     for i, a in enumerate(trace):
         # where the trace can have happened: the exact actions (nature's choices included) in each world
@@ -287,9 +287,9 @@ def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segment
                           f"({where}), though the agent, not seeing nature's choices, still thinks it possible")
             lik_fail = Failure(i, reason, "likelihood", _likelihood_details(model, a, list(w_cur)[:4]))
         beliefs.append(b2)
-        trace_prob = sum(nw.values(), Fraction(0) if exact else 0.0)
+        trace_prob = sum(nw.values(), zero_of(exact))
         w_cur = nw
-        total = sum(nw.values(), Fraction(0) if exact else 0.0)
+        total = sum(nw.values(), zero_of(exact))
         worlds.append(Belief(frozenset(nw), {w: p / total for w, p in nw.items()}) if total else None)
     main = engine or segmenter
     assert main is not None

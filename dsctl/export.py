@@ -20,6 +20,8 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Union
 
+from .numbers import one_of
+
 if TYPE_CHECKING:  # pragma: no cover
     from .semantics.chain import Chain
     from .semantics.markov import MDP
@@ -107,12 +109,8 @@ class _Model:
         return sum(len(ch.succ) for c in self.choices for ch in c)
 
 
-def _one_like(exact: bool) -> Num:
-    return Fraction(1) if exact else 1.0
-
-
 def _from_chain(chain: Chain) -> _Model:
-    one = _one_like(chain.exact)
+    one = one_of(chain.exact)
     choices: list[list[_Choice]] = []
     for s, ts in enumerate(chain.trans):
         if not ts:

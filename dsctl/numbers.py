@@ -8,6 +8,16 @@ from typing import Union
 Num = Union[Fraction, float, int]
 
 
+def zero_of(exact: bool) -> Fraction | float:
+    """0 in the arithmetic of a computation: exact rationals or floats."""
+    return Fraction(0) if exact else 0.0
+
+
+def one_of(exact: bool) -> Fraction | float:
+    """1 in the arithmetic of a computation: exact rationals or floats."""
+    return Fraction(1) if exact else 1.0
+
+
 def short(x: Num | None, digits: int = 4) -> str:
     """For people: ``0.2727``, ``1``, ``3/11`` when exact and small, ``inf``."""
     if x is None:

@@ -17,11 +17,10 @@ from __future__ import annotations
 import itertools
 from collections import deque
 from dataclasses import dataclass, field
-from fractions import Fraction
 
 from . import core as C
 from .errors import Diagnostic, ModelError
-from .numbers import prob, short
+from .numbers import one_of, prob, short, zero_of
 from .semantics.belief import Belief
 from .semantics.chain import BLOCKED, Chain, explore, quotient
 from .semantics.engine import Engine
@@ -148,7 +147,7 @@ class Verifier:
         if b.weights is None:
             n = sum(1 for v in values.values() if v == want)
             return f"it holds in {n} of the {len(values)} possible worlds"
-        total = sum((b.weights[w] for w, v in values.items() if v), Fraction(0) if b.exact else 0.0)
+        total = sum((b.weights[w] for w, v in values.items() if v), zero_of(b.exact))
         return f"B(m(…)) = {short(total)}"
 
     def _worlds(self, b: Belief, ws: list[World]) -> str:
@@ -237,7 +236,7 @@ class Verifier:
         eng = self.engines[g]
         cfg0 = eng.machine.initial()
         worlds = pair.b.worlds()
-        one = Fraction(1) if self.exact else 1.0
+        one = one_of(self.exact)
         starts = [(cfg0, w, pair.b, one) for w in worlds]
         try:
             chain = explore(eng, max_states=self.max_states, starts=starts)

@@ -10,6 +10,7 @@ from typing import Union, cast
 
 from .. import core as C
 from ..errors import ModelError, error
+from ..numbers import one_of, zero_of
 from .evaluate import Env
 from .model import Model, World
 
@@ -45,7 +46,7 @@ class Belief:
     def point(w: World, exact: bool = True, support_only: bool = False) -> Belief:
         if support_only:
             return Belief(frozenset((w,)), None)
-        return Belief(frozenset((w,)), {w: Fraction(1) if exact else 1.0})
+        return Belief(frozenset((w,)), {w: one_of(exact)})
 
     @property
     def exact(self) -> bool:
@@ -72,7 +73,7 @@ class Belief:
     def weight(self, w: World) -> Number:
         if self.weights is None:
             raise ModelError(error("E721", "this belief is kept as its support only; it has no weights"))
-        return self.weights.get(w, Fraction(0) if self.exact else 0.0)
+        return self.weights.get(w, zero_of(self.exact))
 
     def key(self) -> object:
         """A hashable identity: the support, and the weights when known (floats to 12 digits)."""

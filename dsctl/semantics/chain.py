@@ -15,9 +15,10 @@ from typing import Union
 
 from .. import core as C
 from ..errors import ModelError, error
+from ..numbers import one_of, zero_of
 from .belief import Belief
 from .engine import Engine, with_step
-from .markov import INF, MDP, Number, expected_reward, reach
+from .markov import INF, MDP, Number, backward_closure, expected_reward, reach
 from .model import World
 from .program import Config, Event, Option
 
@@ -112,7 +113,7 @@ def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | Non
     """Breadth-first exploration of (configuration, true world, belief), from the initial belief (each
     initial world with its weight as the true world) or from the given ``starts``."""
     exact = engine.exact
-    one: Num = Fraction(1) if exact else 1.0
+    one: Num = one_of(exact)
     states: list[tuple[Config, World, Belief] | None] = [None, None, None]
     trans: list[list[Transition]] = [[], [], []]
     depth = [0, 0, 0]
@@ -224,7 +225,7 @@ def quotient(chain: Chain) -> tuple[MDP, list[int], set[int]]:
     Returns the process (0 start, 1 terminated, 2 stuck, as in the chain), the state of each chain
     state, and the states that are unexplored."""
     exact = chain.exact
-    zero: Num = Fraction(0) if exact else 0.0
+    zero: Num = zero_of(exact)
     n = len(chain.states)
     group = [0, 1, 2] + [-1] * (n - 3)
     members: list[list[int]] = [[0], [1], [2]]
@@ -259,7 +260,7 @@ def quotient(chain: Chain) -> tuple[MDP, list[int], set[int]]:
             assert st is not None
             b = st[2]
             if len(ms) == 1:
-                weights.append(Fraction(1) if exact else 1.0)
+                weights.append(one_of(exact))
                 continue
             if b.weights is None:
                 raise ModelError(error("E743", "the agent's choices need its belief with weights; explore with "
@@ -368,7 +369,7 @@ def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = Tru
 
     termination = value(term)
     stuck_v = value(stuck)
-    unexplored = value(frontier) if frontier else (Fraction(0) if exact else 0.0)
+    unexplored = value(frontier) if frontier else zero_of(exact)
     absorbing = term | stuck | frontier
     if frontier:
         expected: Value = None
@@ -407,7 +408,7 @@ def length_distribution(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[i
     if not chain.exact:
         return _length_distribution_float(chain, rnd, max_length)
     exact = chain.exact
-    zero: Num = Fraction(0) if exact else 0.0
+    zero: Num = zero_of(exact)
     cur: dict[int, Num] = {}
     for t, p, _ in chain.trans[0][0].outcomes:
         cur[t] = cur.get(t, zero) + p
@@ -514,7 +515,7 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
     prefixes ordered by an upper bound on their best completion (A*): each prefix's probability times
     the most likely way to end from where it stands. Traces come out in order of probability."""
     exact = chain.exact
-    zero: Num = Fraction(0) if exact else 0.0
+    zero: Num = zero_of(exact)
     if k <= 0:
         return [], zero
     bound = completion_bounds(chain)
@@ -573,7 +574,7 @@ def _visits(chain: Chain, rnd: MDP, entry: dict[int, Num], inner: Callable[[int,
     from .markov import _solve
 
     exact = chain.exact
-    zero: Num = Fraction(0) if exact else 0.0
+    zero: Num = zero_of(exact)
     # v = entry + v Q  ->  transpose system: v_t = entry_t + sum_s v_s Q[s][t]
     rows: dict[int, dict[int, Num]] = {}
     reachable = set(entry)
@@ -604,14 +605,7 @@ def _visits(chain: Chain, rnd: MDP, entry: dict[int, Num], inner: Callable[[int,
                     leaves.add(s)
         if s in chain.frontier or not chain.trans[s]:
             leaves.add(s)
-    can_leave = set(leaves)
-    todo = list(leaves)
-    while todo:
-        t = todo.pop()
-        for s in pre[t]:
-            if s not in can_leave:
-                can_leave.add(s)
-                todo.append(s)
+    can_leave = backward_closure(pre, leaves)
     for t in can_leave:
         rows[t] = {}
     forever: Num = sum((m for s, m in entry.items() if s not in can_leave), zero)
@@ -649,7 +643,7 @@ def hl_trace_distribution(chain: Chain, rnd: MDP, max_prefixes: int = 200
     """The distribution over high-level traces (the high-level actions that completed), with how the
     run ended: exact per prefix, by solving for the expected visits between high-level events."""
     exact = chain.exact
-    zero: Num = Fraction(0) if exact else 0.0
+    zero: Num = zero_of(exact)
     start: dict[int, Num] = {}
     for t, p, _ in chain.trans[0][0].outcomes:
         start[t] = start.get(t, zero) + p
@@ -698,7 +692,7 @@ def hl_statistics(chain: Chain, rnd: MDP, max_length: int) -> list[HLStat]:
     """For each ground high-level action: its expected number of executions per run, the expected
     number of low-level actions one execution takes, and the distribution of that number."""
     exact = chain.exact
-    zero: Num = Fraction(0) if exact else 0.0
+    zero: Num = zero_of(exact)
     start: dict[int, Num] = {}
     for t, p, _ in chain.trans[0][0].outcomes:
         start[t] = start.get(t, zero) + p
@@ -740,7 +734,7 @@ def _segment_lengths(chain: Chain, entry: dict[int, Num], name: str, max_length:
     """The distribution of the number of low-level actions in one execution of high-level action
     ``name``, for a random execution (the entry states weighted by how often it begins there)."""
     exact = chain.exact
-    zero: Num = Fraction(0) if exact else 0.0
+    zero: Num = zero_of(exact)
     total = sum(entry.values(), zero)
     if not total:
         return {}, zero

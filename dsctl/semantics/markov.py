@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Union
 
+from ..numbers import one_of, zero_of
+
 Number = Union[Fraction, float]
 
 
@@ -52,22 +54,13 @@ def absorb(mdp: MDP, states: set[int]) -> MDP:
     return MDP([[] if s in states else chs for s, chs in enumerate(mdp.choices)])
 
 
-def _zero(exact: bool) -> Number:
-    return Fraction(0) if exact else 0.0
-
-
-def _one(exact: bool) -> Number:
-    return Fraction(1) if exact else 1.0
-
-
 # ---------------------------------------------------------------- graph precomputations
 
 
-def can_reach(mdp: MDP, targets: set[int]) -> set[int]:
-    """States from which some choice sequence reaches ``targets`` with positive probability."""
-    pre = mdp.predecessors()
-    seen = set(targets)
-    q = deque(targets)
+def backward_closure(pre: Sequence[set[int]] | dict[int, set[int]], seeds: set[int]) -> set[int]:
+    """``seeds`` and every state with a path into them, given each state's predecessors."""
+    seen = set(seeds)
+    q = deque(seeds)
     while q:
         t = q.popleft()
         for s in pre[t]:
@@ -75,6 +68,11 @@ def can_reach(mdp: MDP, targets: set[int]) -> set[int]:
                 seen.add(s)
                 q.append(s)
     return seen
+
+
+def can_reach(mdp: MDP, targets: set[int]) -> set[int]:
+    """States from which some choice sequence reaches ``targets`` with positive probability."""
+    return backward_closure(mdp.predecessors(), targets)
 
 
 def must_reach_positive(mdp: MDP, targets: set[int]) -> set[int]:
@@ -242,21 +240,21 @@ def _reach_policy(mdp: MDP, targets: set[int], pol: Sequence[int], exact: bool) 
     chain = MDP([[mdp.choices[s][pol[s]]] if mdp.choices[s] else [] for s in range(mdp.n)])
     pos = can_reach(chain, targets)
     one = almost_surely(chain, targets, "dtmc")
-    x: list[Number] = [_zero(exact)] * mdp.n
+    x: list[Number] = [zero_of(exact)] * mdp.n
     rows: dict[int, dict[int, Number]] = {}
     rhs: dict[int, Number] = {}
     for s in range(mdp.n):
         if s in one:
-            x[s] = _one(exact)
+            x[s] = one_of(exact)
         elif s in pos:
             succ, _ = chain.choices[s][0]
             row: dict[int, Number] = {}
-            acc: Number = _zero(exact)
+            acc: Number = zero_of(exact)
             for t, p in succ:
                 if t in one:
                     acc += p
                 elif t in pos:
-                    row[t] = row.get(t, _zero(exact)) + p
+                    row[t] = row.get(t, zero_of(exact)) + p
             rows[s] = row
             rhs[s] = acc
     sol = _solve(rows, rhs, exact)
@@ -287,7 +285,7 @@ def _reach_opt(mdp: MDP, targets: set[int], mode: str, exact: bool) -> list[Numb
             cur = vals[s]
             best_c, best_v = pol[s], cur
             for c, (succ, _) in enumerate(chs):
-                v = sum((p * vals[t] for t, p in succ), _zero(exact))
+                v = sum((p * vals[t] for t, p in succ), zero_of(exact))
                 if better(v, best_v + (eps if mode == "max" else -eps)):
                     best_c, best_v = c, v
             if best_c != pol[s]:
@@ -357,13 +355,13 @@ def _reward_policy(mdp: MDP, absorbing: set[int], pol: Sequence[int], exact: boo
     rhs: dict[int, Number] = {}
     for s in range(mdp.n):
         if s in absorbing:
-            x[s] = _zero(exact)
+            x[s] = zero_of(exact)
         elif s in sure:
             succ, r = chain.choices[s][0]
             rows[s] = {}
             for t, p in succ:
                 if t not in absorbing and p:
-                    rows[s][t] = rows[s].get(t, _zero(exact)) + p
+                    rows[s][t] = rows[s].get(t, zero_of(exact)) + p
             rhs[s] = Fraction(r) if exact else float(r)
     for s, v in _solve(rows, rhs, exact).items():
         x[s] = v
@@ -395,7 +393,7 @@ def _reward_opt(mdp: MDP, absorbing: set[int], mode: str, exact: bool) -> list[N
                 continue
             best_c, best_v = pol[s], vals[s]
             for c, (succ, r) in enumerate(chs):
-                v = r + sum((p * vals[t] for t, p in succ if p), _zero(exact))
+                v = r + sum((p * vals[t] for t, p in succ if p), zero_of(exact))
                 if better(v, best_v + (eps if mode == "max" else -eps)):
                     best_c, best_v = c, v
             if best_c != pol[s]:
