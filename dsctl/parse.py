@@ -17,6 +17,7 @@ from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from . import syntax as S
+from .parsercache import cached_parser
 from .errors import SOURCES, Diagnostic, DsctlError, InputError, error, warning
 
 # Each language is its own grammar file over the shared lexical syntax and expressions.
@@ -43,14 +44,14 @@ def grammar_dir() -> Path:
 def _parser(kind: str) -> Lark:
     d = grammar_dir()
     text = "\n".join((d / f"{n}.lark").read_text(encoding="utf-8") for n in GRAMMAR_FILES[kind])
-    return Lark(
-        text,
-        parser="lalr",
-        start=START[kind],
-        propagate_positions=True,
-        maybe_placeholders=True,
-        cache=True,
-    )
+    options: dict[str, Any] = {
+        "parser": "lalr",
+        "start": START[kind],
+        "propagate_positions": True,
+        "maybe_placeholders": True,
+    }
+    # Never lark's cache=True: it unpickles a file from the shared temporary folder (see parsercache).
+    return cached_parser(kind, text, options, lambda: Lark(text, **options))
 
 
 # ---------------------------------------------------------------- positions
