@@ -79,14 +79,18 @@ def places(k: int, folder: Path) -> Path:
     the robot knows it is at p, choosing the direction by what it knows."""
     hi = 4 * k - 2
     (folder / "low.bat").write_text(_robot_bat(0, hi, 1), encoding="utf-8")
-    (folder / "high.bat").write_text(f"""sort Place = 1..{k};
+    (folder / "high.bat").write_text(
+        f"""sort Place = 1..{k};
 fluent At(Place);
 action goto(p: Place);
 [a] At(p) <-> a = goto(p) | ~exists q (a = goto(q)) & At(p);
 initially forall p (At(p) <-> p = 1);
-""", encoding="utf-8")
+""",
+        encoding="utf-8",
+    )
     inside = "exists x (Loc(x) & 4 * p - 4 <= x & x <= 4 * p - 2)"
-    (folder / "places.map").write_text(f"""high "high.bat";
+    (folder / "places.map").write_text(
+        f"""high "high.bat";
 low "low.bat";
 fluent At(p) |-> {inside};
 action goto(p) |->
@@ -97,20 +101,26 @@ action goto(p) |->
     fi;
     sonar()
   done
-""", encoding="utf-8")
+""",
+        encoding="utf-8",
+    )
     return folder / "places.map"
 
 
 def patrol(folder: Path) -> Path:
     """The paper's robot, going near and far for ever (for long traces)."""
     (folder / "robot.bat").write_text(_robot_bat(-7, 17, 3), encoding="utf-8")
-    (folder / "goto.bat").write_text("""sort Place = {near, far};
+    (folder / "goto.bat").write_text(
+        """sort Place = {near, far};
 fluent At(Place);
 action goto(l: Place);
 [a] At(l) <-> a = goto(l) | ~exists x (a = goto(x)) & At(l);
 initially forall l ~At(l);
-""", encoding="utf-8")
-    (folder / "goto.map").write_text("""high "goto.bat";
+""",
+        encoding="utf-8",
+    )
+    (folder / "goto.map").write_text(
+        """high "goto.bat";
 low "robot.bat";
 fluent At(l) |-> (l = near & exists x (Loc(x) & x <= 2) | l = far & exists x (Loc(x) & x > 5));
 action goto(x) |->
@@ -118,7 +128,9 @@ action goto(x) |->
   if x = near then while ~Know(exists x (Loc(x) & x <= 2)) do move(-1); sonar() done
   elif x = far then while ~Know(exists x (Loc(x) & x > 5)) do move(1); sonar() done
   fi
-""", encoding="utf-8")
+""",
+        encoding="utf-8",
+    )
     p = folder / "patrol.golog"
     p.write_text('mapping "goto.map";\nwhile true do goto(near); goto(far) done\n', encoding="utf-8")
     return p

@@ -25,19 +25,18 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import families  # noqa: E402
 
-from dsctl.export import to_drn  # noqa: E402
-from dsctl.loader import Loader  # noqa: E402
-from dsctl.semantics.chain import analyse, explore  # noqa: E402
+from dsctl.analysis.chain import analyse, explore  # noqa: E402
+from dsctl.analysis.sampling import sample_many, sample_run  # noqa: E402
+from dsctl.lang.loader import Loader  # noqa: E402
+from dsctl.output.export import to_drn  # noqa: E402
 from dsctl.semantics.engine import Engine  # noqa: E402
-from dsctl.semantics.sampling import sample_many, sample_run  # noqa: E402
 
 ROWS: list[tuple[str, str, str, str, str]] = []
 
 
 def row(what: str, size: str, states: object, seconds: float | None, figure: str) -> None:
     ROWS.append((what, size, str(states), "" if seconds is None else f"{seconds:.3f}", figure))
-    print(f"  {what:<44} {size:<10} {states!s:>8} {'' if seconds is None else f'{seconds:8.3f}'} {figure}",
-          flush=True)
+    print(f"  {what:<44} {size:<10} {states!s:>8} {'' if seconds is None else f'{seconds:8.3f}'} {figure}", flush=True)
 
 
 def whole(args: list[str], repeat: int = 3) -> tuple[float, str]:
@@ -47,8 +46,7 @@ def whole(args: list[str], repeat: int = 3) -> tuple[float, str]:
     env = dict(os.environ, COLUMNS="100", NO_COLOR="1")
     for _ in range(repeat):
         t = time.perf_counter()
-        proc = subprocess.run([sys.executable, "-m", "dsctl", *args], cwd=ROOT, capture_output=True, text=True,
-                              env=env)
+        proc = subprocess.run([sys.executable, "-m", "dsctl", *args], cwd=ROOT, capture_output=True, text=True, env=env)
         best = min(best, time.perf_counter() - t)
         out = proc.stdout
     return best, out
@@ -113,8 +111,13 @@ def family(name: str, sizes: list[int], make) -> None:  # type: ignore[no-untype
             t_a, an = timed(lambda: analyse(chain, top=1))  # noqa: B023
             st = storm_time(chain)
             ratio = f"; Storm {st:.3f} s on the exported chain, dsctl/Storm {(t_e + t_a) / st:.1f}" if st else ""
-            row(f"{name} explore + analyse", f"n={n}", chain.n_states, t_e + t_a,
-                f"{chain.n_states / t_e:,.0f} states/s explored; E[actions] {an.expected_actions:.2f}{ratio}")
+            row(
+                f"{name} explore + analyse",
+                f"n={n}",
+                chain.n_states,
+                t_e + t_a,
+                f"{chain.n_states / t_e:,.0f} states/s explored; E[actions] {an.expected_actions:.2f}{ratio}",
+            )
 
 
 def explain_long(quick: bool) -> None:
@@ -128,8 +131,13 @@ def explain_long(quick: bool) -> None:
         trace.write_text(", ".join(str(a) for a in run.trace), encoding="utf-8")
         t, out = whole(["explain", "trace", str(trace), "--program", str(prog_path), "--json"], repeat=1)
         ex = json.loads(out)
-        row("explain trace (whole process, --json)", f"{len(run.trace)} actions", "", t,
-            f"{ex['status']}, {len(ex['hl_trace'])} high-level actions (goal < 2 s)")
+        row(
+            "explain trace (whole process, --json)",
+            f"{len(run.trace)} actions",
+            "",
+            t,
+            f"{ex['status']}, {len(ex['hl_trace'])} high-level actions (goal < 2 s)",
+        )
         t, out = whole(["explain", "trace", str(trace), "--program", str(prog_path)], repeat=1)
         row("explain trace (whole process, table)", f"{len(run.trace)} actions", "", t, "")
 
@@ -141,8 +149,13 @@ def verify_places(sizes: list[int]) -> None:
             path = families.places(k, Path(d))
             t, out = whole(["verify-mapping", str(path), "--json"], repeat=1)
             v = json.loads(out)
-            row("verify-mapping places (whole process)", f"k={k}", v["pairs"], t,
-                f"sound {v['sound']}, complete {v['complete']}, {v['ll_states']} low-level states")
+            row(
+                "verify-mapping places (whole process)",
+                f"k={k}",
+                v["pairs"],
+                t,
+                f"sound {v['sound']}, complete {v['complete']}, {v['ll_states']} low-level states",
+            )
 
 
 def main() -> None:

@@ -26,22 +26,50 @@ import random
 from pathlib import Path
 
 from . import core
+from .analysis.chain import Analysis, Chain, analyse, explore
+from .analysis.explain import Explanation, any_refinement, explain_trace
+from .analysis.sampling import Run, SampleSummary, sample_many, sample_run
+from .analysis.verify import Verification, verify_mapping
 from .core import GroundAction, MappingDef, ProgramDef, TheoryDef
-from .errors import Diagnostic, DsctlError, InputError, ModelError, format_diagnostic
-from .explain import Explanation, any_refinement, explain_trace
-from .loader import Loader, check_paths, load_trace
+from .diagnostics import Diagnostic, DsctlError, InputError, ModelError, format_diagnostic
+from .lang.loader import Loader, check_paths, load_trace
 from .semantics.belief import Belief, View
-from .semantics.chain import Analysis, Chain, analyse, explore
 from .semantics.engine import Engine
 from .semantics.model import Model, World
-from .semantics.sampling import Run, SampleSummary, sample_many, sample_run
-from .verify import Verification, verify_mapping
 
 __all__ = [
-    "Analysis", "Belief", "Chain", "Diagnostic", "DsctlError", "Engine", "Explanation", "GroundAction",
-    "InputError", "MappingDef", "Model", "ModelError", "ProgramDef", "Run", "SampleSummary", "TheoryDef",
-    "Verification", "View", "World", "analyse", "any_refinement", "check", "core", "explain", "explore",
-    "format_diagnostic", "load_mapping", "load_program", "load_theory", "run", "sample_many", "sample_run",
+    "Analysis",
+    "Belief",
+    "Chain",
+    "Diagnostic",
+    "DsctlError",
+    "Engine",
+    "Explanation",
+    "GroundAction",
+    "InputError",
+    "MappingDef",
+    "Model",
+    "ModelError",
+    "ProgramDef",
+    "Run",
+    "SampleSummary",
+    "TheoryDef",
+    "Verification",
+    "View",
+    "World",
+    "analyse",
+    "any_refinement",
+    "check",
+    "core",
+    "explain",
+    "explore",
+    "format_diagnostic",
+    "load_mapping",
+    "load_program",
+    "load_theory",
+    "run",
+    "sample_many",
+    "sample_run",
     "verify_mapping",
 ]
 
@@ -81,23 +109,33 @@ def run(program: ProgramDef, seed: int | None = None, **kw: object) -> Run:
     return sample_run(Engine(program), random.Random(seed), **kw)  # type: ignore[arg-type]
 
 
-def explain(trace: str, program: ProgramDef | None = None, mapping: MappingDef | None = None,
-            exact: bool = False) -> Explanation:
+def explain(
+    trace: str, program: ProgramDef | None = None, mapping: MappingDef | None = None, exact: bool = False
+) -> Explanation:
     """Explain a trace (text in the paper's notation, or a file path) against a program and/or mapping."""
-    from .errors import error
+    from .diagnostics import error
 
     if program is None and mapping is None:
         raise InputError(error("E011", "explain needs a program, a mapping, or both"))
-    low = (program.mapping.low if program is not None and program.mapping is not None else
-           program.theory if program is not None else mapping.low)  # type: ignore[union-attr]
+    low = (
+        program.mapping.low
+        if program is not None and program.mapping is not None
+        else program.theory
+        if program is not None
+        else mapping.low  # type: ignore[union-attr]
+    )
     if mapping is not None and mapping.low is not low:
-        raise InputError(error("E312", f"the mapping {mapping.path} is not over the program's theory {low.path}",
-                               hint="load the program and the mapping with the same Loader"))
+        raise InputError(
+            error(
+                "E312",
+                f"the mapping {mapping.path} is not over the program's theory {low.path}",
+                hint="load the program and the mapping with the same Loader",
+            )
+        )
     model = Model(low)
     engine = Engine(program, exact=exact, representation="beliefs", model=model) if program is not None else None
     segmenter = None
     if mapping is not None and (engine is None or engine.mapping is None):
         segmenter = Engine(any_refinement(mapping), exact=exact, representation="beliefs", model=model)
     steps = load_trace(trace, low)
-    return explain_trace([model.ground(a, args) for a, args in steps], engine=engine, segmenter=segmenter,
-                         model=model)
+    return explain_trace([model.ground(a, args) for a, args in steps], engine=engine, segmenter=segmenter, model=model)

@@ -14,7 +14,7 @@ from typing import Any, NoReturn
 import click
 
 from . import __version__
-from .errors import DsctlError, InputError, ModelError, error
+from .diagnostics import DsctlError, InputError, ModelError, error
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -26,18 +26,18 @@ class State:
         self.width = width
 
     def out(self) -> Any:
-        from .render import make_console
+        from .output.render import make_console
 
         return make_console(self.color, self.width)
 
     def err(self) -> Any:
-        from .render import make_console
+        from .output.render import make_console
 
         return make_console(self.color, self.width, stderr=True)
 
 
 def _fail(state: State, exc: DsctlError) -> NoReturn:
-    from . import render
+    from .output import render
 
     render.diagnostics(state.err(), exc.diagnostics)
     raise SystemExit(exc.exit_code)
@@ -67,8 +67,9 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
             if state.debug:
                 raise
             state.err().print(f"dsctl: internal error: {type(exc).__name__}: {exc}", markup=False)
-            state.err().print("This is a bug in dsctl. Run the command again with --debug for the traceback.",
-                              markup=False)
+            state.err().print(
+                "This is a bug in dsctl. Run the command again with --debug for the traceback.", markup=False
+            )
             raise SystemExit(70) from None
 
     wrapper.__name__ = fn.__name__
@@ -108,8 +109,9 @@ def main(ctx: click.Context, debug: bool, color: bool | None, width: int | None)
 @main.command(context_settings=CONTEXT)
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print the diagnostics as JSON.")
-@click.option("--shallow", is_flag=True, help="Only parse and resolve; do not evaluate the theories in their "
-                                             "initial worlds.")
+@click.option(
+    "--shallow", is_flag=True, help="Only parse and resolve; do not evaluate the theories in their initial worlds."
+)
 @click.pass_obj
 @guarded
 def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -> None:
@@ -122,8 +124,8 @@ def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -
     initial worlds are errors. Exit status 0 without errors, 1 with errors, 2 when a file cannot be
     read.
     """
-    from . import jsonout, render
-    from .loader import check_paths
+    from .lang.loader import check_paths
+    from .output import jsonout, render
 
     for f in files:
         if not f.exists():
@@ -155,9 +157,9 @@ def show(state: State, file: Path) -> None:
 
     The output parses back to the same syntax tree; comments are not kept.
     """
-    from . import render
-    from .parse import parse_file
-    from .printer import format_file
+    from .lang.parse import parse_file
+    from .lang.printer import format_file
+    from .output import render
 
     res = parse_file(file)
     if res.tree is None:
@@ -170,20 +172,30 @@ def show(state: State, file: Path) -> None:
 
 
 def _load_program(program: Path, mapping: Path | None) -> Any:
-    from .loader import Loader
+    from .lang.loader import Loader
 
     loader = Loader()
     prog = loader.program(program)
     if mapping is not None:
         m = loader.mapping(mapping)
         if prog.mapping is not None and prog.mapping is not m:
-            raise InputError(error("E311", f"{program} already names the mapping {prog.mapping.path}",
-                                   hint="drop --map, or the program's mapping line"))
+            raise InputError(
+                error(
+                    "E311",
+                    f"{program} already names the mapping {prog.mapping.path}",
+                    hint="drop --map, or the program's mapping line",
+                )
+            )
         if m.high is not prog.theory:
             if m.low is prog.theory:
                 return prog, m  # a low-level program explained through a mapping
-            raise InputError(error("E312", f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
-                                   f"the program runs on {prog.theory.path}"))
+            raise InputError(
+                error(
+                    "E312",
+                    f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
+                    f"the program runs on {prog.theory.path}",
+                )
+            )
         from dataclasses import replace
 
         prog = replace(prog, mapping=m)
@@ -192,32 +204,73 @@ def _load_program(program: Path, mapping: Path | None) -> Any:
 
 @main.command(context_settings=CONTEXT)
 @click.argument("program", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--map", "mapping", type=click.Path(dir_okay=False, path_type=Path),
-              help="Refine a high-level program through this mapping (if it does not name one).")
+@click.option(
+    "--map",
+    "mapping",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Refine a high-level program through this mapping (if it does not name one).",
+)
 @click.option("--seed", type=int, default=None, help="Seed for sampling (default: a fresh one each run).")
-@click.option("--world", default=None, metavar="ATOMS",
-              help="The true initial world, as its true atoms: 'Loc(4)' (default: drawn from the initial belief).")
+@click.option(
+    "--world",
+    default=None,
+    metavar="ATOMS",
+    help="The true initial world, as its true atoms: 'Loc(4)' (default: drawn from the initial belief).",
+)
 @click.option("--samples", type=click.IntRange(1), default=None, metavar="N", help="Sample N runs and aggregate.")
-@click.option("--choice", type=click.Choice(["random", "first", "last"]), default="random", show_default=True,
-              help="How sampling resolves the program's choices.")
+@click.option(
+    "--choice",
+    type=click.Choice(["random", "first", "last"]),
+    default="random",
+    show_default=True,
+    help="How sampling resolves the program's choices.",
+)
 @click.option("--enumerate", "enum", is_flag=True, help="Exact analysis of all runs instead of sampling.")
 @click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
-@click.option("--representation", type=click.Choice(["auto", "support", "beliefs"]), default="auto",
-              show_default=True, help="Beliefs for --enumerate: their support (exact when every condition is "
-                                      "Know-based) or the full weights.")
-@click.option("--max-actions", type=click.IntRange(0), default=None, metavar="N",
-              help="Stop runs (and exploration) after N actions [sampling default: 1000].")
-@click.option("--max-states", type=click.IntRange(1), default=None, metavar="N",
-              help="Bound on the states --enumerate explores [default: 200000 for the support abstraction, "
-                   "20000 for beliefs with weights].")
+@click.option(
+    "--representation",
+    type=click.Choice(["auto", "support", "beliefs"]),
+    default="auto",
+    show_default=True,
+    help="Beliefs for --enumerate: their support (exact when every condition is Know-based) or the full weights.",
+)
+@click.option(
+    "--max-actions",
+    type=click.IntRange(0),
+    default=None,
+    metavar="N",
+    help="Stop runs (and exploration) after N actions [sampling default: 1000].",
+)
+@click.option(
+    "--max-states",
+    type=click.IntRange(1),
+    default=None,
+    metavar="N",
+    help="Bound on the states --enumerate explores [default: 200000 for the support abstraction, "
+    "20000 for beliefs with weights].",
+)
 @click.option("--top", type=click.IntRange(0), default=5, show_default=True, help="How many traces to list.")
 @click.option("--no-refine", is_flag=True, help="Run a high-level program on its own theory, without its mapping.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @click.pass_obj
 @guarded
-def run(state: State, program: Path, mapping: Path | None, seed: int | None, world: str | None,
-        samples: int | None, choice: str, enum: bool, exact: bool, representation: str, max_actions: int | None,
-        max_states: int | None, top: int, no_refine: bool, as_json: bool) -> None:
+def run(
+    state: State,
+    program: Path,
+    mapping: Path | None,
+    seed: int | None,
+    world: str | None,
+    samples: int | None,
+    choice: str,
+    enum: bool,
+    exact: bool,
+    representation: str,
+    max_actions: int | None,
+    max_states: int | None,
+    top: int,
+    no_refine: bool,
+    as_json: bool,
+) -> None:
     """Run PROGRAM: one sampled run by default, many with --samples, or all of them exactly with
     --enumerate.
 
@@ -227,7 +280,7 @@ def run(state: State, program: Path, mapping: Path | None, seed: int | None, wor
     """
     import random
 
-    from . import jsonout, render
+    from .output import jsonout, render
     from .semantics.engine import Engine
 
     if enum and (samples is not None or world is not None or seed is not None):
@@ -236,7 +289,7 @@ def run(state: State, program: Path, mapping: Path | None, seed: int | None, wor
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
     out = state.out()
     if enum:
-        from .semantics.chain import analyse, explore
+        from .analysis.chain import analyse, explore
 
         bound = max_states or (200_000 if engine.rep.support_only else 20_000)
         with _exploring(state, as_json) as tick:
@@ -250,7 +303,7 @@ def run(state: State, program: Path, mapping: Path | None, seed: int | None, wor
     w = engine.parse_world(world) if world is not None else None
     limit = max_actions if max_actions is not None else 1000
     if samples is None:
-        from .semantics.sampling import sample_run
+        from .analysis.sampling import sample_run
 
         rng = random.Random(seed)
         r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit)
@@ -259,13 +312,20 @@ def run(state: State, program: Path, mapping: Path | None, seed: int | None, wor
         else:
             render.run(out, r, intents=_intents(engine), seed=seed, given_world=w is not None)
         return
-    from .semantics.sampling import sample_many
+    from .analysis.sampling import sample_many
 
     progress = _progress(state, samples, as_json)
     with progress as bar:
         task = bar.add_task("sampling", total=samples) if bar is not None else None
-        summary = sample_many(engine, samples, seed, world=w, strategy=choice, max_actions=limit,
-                              progress=(lambda i: bar.update(task, completed=i)) if bar is not None else None)
+        summary = sample_many(
+            engine,
+            samples,
+            seed,
+            world=w,
+            strategy=choice,
+            max_actions=limit,
+            progress=(lambda i: bar.update(task, completed=i)) if bar is not None else None,
+        )
     if as_json:
         click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
     else:
@@ -273,7 +333,7 @@ def run(state: State, program: Path, mapping: Path | None, seed: int | None, wor
 
 
 def _intents(engine: Any) -> dict[str, list[str]]:
-    from .explain import refinement_intents
+    from .analysis.explain import refinement_intents
 
     return refinement_intents(engine)
 
@@ -286,8 +346,9 @@ class _Exploring:
         if not quiet and sys.stderr.isatty():
             from rich.progress import Progress, SpinnerColumn, TextColumn
 
-            self.live = Progress(SpinnerColumn(), TextColumn("exploring: {task.completed} states"),
-                                 console=state.err(), transient=True)
+            self.live = Progress(
+                SpinnerColumn(), TextColumn("exploring: {task.completed} states"), console=state.err(), transient=True
+            )
 
     def __enter__(self) -> Callable[[int], None] | None:
         if self.live is None:
@@ -332,19 +393,34 @@ def explain() -> None:
 
 @explain.command("trace", context_settings=CONTEXT)
 @click.argument("trace")
-@click.option("--program", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="The program the trace should be a run of (low-level, or high-level with a mapping).")
-@click.option("--map", "mapping", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Read the trace as high-level actions through this mapping.")
+@click.option(
+    "--program",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="The program the trace should be a run of (low-level, or high-level with a mapping).",
+)
+@click.option(
+    "--map",
+    "mapping",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Read the trace as high-level actions through this mapping.",
+)
 @click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
-@click.option("--free-vars", type=click.Choice(["forall", "exists"]), default="forall", show_default=True,
-              help="Read variables free on the right of an axiom as the paper says (forall, around the axiom) or "
-                   "as usually meant (exists, on the right).")
+@click.option(
+    "--free-vars",
+    type=click.Choice(["forall", "exists"]),
+    default="forall",
+    show_default=True,
+    help="Read variables free on the right of an axiom as the paper says (forall, around the axiom) or "
+    "as usually meant (exists, on the right).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the explanation as JSON.")
 @click.pass_obj
 @guarded
-def explain_trace_cmd(state: State, trace: str, program: Path | None, mapping: Path | None, exact: bool,
-                      free_vars: str, as_json: bool) -> None:
+def explain_trace_cmd(
+    state: State, trace: str, program: Path | None, mapping: Path | None, exact: bool, free_vars: str, as_json: bool
+) -> None:
     """Explain TRACE (a .trace file, or the actions inline: 'sonar(3), move(-1,0), ...').
 
     The verdict is complete (a whole run of the program), incomplete (a valid beginning: what the
@@ -354,9 +430,9 @@ def explain_trace_cmd(state: State, trace: str, program: Path | None, mapping: P
     high-level actions it refines (against the refined program when PROGRAM is high-level, against
     any sequence of refinements otherwise), and ambiguity or the first unexplained step is reported.
     """
-    from . import jsonout, render
-    from .explain import any_refinement, explain_trace
-    from .loader import Loader, load_trace
+    from .analysis.explain import any_refinement, explain_trace
+    from .lang.loader import Loader, load_trace
+    from .output import jsonout, render
     from .semantics.engine import Engine
     from .semantics.model import Model
 
@@ -374,8 +450,13 @@ def explain_trace_cmd(state: State, trace: str, program: Path | None, mapping: P
         elif m is not None and prog.mapping is not None and prog.mapping is not m:
             raise InputError(error("E311", f"{program} already names the mapping {prog.mapping.path}"))
         elif m is not None and m.low is not prog.theory and m.high is not prog.theory:
-            raise InputError(error("E312", f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
-                                   f"the program runs on {prog.theory.path}"))
+            raise InputError(
+                error(
+                    "E312",
+                    f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
+                    f"the program runs on {prog.theory.path}",
+                )
+            )
         low = prog.mapping.low if prog.mapping is not None else prog.theory
     else:
         assert m is not None
@@ -406,19 +487,43 @@ def explain_trace_cmd(state: State, trace: str, program: Path | None, mapping: P
 @main.command("verify-mapping", context_settings=CONTEXT)
 @click.argument("mapping", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--exact", is_flag=True, help="Exact rationals for beliefs with weights.")
-@click.option("--max-pairs", type=click.IntRange(1), default=20_000, show_default=True,
-              help="Bound on the pairs of high-level state and low-level belief explored.")
-@click.option("--max-depth", type=click.IntRange(0), default=None,
-              help="Bound on the length of the high-level traces explored.")
-@click.option("--max-states", type=click.IntRange(1), default=200_000, show_default=True,
-              help="Bound on the states explored for one refinement from one pair.")
-@click.option("--free-vars", type=click.Choice(["forall", "exists"]), default="forall", show_default=True,
-              help="How axioms read variables free on the right only (see explain trace --help).")
+@click.option(
+    "--max-pairs",
+    type=click.IntRange(1),
+    default=20_000,
+    show_default=True,
+    help="Bound on the pairs of high-level state and low-level belief explored.",
+)
+@click.option(
+    "--max-depth", type=click.IntRange(0), default=None, help="Bound on the length of the high-level traces explored."
+)
+@click.option(
+    "--max-states",
+    type=click.IntRange(1),
+    default=200_000,
+    show_default=True,
+    help="Bound on the states explored for one refinement from one pair.",
+)
+@click.option(
+    "--free-vars",
+    type=click.Choice(["forall", "exists"]),
+    default="forall",
+    show_default=True,
+    help="How axioms read variables free on the right only (see explain trace --help).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the verdict and violations as JSON.")
 @click.pass_obj
 @guarded
-def verify_mapping_cmd(state: State, mapping: Path, exact: bool, max_pairs: int, max_depth: int | None,
-                       max_states: int, free_vars: str, as_json: bool) -> None:
+def verify_mapping_cmd(
+    state: State,
+    mapping: Path,
+    exact: bool,
+    max_pairs: int,
+    max_depth: int | None,
+    max_states: int,
+    free_vars: str,
+    as_json: bool,
+) -> None:
     """Prove or refute that MAPPING is a sound and complete abstraction of its low-level theory.
 
     Explores the pairs of high-level state and low-level belief reachable by high-level actions and
@@ -430,9 +535,9 @@ def verify_mapping_cmd(state: State, mapping: Path, exact: bool, max_pairs: int,
     Exit status 0 when sound and complete, 1 when not (or when the answer is only bounded), 2 for usage
     errors.
     """
-    from . import jsonout, render
-    from .loader import Loader
-    from .verify import verify_mapping
+    from .analysis.verify import verify_mapping
+    from .lang.loader import Loader
+    from .output import jsonout, render
 
     m = Loader(free_vars=free_vars).mapping(mapping)
     v = verify_mapping(m, exact=exact, max_pairs=max_pairs, max_depth=max_depth, max_states=max_states)
@@ -449,21 +554,47 @@ def verify_mapping_cmd(state: State, mapping: Path, exact: bool, max_pairs: int,
 
 @main.command(context_settings=CONTEXT)
 @click.argument("program", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--format", "fmt", type=click.Choice(["prism", "drn", "dot"]), required=True,
-              help="PRISM language, Storm's explicit DRN format, or a Graphviz graph.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Write to this file (default: standard output).")
-@click.option("--map", "mapping", type=click.Path(dir_okay=False, path_type=Path),
-              help="Refine a high-level program through this mapping (if it does not name one).")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["prism", "drn", "dot"]),
+    required=True,
+    help="PRISM language, Storm's explicit DRN format, or a Graphviz graph.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write to this file (default: standard output).",
+)
+@click.option(
+    "--map",
+    "mapping",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Refine a high-level program through this mapping (if it does not name one).",
+)
 @click.option("--exact", is_flag=True, help="Write probabilities as exact fractions.")
-@click.option("--representation", type=click.Choice(["auto", "support", "beliefs"]), default="auto",
-              show_default=True)
-@click.option("--max-states", type=click.IntRange(1), default=200_000, show_default=True,
-              help="Bound on the states explored; states beyond it are labelled \"unexplored\".")
+@click.option("--representation", type=click.Choice(["auto", "support", "beliefs"]), default="auto", show_default=True)
+@click.option(
+    "--max-states",
+    type=click.IntRange(1),
+    default=200_000,
+    show_default=True,
+    help='Bound on the states explored; states beyond it are labelled "unexplored".',
+)
 @click.pass_obj
 @guarded
-def export(state: State, program: Path, fmt: str, output: Path | None, mapping: Path | None, exact: bool,
-           representation: str, max_states: int) -> None:
+def export(
+    state: State,
+    program: Path,
+    fmt: str,
+    output: Path | None,
+    mapping: Path | None,
+    exact: bool,
+    representation: str,
+    max_states: int,
+) -> None:
     """Write PROGRAM's Markov chain (a decision process if it has choices) for Storm or PRISM, or as a
     Graphviz graph.
 
@@ -471,8 +602,8 @@ def export(state: State, program: Path, fmt: str, output: Path | None, mapping: 
     reward structure "actions" counts actions. For example, with Storm:
     storm --prism robot.prism --prop 'P=? [F "terminated"]'  (Pmin=? / Pmax=? for a program with choices).
     """
-    from .export import export as do_export
-    from .semantics.chain import explore
+    from .analysis.chain import explore
+    from .output.export import export as do_export
     from .semantics.engine import Engine
 
     prog, _ = _load_program(program, mapping)

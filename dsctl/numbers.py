@@ -58,7 +58,7 @@ def _g(x: float, digits: int) -> str:
     gap = x - near
     if near != 0 and abs(gap) < 1e-12 * abs(x) and abs(x) < 1e12:
         return str(int(near))  # floating-point noise around a whole number
-    if near != 0 and abs(gap) < 10 ** -digits:
+    if near != 0 and abs(gap) < 10**-digits:
         # close to a whole number but not equal to it: say how close, e.g. 1 - 2.2e-11
         return f"{int(near)} {'+' if gap > 0 else '-'} {abs(gap):.1e}"
     if 1e-4 <= abs(x) < 1e6:
@@ -76,7 +76,7 @@ def prob(x: Num, digits: int = 3) -> str:
         return "1"
     if f == 0:
         return "0"
-    if f < 10 ** -digits:
+    if f < 10**-digits:
         return f"<.{'0' * (digits - 1)}1"
     s = f"{f:.{digits}f}"
     return s[1:] if s.startswith("0") else s

@@ -46,9 +46,10 @@ def main(argv: list[str]) -> int:
             print(f"README.md: the output of `{m.group('cmd')}` differs:", file=sys.stderr)
             import difflib
 
-            sys.stderr.writelines(difflib.unified_diff(m.group("out").splitlines(True), want.splitlines(True),
-                                                       "README.md", "dsctl"))
-        out.append(text[pos:m.start()])
+            sys.stderr.writelines(
+                difflib.unified_diff(m.group("out").splitlines(True), want.splitlines(True), "README.md", "dsctl")
+            )
+        out.append(text[pos : m.start()])
         out.append(f"```console\n$ {m.group('cmd')}\n{want}```")
         pos = m.end()
     out.append(text[pos:])

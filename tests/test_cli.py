@@ -37,8 +37,9 @@ def dsctl_json(*args: str) -> tuple[int, dict]:  # type: ignore[type-arg]
 # ---------------------------------------------------------------- exit codes and help
 
 
-@pytest.mark.parametrize("cmd", [[], ["check"], ["show"], ["run"], ["explain"], ["explain", "trace"],
-                                 ["verify-mapping"], ["export"]])
+@pytest.mark.parametrize(
+    "cmd", [[], ["check"], ["show"], ["run"], ["explain"], ["explain", "trace"], ["verify-mapping"], ["export"]]
+)
 def test_help(cmd: list[str]) -> None:
     code, out = dsctl(*cmd, "--help")
     assert code == 0 and "Usage:" in out
@@ -67,7 +68,7 @@ def test_check_json() -> None:
 
 
 def test_show_reparses(tmp_path: Path) -> None:
-    from dsctl.parse import parse_file, parse_text
+    from dsctl.lang.parse import parse_file, parse_text
 
     for name in ("robot.bat", "goto.map", "goto.golog", "z_l.trace"):
         code, out = dsctl("show", f"{ROBOT}/{name}")
@@ -154,8 +155,9 @@ def test_explain_verdicts_on_the_paper() -> None:
     _, ex = dsctl_json("explain", "trace", f"{ROBOT}/z_l-as-printed.trace", "--program", f"{ROBOT}/robot.golog")
     assert ex["status"] == "incomplete" and ex["next"] == ["move(1)"] and ex["failure"] is None
     assert len(ex["steps"]) == 17
-    _, ex = dsctl_json("explain", "trace", f"{ROBOT}/z_l.trace", "--program", f"{ROBOT}/robot.golog",
-                       "--map", f"{ROBOT}/goto.map")
+    _, ex = dsctl_json(
+        "explain", "trace", f"{ROBOT}/z_l.trace", "--program", f"{ROBOT}/robot.golog", "--map", f"{ROBOT}/goto.map"
+    )
     assert ex["status"] == "complete"
     assert ex["hl_trace"] == ["goto(near)"] and ex["unexplained"]["index"] == 7
     assert ex["segments"] == [{"hl_action": "goto(near)", "start": 0, "end": 7, "complete": True}]
@@ -165,11 +167,14 @@ def test_explain_verdicts_on_the_paper() -> None:
     assert ex["segmentations"] == 1 and ex["unexplained"] is None
 
 
-@pytest.mark.parametrize("trace,index,kind", [
-    ("sonar(3), sonar(3)", 1, "program"),              # the program moves after the first reading
-    ("sonar(3), move(-1,-1), sonar(0)", 2, "likelihood"),  # at 2 metres the sonar cannot read 0
-    ("sonar(7)", 0, "belief"),                          # the robot is sure it is at 3
-])
+@pytest.mark.parametrize(
+    "trace,index,kind",
+    [
+        ("sonar(3), sonar(3)", 1, "program"),  # the program moves after the first reading
+        ("sonar(3), move(-1,-1), sonar(0)", 2, "likelihood"),  # at 2 metres the sonar cannot read 0
+        ("sonar(7)", 0, "belief"),  # the robot is sure it is at 3
+    ],
+)
 def test_explain_impossible_for_each_reason(trace: str, index: int, kind: str) -> None:
     code, ex = dsctl_json("explain", "trace", trace, "--program", f"{ROBOT}/robot.golog")
     assert code == 0
@@ -179,8 +184,13 @@ def test_explain_impossible_for_each_reason(trace: str, index: int, kind: str) -
 
 
 def test_explain_without_program_reads_any_refinement() -> None:
-    _, ex = dsctl_json("explain", "trace", "sonar(3), move(-1,-1), sonar(2), move(-1,-1), sonar(1), sonar(1)",
-                       "--map", f"{ROBOT}/goto.map")
+    _, ex = dsctl_json(
+        "explain",
+        "trace",
+        "sonar(3), move(-1,-1), sonar(2), move(-1,-1), sonar(1), sonar(1)",
+        "--map",
+        f"{ROBOT}/goto.map",
+    )
     # after goto(near), one more sonar(1) starts another goto: near again (it ends at once) or far
     assert ex["hl_trace"][0] == "goto(near)"
     assert ex["segmentations"] >= 2

@@ -107,46 +107,142 @@ class Case:
 HL = ("--program", HL_PROGRAM)
 LL = ("--program", LL_PROGRAM, "--map", MAPPING)
 MAP = ("--map", MAPPING)
-SEGMENTS_PAST_FAILURE = ("the segmentation of an impossible trace covers the impossible step (and can "
-                         "count a high-level action as finished by it)")
+SEGMENTS_PAST_FAILURE = (
+    "the segmentation of an impossible trace covers the impossible step (and can "
+    "count a high-level action as finished by it)"
+)
 
 CASES = [
-    Case("most likely run", "z_deliver.trace", HL, "complete", hl_trace=HL_TRACE,
-         segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 3, True), ("goto(office)", 3, 8, True),
-                   ("drop(letter)", 8, 9, True)]),
-    Case("slip and a repeated reading", "z_retry.trace", HL, "complete", hl_trace=HL_TRACE,
-         segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 5, True), ("goto(office)", 5, 15, True),
-                   ("drop(letter)", 15, 16, True)]),
-    Case("low-level program, read through the mapping", "z_deliver.trace", LL, "complete", hl_trace=HL_TRACE,
-         segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 3, True), ("goto(office)", 3, 8, True),
-                   ("drop(letter)", 8, 9, True)]),
-    Case("stops while moving", "loc(1), grasp(letter,ok), feel(letter,held), loc(1), move(1,2)", HL,
-         "incomplete", hl_trace=HL_TRACE[:2], next=["loc()"],
-         segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 3, True), ("goto(office)", 3, 5, False)]),
-    Case("stops before the drop", "loc(0), grasp(letter,slip), feel(letter,empty), grasp(letter,ok), "
-         "feel(letter,held), loc(0), move(1,1), loc(1), move(1,1), loc(2), move(1,1), loc(3), move(1,1), "
-         "loc(4), loc(5)", HL, "incomplete", hl_trace=HL_TRACE[:3], next=["drop(letter)"],
-         segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 5, True), ("goto(office)", 5, 15, True)]),
-    Case("program does not allow a move", "loc(1), move(1,1)", HL, "impossible", failure=(1, "program"),
-         hl_trace=HL_TRACE[:1], segments=[("goto(mailroom)", 0, 1, True)]),
-    Case("program does not allow the parcel", "loc(1), grasp(parcel,ok)", HL, "impossible", failure=(1, "program"),
-         hl_trace=HL_TRACE[:1], segments=[("goto(mailroom)", 0, 1, True)]),
-    Case("program has terminated", "loc(1), grasp(letter,ok), feel(letter,held), loc(1), move(1,2), loc(3), "
-         "move(1,2), loc(5), drop(letter), loc(5)", HL, "impossible", failure=(9, "program"), hl_trace=HL_TRACE,
-         segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 3, True), ("goto(office)", 3, 8, True),
-                   ("drop(letter)", 8, 9, True)]),
-    Case("belief would become empty", "z_lost.trace", HL, "impossible", failure=(3, "belief"),
-         hl_trace=HL_TRACE[:2], segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 3, True)],
-         ),
-    Case("likelihood 0", "z_slip.trace", HL, "impossible", failure=(2, "likelihood"), hl_trace=HL_TRACE[:1],
-         segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 2, False)],
-         ),
-    Case("ambiguous: a whole goto(mailroom), or the start of another goto", "loc(1)", MAP, "complete",
-         hl_trace=HL_TRACE[:1], segments=[("goto(mailroom)", 0, 1, True)], segmentations=3,
-         alternatives=[[("goto(hall)", 0, 1, False)], [("goto(office)", 0, 1, False)]]),
-    Case("ambiguous and incomplete: on the way to the hall or the office", "loc(0), move(1,1)", MAP, "incomplete",
-         next=["loc()"], segments=[("goto(hall)", 0, 2, False)], segmentations=2,
-         alternatives=[[("goto(office)", 0, 2, False)]]),
+    Case(
+        "most likely run",
+        "z_deliver.trace",
+        HL,
+        "complete",
+        hl_trace=HL_TRACE,
+        segments=[
+            ("goto(mailroom)", 0, 1, True),
+            ("pick(letter)", 1, 3, True),
+            ("goto(office)", 3, 8, True),
+            ("drop(letter)", 8, 9, True),
+        ],
+    ),
+    Case(
+        "slip and a repeated reading",
+        "z_retry.trace",
+        HL,
+        "complete",
+        hl_trace=HL_TRACE,
+        segments=[
+            ("goto(mailroom)", 0, 1, True),
+            ("pick(letter)", 1, 5, True),
+            ("goto(office)", 5, 15, True),
+            ("drop(letter)", 15, 16, True),
+        ],
+    ),
+    Case(
+        "low-level program, read through the mapping",
+        "z_deliver.trace",
+        LL,
+        "complete",
+        hl_trace=HL_TRACE,
+        segments=[
+            ("goto(mailroom)", 0, 1, True),
+            ("pick(letter)", 1, 3, True),
+            ("goto(office)", 3, 8, True),
+            ("drop(letter)", 8, 9, True),
+        ],
+    ),
+    Case(
+        "stops while moving",
+        "loc(1), grasp(letter,ok), feel(letter,held), loc(1), move(1,2)",
+        HL,
+        "incomplete",
+        hl_trace=HL_TRACE[:2],
+        next=["loc()"],
+        segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 3, True), ("goto(office)", 3, 5, False)],
+    ),
+    Case(
+        "stops before the drop",
+        "loc(0), grasp(letter,slip), feel(letter,empty), grasp(letter,ok), "
+        "feel(letter,held), loc(0), move(1,1), loc(1), move(1,1), loc(2), move(1,1), loc(3), move(1,1), "
+        "loc(4), loc(5)",
+        HL,
+        "incomplete",
+        hl_trace=HL_TRACE[:3],
+        next=["drop(letter)"],
+        segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 5, True), ("goto(office)", 5, 15, True)],
+    ),
+    Case(
+        "program does not allow a move",
+        "loc(1), move(1,1)",
+        HL,
+        "impossible",
+        failure=(1, "program"),
+        hl_trace=HL_TRACE[:1],
+        segments=[("goto(mailroom)", 0, 1, True)],
+    ),
+    Case(
+        "program does not allow the parcel",
+        "loc(1), grasp(parcel,ok)",
+        HL,
+        "impossible",
+        failure=(1, "program"),
+        hl_trace=HL_TRACE[:1],
+        segments=[("goto(mailroom)", 0, 1, True)],
+    ),
+    Case(
+        "program has terminated",
+        "loc(1), grasp(letter,ok), feel(letter,held), loc(1), move(1,2), loc(3), "
+        "move(1,2), loc(5), drop(letter), loc(5)",
+        HL,
+        "impossible",
+        failure=(9, "program"),
+        hl_trace=HL_TRACE,
+        segments=[
+            ("goto(mailroom)", 0, 1, True),
+            ("pick(letter)", 1, 3, True),
+            ("goto(office)", 3, 8, True),
+            ("drop(letter)", 8, 9, True),
+        ],
+    ),
+    Case(
+        "belief would become empty",
+        "z_lost.trace",
+        HL,
+        "impossible",
+        failure=(3, "belief"),
+        hl_trace=HL_TRACE[:2],
+        segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 3, True)],
+    ),
+    Case(
+        "likelihood 0",
+        "z_slip.trace",
+        HL,
+        "impossible",
+        failure=(2, "likelihood"),
+        hl_trace=HL_TRACE[:1],
+        segments=[("goto(mailroom)", 0, 1, True), ("pick(letter)", 1, 2, False)],
+    ),
+    Case(
+        "ambiguous: a whole goto(mailroom), or the start of another goto",
+        "loc(1)",
+        MAP,
+        "complete",
+        hl_trace=HL_TRACE[:1],
+        segments=[("goto(mailroom)", 0, 1, True)],
+        segmentations=3,
+        alternatives=[[("goto(hall)", 0, 1, False)], [("goto(office)", 0, 1, False)]],
+    ),
+    Case(
+        "ambiguous and incomplete: on the way to the hall or the office",
+        "loc(0), move(1,1)",
+        MAP,
+        "incomplete",
+        next=["loc()"],
+        segments=[("goto(hall)", 0, 2, False)],
+        segmentations=2,
+        alternatives=[[("goto(office)", 0, 2, False)]],
+    ),
 ]
 
 
@@ -185,8 +281,15 @@ def test_verdict(case: Case) -> None:
         assert ex["next"] == case.next
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, id=c.name, marks=[pytest.mark.xfail(strict=True, reason=c.segment_bug)]
-                                               if c.segment_bug else []) for c in CASES])
+@pytest.mark.parametrize(
+    "case",
+    [
+        pytest.param(
+            c, id=c.name, marks=[pytest.mark.xfail(strict=True, reason=c.segment_bug)] if c.segment_bug else []
+        )
+        for c in CASES
+    ],
+)
 def test_segmentation(case: Case) -> None:
     ex = explained(case)
     assert ex["hl_trace"] == case.hl_trace
@@ -215,8 +318,7 @@ def test_long_inline_trace() -> None:
 # ---------------------------------------------------------------- sampled runs explain as themselves
 
 
-@settings(max_examples=20, deadline=None, derandomize=True, database=None,
-          suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=20, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(min_value=0, max_value=2**31 - 1))
 def test_sampled_runs_explain_as_complete_with_their_tags(seed: int) -> None:
     d = run_json("run", HL_PROGRAM, "--seed", seed)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from dsctl.loader import check_paths
+from dsctl.lang.loader import check_paths
 
 ROOT = Path(__file__).resolve().parents[1]
 FILES = sorted(p for p in (ROOT / "domains").rglob("*") if p.suffix in (".bat", ".golog", ".map", ".trace"))
@@ -43,7 +43,7 @@ def test_as_printed_theory_reports_the_defects_check_can_see() -> None:
 
 @pytest.mark.parametrize("path", [p for p in FILES if p.suffix == ".trace"], ids=lambda p: p.name)
 def test_trace_files_parse(path: Path) -> None:
-    from dsctl.parse import parse_file
+    from dsctl.lang.parse import parse_file
 
     res = parse_file(path)
     assert res.tree is not None and not res.diagnostics
@@ -51,7 +51,7 @@ def test_trace_files_parse(path: Path) -> None:
 
 
 def _lark_trace(text: str):  # type: ignore[no-untyped-def]
-    from dsctl.parse import _Builder, _parser, _wrap
+    from dsctl.lang.parse import _Builder, _parser, _wrap
 
     return _wrap("trace", "t", _Builder("t").transform(_parser("trace").parse(text)))
 
@@ -60,15 +60,16 @@ def test_the_fast_trace_reader_reads_as_the_grammar_does() -> None:
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    from dsctl.parse import _fast_trace
+    from dsctl.lang.parse import _fast_trace
 
     for path in [p for p in FILES if p.suffix == ".trace"]:
         text = path.read_text(encoding="utf-8")
         assert _fast_trace(text, "t") == _lark_trace(text)
 
     value = st.one_of(st.integers(-30, 30).map(str), st.sampled_from(["near", "far", ".5", "−1", "2.25"]))
-    action = st.tuples(st.sampled_from(["sonar", "move", "go", "a'"]), st.lists(value, max_size=3),
-                       st.booleans()).map(lambda t: t[0] + ("(" + ", ".join(t[1]) + ")" if t[1] or t[2] else ""))
+    action = st.tuples(st.sampled_from(["sonar", "move", "go", "a'"]), st.lists(value, max_size=3), st.booleans()).map(
+        lambda t: t[0] + ("(" + ", ".join(t[1]) + ")" if t[1] or t[2] else "")
+    )
     seps = st.sampled_from([", ", ",", "\n", " ", ",\n  // note\n"])
 
     @settings(max_examples=150, deadline=None)

@@ -21,23 +21,98 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dsctl.errors import Diagnostic, InputError, format_diagnostic
-from dsctl.loader import Loader, check_paths, load_trace
-from dsctl.parse import KIND_OF_SUFFIX, parse_text
+from dsctl.diagnostics import Diagnostic, InputError, format_diagnostic
+from dsctl.lang.loader import Loader, check_paths, load_trace
+from dsctl.lang.parse import KIND_OF_SUFFIX, parse_text
 
 ROOT = Path(__file__).resolve().parents[1]
 DOMAINS = ROOT / "domains"
 DOMAIN_FILES = sorted(p for p in DOMAINS.rglob("*") if p.is_file() and p.suffix in KIND_OF_SUFFIX)
 TEXTS = {p: p.read_text(encoding="utf-8") for p in DOMAIN_FILES}
 KINDS = ["bat", "golog", "map", "trace"]
-ALL_LINES = sorted({ln + "\n" for t in TEXTS.values() for ln in t.splitlines() if ln.strip() and not ln.startswith("//")})
+ALL_LINES = sorted(
+    {ln + "\n" for t in TEXTS.values() for ln in t.splitlines() if ln.strip() and not ln.startswith("//")}
+)
 
 TOKENS = [
-    "(", ")", ";", ",", ":", ".", "=", "∧", "∨", "¬", "|", "&", "~", "->", "<->", "≡", "↦", "|->", "[", "]",
-    "{", "}", "<", ">", "⟨", "⟩", "*", "?", "exists", "forall", "∃", "∀", "while", "do", "done", "if", "then",
-    "elif", "else", "fi", "pi", "nil", "proc", "end", "sort", "fluent", "action", "nature", "initially",
-    "uniform", "for", "in", "true", "false", "Know", "B", "E", "Poss", "l", "oi", "3", "-", "-1", ".5", "0.8",
-    "..", '"robot.bat"', "x", "y", "a'", "□", "//", "#", "/*", "*/", '"', "\n", " ",
+    "(",
+    ")",
+    ";",
+    ",",
+    ":",
+    ".",
+    "=",
+    "∧",
+    "∨",
+    "¬",
+    "|",
+    "&",
+    "~",
+    "->",
+    "<->",
+    "≡",
+    "↦",
+    "|->",
+    "[",
+    "]",
+    "{",
+    "}",
+    "<",
+    ">",
+    "⟨",
+    "⟩",
+    "*",
+    "?",
+    "exists",
+    "forall",
+    "∃",
+    "∀",
+    "while",
+    "do",
+    "done",
+    "if",
+    "then",
+    "elif",
+    "else",
+    "fi",
+    "pi",
+    "nil",
+    "proc",
+    "end",
+    "sort",
+    "fluent",
+    "action",
+    "nature",
+    "initially",
+    "uniform",
+    "for",
+    "in",
+    "true",
+    "false",
+    "Know",
+    "B",
+    "E",
+    "Poss",
+    "l",
+    "oi",
+    "3",
+    "-",
+    "-1",
+    ".5",
+    "0.8",
+    "..",
+    '"robot.bat"',
+    "x",
+    "y",
+    "a'",
+    "□",
+    "//",
+    "#",
+    "/*",
+    "*/",
+    '"',
+    "\n",
+    " ",
 ]
 _TOKEN_RE = re.compile(r"[^\W\d]\w*'*|\d+(?:\.\d+)?|\.\d+|\"[^\"\n]*\"|<->|->|\|->|\.\.|:=|\S")
 
@@ -68,7 +143,12 @@ def mutate(draw: st.DrawFn, text: str) -> str:
             lines = text.splitlines(keepends=True)
             k = draw(st.integers(0, len(lines)))
             other = draw(st.sampled_from(ALL_LINES))
-            text = "".join(lines[:k]) + ("\n" if k and not lines[k - 1].endswith("\n") else "") + other + "".join(lines[k:])
+            text = (
+                "".join(lines[:k])
+                + ("\n" if k and not lines[k - 1].endswith("\n") else "")
+                + other
+                + "".join(lines[k:])
+            )
         elif op == "dupline":
             lines = text.splitlines(keepends=True) or [""]
             k = draw(st.integers(0, len(lines) - 1))
@@ -85,7 +165,7 @@ def mutate(draw: st.DrawFn, text: str) -> str:
             if op == "swap":
                 i, j = sorted(draw(st.lists(st.integers(0, len(toks) - 1), min_size=2, max_size=2, unique=True)))
                 a, b = toks[i], toks[j]
-                text = (text[: a.start()] + b.group() + text[a.end(): b.start()] + a.group() + text[b.end():])
+                text = text[: a.start()] + b.group() + text[a.end() : b.start()] + a.group() + text[b.end() :]
             else:
                 m = toks[draw(st.integers(0, len(toks) - 1))]
                 if op == "number":
@@ -93,7 +173,7 @@ def mutate(draw: st.DrawFn, text: str) -> str:
                 else:
                     others = sorted({t.group() for t in toks})
                     new = draw(st.one_of(st.sampled_from(others), st.from_regex(r"\A[A-Za-z][a-z0-9']{0,3}\Z")))
-                text = text[: m.start()] + new + text[m.end():]
+                text = text[: m.start()] + new + text[m.end() :]
     return text
 
 

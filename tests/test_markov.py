@@ -28,7 +28,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from dsctl.semantics.markov import INF, MDP, expected_reward, reach
+from dsctl.analysis.markov import INF, MDP, expected_reward, reach
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOT = ROOT / "domains" / "robot"
@@ -202,8 +202,9 @@ def check_reach(mdp: MDP, targets: set[int], mode: str) -> None:
         assert_exact(reach(det, targets, "dtmc", exact=True), want, "P (chain)")
         assert_close(reach(to_float(det), targets, "dtmc", exact=False), want, "P (chain, floats)")
         pol = all_policies(mdp)[-1]
-        assert_exact(reach(mdp, targets, "dtmc", exact=True, policy=list(pol)), bf_reach(mdp, pol, targets),
-                     "P (a fixed policy)")
+        assert_exact(
+            reach(mdp, targets, "dtmc", exact=True, policy=list(pol)), bf_reach(mdp, pol, targets), "P (a fixed policy)"
+        )
         return
     want = optimum([bf_reach(mdp, p, targets) for p in all_policies(mdp)], mode)
     assert_exact(reach(mdp, targets, mode, exact=True), want, f"P{mode}")
@@ -231,23 +232,38 @@ def absorbing_states(mdp: MDP) -> set[int]:
 # Each property test runs them first (``@example``), whatever the random examples.
 HALF = Fraction(1, 2)
 
-PMIN_COUNTEREXAMPLE = (MDP([
-    [],  # 0: the target
-    [([(0, Fraction(1))], 0), ([(1, Fraction(1))], 0)],  # 1: to the target, or stay forever
-    [([(0, Fraction(1))], 0), ([(0, HALF), (1, HALF)], 0)],  # 2: to the target, or a gamble on 1
-]), {0})  # Pmin(2) = 1/2 (the gamble, then stay); markov says 1
+PMIN_COUNTEREXAMPLE = (
+    MDP(
+        [
+            [],  # 0: the target
+            [([(0, Fraction(1))], 0), ([(1, Fraction(1))], 0)],  # 1: to the target, or stay forever
+            [([(0, Fraction(1))], 0), ([(0, HALF), (1, HALF)], 0)],  # 2: to the target, or a gamble on 1
+        ]
+    ),
+    {0},
+)  # Pmin(2) = 1/2 (the gamble, then stay); markov says 1
 
-PMAX_COUNTEREXAMPLE = (MDP([
-    [],  # 0: absorbing, not a target
-    [],  # 1: the target
-    [([(0, HALF), (1, HALF)], 0), ([(1, Fraction(1))], 0)],  # 2: a gamble, or the target surely
-]), {1})  # Pmax(2) = 1; markov says 1/2
+PMAX_COUNTEREXAMPLE = (
+    MDP(
+        [
+            [],  # 0: absorbing, not a target
+            [],  # 1: the target
+            [([(0, HALF), (1, HALF)], 0), ([(1, Fraction(1))], 0)],  # 2: a gamble, or the target surely
+        ]
+    ),
+    {1},
+)  # Pmax(2) = 1; markov says 1/2
 
-TARGET_WITH_CHOICES = (MDP([
-    [([(1, Fraction(1))], 1)],  # 0: one action to the target
-    [([(2, Fraction(1))], 0)],  # 1: the target, which moves on to 2
-    [],  # 2: absorbing, not a target
-]), {1})  # P(F {1}) = [1, 1, 0], R until {1} = [1, 0, inf]; markov: P = [0, 0, 0], R = [inf, 0, inf]
+TARGET_WITH_CHOICES = (
+    MDP(
+        [
+            [([(1, Fraction(1))], 1)],  # 0: one action to the target
+            [([(2, Fraction(1))], 0)],  # 1: the target, which moves on to 2
+            [],  # 2: absorbing, not a target
+        ]
+    ),
+    {1},
+)  # P(F {1}) = [1, 1, 0], R until {1} = [1, 0, inf]; markov: P = [0, 0, 0], R = [inf, 0, inf]
 
 ALL_MODES = ["dtmc", "min", "max"]
 
@@ -373,12 +389,14 @@ def test_geometric_retry(p: Fraction) -> None:
 def noisy_toggle(p: Fraction) -> MDP:
     """A switch, off (0) or on (1); the program toggles it until it is on, then stops (2). A noisy
     toggle flips it with probability p; a reliable one takes two actions (via 3) but always works."""
-    return MDP([
-        [([(1, p), (0, 1 - p)], 1), ([(3, Fraction(1))], 1)],  # off: noisy toggle, or the slow one
-        [([(2, Fraction(1))], 0)],  # on: stop
-        [],
-        [([(1, Fraction(1))], 1)],
-    ])
+    return MDP(
+        [
+            [([(1, p), (0, 1 - p)], 1), ([(3, Fraction(1))], 1)],  # off: noisy toggle, or the slow one
+            [([(2, Fraction(1))], 0)],  # on: stop
+            [],
+            [([(1, Fraction(1))], 1)],
+        ]
+    )
 
 
 @pytest.mark.parametrize("p", [Fraction(1, 4), Fraction(1, 2), Fraction(2, 3), Fraction(1, 1)])
@@ -390,8 +408,14 @@ def test_noisy_toggle(p: Fraction) -> None:
     assert close(expected_reward(to_float(m), {2}, "min")[0], float(min(2, 1 / p)))
     # the random strategy of dsctl: halves of each
     half = Fraction(1, 2)
-    rnd = MDP([[([(1, half * p), (0, half * (1 - p)), (3, half)], 1)], [([(2, Fraction(1))], 0)], [],
-               [([(1, Fraction(1))], 1)]])
+    rnd = MDP(
+        [
+            [([(1, half * p), (0, half * (1 - p)), (3, half)], 1)],
+            [([(2, Fraction(1))], 0)],
+            [],
+            [([(1, Fraction(1))], 1)],
+        ]
+    )
     # E = 1 + (1-p)/2 E + 1/2 * 1  ->  E = 3 / (1 + p)
     assert expected_reward(rnd, {2}, "dtmc", exact=True)[0] == 3 / (1 + p)
 
@@ -399,13 +423,15 @@ def test_noisy_toggle(p: Fraction) -> None:
 def test_noisy_toggle_that_can_break() -> None:
     """The noisy toggle breaks the switch (4, stuck) with probability 1/10 a try; the slow one never does."""
     q = Fraction(1, 10)
-    m = MDP([
-        [([(1, Fraction(1, 2)), (0, Fraction(1, 2) - q), (4, q)], 1), ([(3, Fraction(1))], 1)],
-        [([(2, Fraction(1))], 0)],
-        [],
-        [([(1, Fraction(1))], 1)],
-        [],
-    ])
+    m = MDP(
+        [
+            [([(1, Fraction(1, 2)), (0, Fraction(1, 2) - q), (4, q)], 1), ([(3, Fraction(1))], 1)],
+            [([(2, Fraction(1))], 0)],
+            [],
+            [([(1, Fraction(1))], 1)],
+            [],
+        ]
+    )
     # noisy: P(on) = (1/2) / (1/2 + q) = 5/6; slow: 1
     assert reach(m, {2}, "min", exact=True)[0] == Fraction(5, 6)
     assert reach(m, {2}, "max", exact=True)[0] == 1  # markov said 5/6: the noisy toggle comes first
@@ -506,8 +532,8 @@ def test_not_absorbed_is_infinite() -> None:
 
 
 def robot_chain(exact: bool, name: str = "robot.golog"):
-    from dsctl.loader import Loader
-    from dsctl.semantics.chain import explore
+    from dsctl.analysis.chain import explore
+    from dsctl.lang.loader import Loader
     from dsctl.semantics.engine import Engine
 
     return explore(Engine(Loader().program(ROBOT / name), exact=exact))
@@ -519,7 +545,7 @@ def robot_exact():
 
 
 def test_robot_expected_actions(robot_exact) -> None:
-    from dsctl.semantics.chain import analyse
+    from dsctl.analysis.chain import analyse
 
     an = analyse(robot_exact, hl=False)
     assert an.termination == 1 and an.stuck == 0
@@ -532,7 +558,7 @@ def test_robot_expected_actions(robot_exact) -> None:
 
 
 def test_prism_text(robot_exact) -> None:
-    from dsctl.export import to_prism
+    from dsctl.output.export import to_prism
 
     ch = robot_exact
     text = to_prism(ch)
@@ -553,7 +579,7 @@ def test_prism_text(robot_exact) -> None:
 
 
 def test_prism_float_numbers_round_trip() -> None:
-    from dsctl.export import mdp_to_prism, number
+    from dsctl.output.export import mdp_to_prism, number
 
     for x in (0.1, 1 / 3, 1e-05, 0.9999999999999999, 2.5e-300):
         assert float(number(x)) == x
@@ -568,7 +594,7 @@ def test_prism_float_numbers_round_trip() -> None:
 
 
 def test_drn_text(robot_exact) -> None:
-    from dsctl.export import to_drn
+    from dsctl.output.export import to_drn
 
     ch = robot_exact
     text = to_drn(ch)
@@ -580,13 +606,15 @@ def test_drn_text(robot_exact) -> None:
     assert lines[lines.index("@nr_states") + 1] == str(len(ch.states))
     assert lines[lines.index("@nr_choices") + 1] == str(len(ch.states))
     states = [ln for ln in lines if ln.startswith("state ")]
-    assert states[0] == "state 0 [0] init" and states[1] == "state 1 [0] terminated" and states[2] == "state 2 [0] stuck"
+    assert (
+        states[0] == "state 0 [0] init" and states[1] == "state 1 [0] terminated" and states[2] == "state 2 [0] stuck"
+    )
     assert [int(ln.split()[1]) for ln in states] == list(range(len(ch.states)))
     assert all(re.fullmatch(r"\t\t\d+ : \d+(/\d+)?", ln) for ln in lines if ln.startswith("\t\t"))
 
 
 def test_dot_text(robot_exact, tmp_path: Path) -> None:
-    from dsctl.export import export
+    from dsctl.output.export import export
 
     ch = robot_exact
     text = export(ch, "dot")
@@ -613,12 +641,12 @@ def graphviz_parses(text: str, tmp_path: Path) -> None:
 
 
 def test_dot_escapes() -> None:
-    from dsctl.export import _q
+    from dsctl.output.export import _q
 
     assert _q('a "b" \\ c\nd') == '"a \\"b\\" \\\\ c\\nd"'
 
 
-CHOICE_PROGRAM = f"""theory "{ROBOT / 'robot.bat'}";
+CHOICE_PROGRAM = f"""theory "{ROBOT / "robot.bat"}";
 sonar();
 (move(-1) | move(1)); sonar();
 while ¬Know(∃x (Loc(x) ∧ x ≤ 2)) do move(-1); sonar() done;
@@ -628,9 +656,9 @@ while ¬Know(∃x (Loc(x) ∧ x ≤ 2)) do move(-1); sonar() done;
 
 def test_export_program_with_choices(tmp_path: Path) -> None:
     """A program with choices is an mdp: a command per option, a point per option in DOT."""
-    from dsctl.export import to_dot, to_drn, to_prism
-    from dsctl.loader import Loader
-    from dsctl.semantics.chain import explore
+    from dsctl.analysis.chain import explore
+    from dsctl.lang.loader import Loader
+    from dsctl.output.export import to_dot, to_drn, to_prism
     from dsctl.semantics.engine import Engine
 
     f = tmp_path / "choice.golog"
@@ -649,7 +677,7 @@ def test_export_program_with_choices(tmp_path: Path) -> None:
 
 
 def test_export_unknown_format(robot_exact) -> None:
-    from dsctl.export import export
+    from dsctl.output.export import export
 
     with pytest.raises(ValueError, match="unknown export format"):
         export(robot_exact, "json")

@@ -31,15 +31,21 @@ def _env(tmp: Path, cache: Path | str) -> dict[str, str]:
 
 
 def _dsctl(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "dsctl", "--no-color", *args], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "dsctl", "--no-color", *args],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def _lark_temp_caches(tmp: Path, env: dict[str, str]) -> list[Path]:
     """Make lark write its own temp-folder caches for dsctl's grammars, as lark's cache=True does."""
     script = (
         "from lark import Lark\n"
-        "import dsctl.parse as P\n"
+        "import dsctl.lang.parse as P\n"
         "d = P.grammar_dir()\n"
         "for kind, names in P.GRAMMAR_FILES.items():\n"
         "    text = '\\n'.join((d / f'{n}.lark').read_text(encoding='utf-8') for n in names)\n"

@@ -32,8 +32,9 @@ def test_ci_runs_the_readme_test_command() -> None:
 
 
 def test_readme_command_outputs_are_current() -> None:
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "readme.py"), "--check"], capture_output=True,
-                          text=True, timeout=900)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "readme.py"), "--check"], capture_output=True, text=True, timeout=900
+    )
     assert proc.returncode == 0, proc.stderr[-4000:]
 
 

@@ -8,13 +8,13 @@ from pathlib import Path
 
 import pytest
 
-from dsctl.errors import ModelError
-from dsctl.loader import Loader
+from dsctl.analysis.chain import analyse, explore
+from dsctl.analysis.sampling import sample_run
+from dsctl.diagnostics import ModelError
+from dsctl.lang.loader import Loader
 from dsctl.semantics.belief import Belief, View
-from dsctl.semantics.chain import analyse, explore
 from dsctl.semantics.engine import Engine
 from dsctl.semantics.model import Model
-from dsctl.semantics.sampling import sample_run
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOT = ROOT / "domains" / "robot"
@@ -153,8 +153,9 @@ def test_sampled_frequencies_agree_with_exact_probabilities() -> None:
 def test_refined_program_statistics_add_up() -> None:
     prog = Loader().program(ROBOT / "goto.golog")
     an = analyse(explore(Engine(prog, exact=True)))
-    assert [(list(map(str, t)), p, how) for t, p, how in an.hl_traces] == [(["goto(near)", "goto(far)"], 1,
-                                                                             "terminated")]
+    assert [(list(map(str, t)), p, how) for t, p, how in an.hl_traces] == [
+        (["goto(near)", "goto(far)"], 1, "terminated")
+    ]
     stats = {h.action: h for h in an.hl_stats}
     assert set(stats) == {"goto(near)", "goto(far)"}
     assert all(h.executions == 1 for h in stats.values())
@@ -169,7 +170,8 @@ def test_a_stuck_run_and_its_probability(tmp_path: Path) -> None:
         "[a] D(x) <-> exists r (a = push(r) & x = r) | ~exists r (a = push(r)) & D(x);\n"
         "Poss(a) <-> exists r (a = push(r)) | a = go & D(open);\n"
         "l(a, u) <-> a = push(open) & u = .25 | a = push(shut) & u = .75 | a = go & u = 1;\n"
-        "oi(a, a') <-> a = a';\ninitially D(shut);\n")
+        "oi(a, a') <-> a = a';\ninitially D(shut);\n"
+    )
     (tmp_path / "t.golog").write_text('theory "t.bat";\npush(); go()\n')
     prog = Loader().program(tmp_path / "t.golog")
     an = analyse(explore(Engine(prog, exact=True)))
@@ -181,7 +183,8 @@ def test_a_stuck_run_and_its_probability(tmp_path: Path) -> None:
 def test_likelihoods_that_do_not_sum_to_one_name_action_and_world(tmp_path: Path) -> None:
     (tmp_path / "t.bat").write_text(
         "sort R = 0..1;\nfluent F;\naction sense(nature r: R);\n[a] F <-> F;\n"
-        "l(sense(r)) = if r = 0 then .5 else .4;\ninitially F;\n")
+        "l(sense(r)) = if r = 0 then .5 else .4;\ninitially F;\n"
+    )
     (tmp_path / "t.golog").write_text('theory "t.bat";\nsense()\n')
     engine = Engine(Loader().program(tmp_path / "t.golog"))
     with pytest.raises(ModelError) as exc:
@@ -193,7 +196,8 @@ def test_likelihoods_that_do_not_sum_to_one_name_action_and_world(tmp_path: Path
 def test_a_value_leaving_its_sort_names_the_step(tmp_path: Path) -> None:
     (tmp_path / "t.bat").write_text(
         "sort N = 0..2;\nfluent C(N);\naction inc;\n"
-        "[a] C(x) <-> exists y (a = inc & C(y) & x = y + 1) | ~(a = inc) & C(x);\ninitially C(0);\n")
+        "[a] C(x) <-> exists y (a = inc & C(y) & x = y + 1) | ~(a = inc) & C(x);\ninitially C(0);\n"
+    )
     (tmp_path / "t.golog").write_text('theory "t.bat";\ninc(); inc(); inc()\n')
     engine = Engine(Loader().program(tmp_path / "t.golog"))
     with pytest.raises(ModelError) as exc:
@@ -217,7 +221,8 @@ def test_choices_give_minimum_and_maximum(tmp_path: Path) -> None:
     (tmp_path / "t.bat").write_text(
         "sort C = {h, t};\nfluent Won;\naction coin(nature c: C);\naction stop;\n"
         "[a] Won <-> a = coin(h) | Won & ~exists c (a = coin(c));\n"
-        "l(a, u) <-> exists c (a = coin(c)) & u = .5 | a = stop & u = 1;\ninitially ~Won;\n")
+        "l(a, u) <-> exists c (a = coin(c)) & u = .5 | a = stop & u = 1;\ninitially ~Won;\n"
+    )
     # the agent may toss once or twice; tossing is pointless after a win, but allowed
     (tmp_path / "t.golog").write_text('theory "t.bat";\ncoin(); (coin() | stop()); ?(Know(Won))\n')
     an = analyse(explore(Engine(Loader().program(tmp_path / "t.golog"), exact=True)))

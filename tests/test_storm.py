@@ -19,11 +19,11 @@ from hypothesis import strategies as st
 
 stormpy = pytest.importorskip("stormpy", exc_type=ImportError)  # also a broken install (missing libraries)
 
-from dsctl.export import mdp_to_drn, mdp_to_prism, to_drn, to_prism  # noqa: E402
-from dsctl.loader import Loader  # noqa: E402
-from dsctl.semantics.chain import Interval, analyse, explore  # noqa: E402
+from dsctl.analysis.chain import Interval, analyse, explore  # noqa: E402
+from dsctl.analysis.markov import INF, MDP, expected_reward, reach  # noqa: E402
+from dsctl.lang.loader import Loader  # noqa: E402
+from dsctl.output.export import mdp_to_drn, mdp_to_prism, to_drn, to_prism  # noqa: E402
 from dsctl.semantics.engine import Engine  # noqa: E402
-from dsctl.semantics.markov import INF, MDP, expected_reward, reach  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOT = ROOT / "domains" / "robot"
@@ -78,8 +78,9 @@ class Storm:
 
     def check(self, prop: str, states: list[int] | None = None) -> list[Fraction | float]:
         """The values of ``prop`` in ``states`` (default: all)."""
-        props = (stormpy.parse_properties(prop, self.program) if self.program is not None
-                 else stormpy.parse_properties(prop))
+        props = (
+            stormpy.parse_properties(prop, self.program) if self.program is not None else stormpy.parse_properties(prop)
+        )
         res = stormpy.model_checking(self.model, props[0], environment=self.env)
         return [value(res.get_value(s)) for s in (range(self.model.nr_states) if states is None else states)]
 
@@ -106,8 +107,11 @@ def chain_of(path: Path, exact: bool, **kw):
 PROGRAMS = ["robot.golog", "goto.golog"]  # goto.golog is refined through goto.map
 
 
-@pytest.fixture(scope="module", params=[(p, e) for p in PROGRAMS for e in (False, True)],
-                ids=lambda pe: f"{pe[0]}-{'exact' if pe[1] else 'float'}")
+@pytest.fixture(
+    scope="module",
+    params=[(p, e) for p in PROGRAMS for e in (False, True)],
+    ids=lambda pe: f"{pe[0]}-{'exact' if pe[1] else 'float'}",
+)
 def robot(request):
     name, exact = request.param
     ch = chain_of(ROBOT / name, exact)
@@ -147,8 +151,11 @@ def test_unexplored_label(tmp_path: Path) -> None:
     ch = chain_of(ROBOT / "robot.golog", True, max_states=60)
     assert ch.frontier
     mdp = ch.mdp()
-    want = {"unexplored": reach(mdp, set(ch.frontier), "dtmc", True)[0],
-            "terminated": reach(mdp, {ch.term}, "dtmc", True)[0], "stuck": reach(mdp, {ch.stuck}, "dtmc", True)[0]}
+    want = {
+        "unexplored": reach(mdp, set(ch.frontier), "dtmc", True)[0],
+        "terminated": reach(mdp, {ch.term}, "dtmc", True)[0],
+        "stuck": reach(mdp, {ch.stuck}, "dtmc", True)[0],
+    }
     assert want["unexplored"] == 1  # 60 states are not enough for the robot to finish
     for fmt in ("prism", "drn"):
         storm = Storm(to_prism(ch) if fmt == "prism" else to_drn(ch), fmt, True, tmp_path, fmt)
@@ -177,6 +184,7 @@ while ¬Know(∃x (Loc(x) ∧ x ≤ 2)) do move(-1); sonar() done;
 move(1) | (move(-1); sonar(); if Know(∃x (Loc(x) ∧ x ≤ 2)) then (nil | move(2)) fi)
 """,
 }
+
 
 @pytest.mark.parametrize("name", sorted(CHOICE_PROGRAMS))
 @pytest.mark.parametrize("exact", [False, True], ids=["float", "exact"])
@@ -229,8 +237,12 @@ def to_float(mdp: MDP) -> MDP:
 
 # regressions: counterexamples to the first markov.py's Pmin and Pmax (explained in tests/test_markov.py)
 HALF = Fraction(1, 2)
-PMIN_COUNTEREXAMPLE = (MDP([[], [([(0, Fraction(1))], 0), ([(1, Fraction(1))], 0)],
-                            [([(0, Fraction(1))], 0), ([(0, HALF), (1, HALF)], 0)]]), {0})
+PMIN_COUNTEREXAMPLE = (
+    MDP(
+        [[], [([(0, Fraction(1))], 0), ([(1, Fraction(1))], 0)], [([(0, Fraction(1))], 0), ([(0, HALF), (1, HALF)], 0)]]
+    ),
+    {0},
+)
 PMAX_COUNTEREXAMPLE = (MDP([[], [], [([(0, HALF), (1, HALF)], 0), ([(1, Fraction(1))], 0)]]), {1})
 
 
@@ -239,8 +251,10 @@ def storm_models(mdp: MDP, targets: set[int], exact: bool, tmp_path: Path, init:
     absorbing state: the targets and the others, like dsctl's terminated and stuck)."""
     labels = {"goal": targets, "end": {s for s, c in enumerate(mdp.choices) if not c}}
     m = mdp if exact else to_float(mdp)
-    return [Storm(mdp_to_drn(m, labels, init), "drn", exact, tmp_path, "drn"),
-            Storm(mdp_to_prism(m, labels, init), "prism", exact, tmp_path, "prism")]
+    return [
+        Storm(mdp_to_drn(m, labels, init), "drn", exact, tmp_path, "drn"),
+        Storm(mdp_to_prism(m, labels, init), "prism", exact, tmp_path, "prism"),
+    ]
 
 
 def compare(mdp: MDP, targets: set[int], exact: bool, tmp_path: Path, what: str) -> None:

@@ -9,7 +9,7 @@ from fractions import Fraction
 from typing import Union, cast
 
 from .. import core as C
-from ..errors import ModelError, error
+from ..diagnostics import ModelError, error
 from ..numbers import one_of, zero_of
 from .evaluate import Env
 from .model import Model, World
@@ -110,12 +110,14 @@ class Belief:
                     ws = self.weights[s]
                     acc[s2] = acc.get(s2, 0) + ws * (p if isinstance(ws, Fraction) else float(p))
         if not new_support:
-            raise ModelError(error(
-                "E720",
-                f"the agent observes {a.pretty()}, which has probability 0 in every world it considers possible",
-                None,
-                notes=(f"it considered possible: {', '.join(str(w) for w in self.worlds()[:6])}",),
-            ))
+            raise ModelError(
+                error(
+                    "E720",
+                    f"the agent observes {a.pretty()}, which has probability 0 in every world it considers possible",
+                    None,
+                    notes=(f"it considered possible: {', '.join(str(w) for w in self.worlds()[:6])}",),
+                )
+            )
         support = frozenset(new_support)
         if self.weights is None:
             return Belief(support, None)
@@ -156,11 +158,14 @@ class View:
             if len(self.belief.support) == 1:
                 (w,) = self.belief.support
                 return m.ev.ev(e, env, w)
-            raise ModelError(error(
-                "E722", "a condition reads the state directly, but the agent is not sure which world it is in",
-                e.span,  # type: ignore[arg-type]
-                hint="wrap it in Know(...)",
-            ))
+            raise ModelError(
+                error(
+                    "E722",
+                    "a condition reads the state directly, but the agent is not sure which world it is in",
+                    e.span,  # type: ignore[arg-type]
+                    hint="wrap it in Know(...)",
+                )
+            )
         match e:
             case C.Know(f):
                 return self.know(f, env)
@@ -186,15 +191,21 @@ class View:
             case C.Negate(a):
                 return -self._num(a, env)  # type: ignore[operator]
             case C.Builtin() | C.DefCall() | C.IfTerm():
-                raise ModelError(error("E723", "B(...) and E(...) cannot stand inside a definition call or "
-                                       "conditional term here", e.span))  # type: ignore[arg-type]
+                raise ModelError(
+                    error(
+                        "E723",
+                        "B(...) and E(...) cannot stand inside a definition call or conditional term here",
+                        e.span,
+                    )
+                )  # type: ignore[arg-type]
         raise AssertionError(f"cannot evaluate {e!r} against a belief")  # pragma: no cover
 
     def _num(self, e: C.Expr, env: Env) -> object:
         v = self.value(e, env)
         if v is _BETWEEN:
-            raise ModelError(error("E724", "this condition needs the degree of belief, but only the support is "
-                                   "known", e.span))  # type: ignore[arg-type]
+            raise ModelError(
+                error("E724", "this condition needs the degree of belief, but only the support is known", e.span)
+            )  # type: ignore[arg-type]
         return v
 
     def know(self, f: C.Expr, env: Env) -> bool:
@@ -226,8 +237,7 @@ class View:
         for w in b.ordered():
             v = self.model.ev.ev(t, env, w)
             if isinstance(v, bool) or not isinstance(v, (int, Fraction, float)):
-                raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}",
-                                       t.span))  # type: ignore[arg-type]
+                raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}", t.span))  # type: ignore[arg-type]
             total += b.weights[w] * (v if isinstance(b.weights[w], Fraction) else float(v))
         return total
 
@@ -248,8 +258,9 @@ def _compare(op: str, x: object, y: object, e: C.Expr) -> bool:
     if x is _BETWEEN or y is _BETWEEN:
         other = y if x is _BETWEEN else x
         if isinstance(other, bool) or other not in (0, 1):
-            raise ModelError(error("E724", "this condition needs the degree of belief, but only the support is "
-                                   "known", e.span))  # type: ignore[arg-type]
+            raise ModelError(
+                error("E724", "this condition needs the degree of belief, but only the support is known", e.span)
+            )  # type: ignore[arg-type]
         # Against 0 or 1, any degree strictly between them compares alike: take 1/2.
         half = Fraction(1, 2)
         x, y = (half if x is _BETWEEN else x), (half if y is _BETWEEN else y)

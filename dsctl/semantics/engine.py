@@ -12,10 +12,10 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from .. import core as C
-from ..errors import ModelError, error
+from ..diagnostics import ModelError, error
 from .belief import Belief, View
+from .machine import Blocked, Config, Event, Machine, Option
 from .model import Model, World, model_error_with
-from .program import Blocked, Config, Event, Machine, Option
 
 
 @dataclass(frozen=True)
@@ -33,8 +33,16 @@ class Representation:
 class Engine:
     """Compiles a program (refined through its mapping when it has one) and runs its steps."""
 
-    def __init__(self, program: C.ProgramDef, *, refine: bool = True, exact: bool = False,
-                 representation: str = "auto", max_depth: int = 64, model: Model | None = None):
+    def __init__(
+        self,
+        program: C.ProgramDef,
+        *,
+        refine: bool = True,
+        exact: bool = False,
+        representation: str = "auto",
+        max_depth: int = 64,
+        model: Model | None = None,
+    ):
         self.program = program
         self.machine = Machine(program, refine=refine, max_depth=max_depth)
         if model is not None and model.theory is not self.machine.theory:
@@ -49,24 +57,37 @@ class Engine:
             exact_support = self.machine.support_decidable and not self.machine.has_choices
             representation = "support" if exact_support else "beliefs"
         if representation == "support" and not self.machine.support_decidable:
-            raise ModelError(error(
-                "E740", "the support abstraction is not exact for this program: a condition compares a degree of "
-                "belief with a threshold other than 0 or 1, or uses E(...)", None))
+            raise ModelError(
+                error(
+                    "E740",
+                    "the support abstraction is not exact for this program: a condition compares a degree of "
+                    "belief with a threshold other than 0 or 1, or uses E(...)",
+                    None,
+                )
+            )
         if representation == "support" and self.machine.has_choices:
-            raise ModelError(error(
-                "E740", "the support abstraction cannot give the minimum and maximum over the agent's choices: "
-                "the agent chooses by its belief, weights included", None, hint="use --representation beliefs"))
+            raise ModelError(
+                error(
+                    "E740",
+                    "the support abstraction cannot give the minimum and maximum over the agent's choices: "
+                    "the agent chooses by its belief, weights included",
+                    None,
+                    hint="use --representation beliefs",
+                )
+            )
         self.rep = Representation(representation, exact)
         # With choices, exact analysis keeps the weights (the agent chooses by them) only as long as a
         # choice may still come; after the last one, the support is all the conditions need.
-        self.hybrid = (representation == "beliefs" and self.machine.has_choices
-                       and self.machine.support_decidable)
+        self.hybrid = representation == "beliefs" and self.machine.has_choices and self.machine.support_decidable
         if representation == "support":
             self.rep_reason = "exact here: every condition depends only on which worlds are possible"
         elif self.machine.has_choices:
-            self.rep_reason = ("the program has choices, which the agent makes by its whole belief; after its last "
-                               "choice, the possible worlds are enough" if self.hybrid else
-                               "the program has choices, which the agent makes by its whole belief")
+            self.rep_reason = (
+                "the program has choices, which the agent makes by its whole belief; after its last "
+                "choice, the possible worlds are enough"
+                if self.hybrid
+                else "the program has choices, which the agent makes by its whole belief"
+            )
         elif not self.machine.support_decidable:
             self.rep_reason = "a condition compares degrees of belief"
         else:
@@ -118,8 +139,13 @@ class Engine:
             return None
         b0 = self.hl_model.initial_belief()
         if len(b0) != 1:
-            raise ModelError(error("E741", "the high-level theory must have exactly one initial world",
-                                   self.hl_model.theory.initial[0].span if self.hl_model.theory.initial else None))
+            raise ModelError(
+                error(
+                    "E741",
+                    "the high-level theory must have exactly one initial world",
+                    self.hl_model.theory.initial[0].span if self.hl_model.theory.initial else None,
+                )
+            )
         return b0[0][0]
 
     def hl_do(self, hl: C.GroundAction, s: World) -> World:
@@ -133,8 +159,8 @@ class Engine:
 
     def parse_world(self, text: str) -> World:
         """A world given by the user as its true atoms: ``Loc(4)`` or ``Loc(4), Door(open)``."""
-        from .. import syntax as S
-        from ..parse import parse_text
+        from ..lang import syntax as S
+        from ..lang.parse import parse_text
 
         res = parse_text(text, "trace", "<world>")
         if res.tree is None or not isinstance(res.tree, S.TraceFile):
@@ -151,8 +177,13 @@ class Engine:
             sorts = list(f.params) + ([f.result] if f.result is not None else [])
             for v, srt in zip(a.args, sorts):
                 if v not in srt:
-                    raise ModelError(error("E742", f"{C.format_value(v)} is not a value of {srt.describe()} "
-                                           f"(in {a.name} of the world {text!r})"))
+                    raise ModelError(
+                        error(
+                            "E742",
+                            f"{C.format_value(v)} is not a value of {srt.describe()} "
+                            f"(in {a.name} of the world {text!r})",
+                        )
+                    )
             atoms.append((a.name, tuple(a.args)))
         return self.model.world(atoms)
 

@@ -15,7 +15,7 @@ from fractions import Fraction
 from typing import TYPE_CHECKING
 
 from .. import core as C
-from ..errors import ModelError, error
+from ..diagnostics import ModelError, error
 
 if TYPE_CHECKING:  # pragma: no cover
     from .model import World
@@ -150,8 +150,9 @@ class Evaluator:
             out.add(tuple(env[v] for v in targets))
         return out
 
-    def solve(self, f: C.Expr, targets: tuple[C.VarInfo, ...] | list[C.VarInfo], env: Env, w: World
-              ) -> Generator[None, None, None]:
+    def solve(
+        self, f: C.Expr, targets: tuple[C.VarInfo, ...] | list[C.VarInfo], env: Env, w: World
+    ) -> Generator[None, None, None]:
         """Yield once per satisfying assignment of ``targets``, with ``env`` extended by it (in place;
         the bindings are removed again when the generator moves on or is closed)."""
         todo = [v for v in targets if v not in env]
@@ -217,8 +218,9 @@ class Evaluator:
             if self.ev(f, env, w):
                 yield
 
-    def _solve_atom(self, fl: C.FluentSig, args: tuple[C.Expr, ...], f: C.Expr, unbound: list[C.VarInfo],
-                    env: Env, w: World) -> Iterator[None]:
+    def _solve_atom(
+        self, fl: C.FluentSig, args: tuple[C.Expr, ...], f: C.Expr, unbound: list[C.VarInfo], env: Env, w: World
+    ) -> Iterator[None]:
         ub = set(unbound)
         plan: list[tuple[int, C.VarInfo | None, C.Expr]] = []
         complex_unbound = False
@@ -263,8 +265,7 @@ class Evaluator:
                 for v in bound:
                     env.pop(v, None)
 
-    def _solve_eq(self, a: C.Expr, b: C.Expr, unbound: list[C.VarInfo], env: Env, w: World
-                  ) -> Iterator[None] | None:
+    def _solve_eq(self, a: C.Expr, b: C.Expr, unbound: list[C.VarInfo], env: Env, w: World) -> Iterator[None] | None:
         ub = set(unbound)
         for x, y in ((a, b), (b, a)):
             if isinstance(x, C.Var) and x.var in ub and not (C.free_vars(y) & ub):
@@ -274,8 +275,9 @@ class Evaluator:
                 return self._unify_action(x, self.ev(y, env, w), unbound, env, w)
         return None
 
-    def _unify_action(self, term: C.ActionTerm, val: C.Value, unbound: list[C.VarInfo], env: Env, w: World
-                      ) -> Iterator[None]:
+    def _unify_action(
+        self, term: C.ActionTerm, val: C.Value, unbound: list[C.VarInfo], env: Env, w: World
+    ) -> Iterator[None]:
         if not isinstance(val, C.GroundAction) or val.name != term.action.name or len(val.args) != len(term.args):
             return
         bound: list[C.VarInfo] = []

@@ -9,7 +9,7 @@ from fractions import Fraction
 from typing import cast
 
 from .. import core as C
-from ..errors import Diagnostic, ModelError, error
+from ..diagnostics import Diagnostic, ModelError, error
 from .evaluate import Env, Evaluator
 
 Atom = tuple[str, tuple[C.Value, ...]]
@@ -42,8 +42,11 @@ class World:
         vals = [t[-1] for t in self.ext(f.name) if t[:-1] == key]
         if len(vals) != 1:
             what = f"{f.name}({', '.join(C.format_value(k) for k in key)})" if key else f.name
-            msg = f"{what} has no value in world {{{self._str}}}" if not vals else \
-                f"{what} has several values in world {{{self._str}}}"
+            msg = (
+                f"{what} has no value in world {{{self._str}}}"
+                if not vals
+                else f"{what} has several values in world {{{self._str}}}"
+            )
             raise ModelError(error("E714", msg, span))  # type: ignore[arg-type]
         return vals[0]
 
@@ -62,8 +65,10 @@ class World:
 
 
 def _atom_key(a: Atom) -> tuple[object, ...]:
-    return (a[0], tuple((0, v) if isinstance(v, (int, Fraction)) and not isinstance(v, bool) else (1, str(v))
-                        for v in a[1]))
+    return (
+        a[0],
+        tuple((0, v) if isinstance(v, (int, Fraction)) and not isinstance(v, bool) else (1, str(v)) for v in a[1]),
+    )
 
 
 def atom_str(a: Atom, compact: bool = False, functional: frozenset[str] = frozenset()) -> str:
@@ -127,8 +132,7 @@ class Model:
         if self._all is None:
             out = []
             for act in self.theory.actions.values():
-                doms = [_finite(p.sort, f"parameter {p.name or i + 1} of {act.name}") for i, p in
-                        enumerate(act.params)]
+                doms = [_finite(p.sort, f"parameter {p.name or i + 1} of {act.name}") for i, p in enumerate(act.params)]
                 for combo in itertools.product(*doms):
                     out.append(self.ground(act, combo))
             self._all = out
@@ -191,8 +195,10 @@ class Model:
         if ax is None:
             return Fraction(1)
         assert ax.value_var is not None
-        vals = cast(frozenset[tuple[C.Value, ...]],
-                    self._closed(ax, {ax.action_var: a}, w, ax.value_var, f"the likelihood of {a.pretty()}"))
+        vals = cast(
+            frozenset[tuple[C.Value, ...]],
+            self._closed(ax, {ax.action_var: a}, w, ax.value_var, f"the likelihood of {a.pretty()}"),
+        )
         return self._check_likelihood(a, w, {v[0] for v in vals}, ax.span)
 
     def _check_likelihood(self, a: C.GroundAction, w: World, vals: set[C.Value], span: object) -> Fraction:
@@ -202,16 +208,28 @@ class Model:
             else:
                 shown = ", ".join(sorted(C.format_value(v) for v in vals))
                 msg = f"the likelihood axiom gives {a.pretty()} several likelihoods in world {w}: {shown}"
-            raise ModelError(error("E711", msg, span,  # type: ignore[arg-type]
-                                   hint="the likelihood axiom must define exactly one u for every action and world"))
+            raise ModelError(
+                error(
+                    "E711",
+                    msg,
+                    span,  # type: ignore[arg-type]
+                    hint="the likelihood axiom must define exactly one u for every action and world",
+                )
+            )
         (v,) = vals
         if isinstance(v, bool) or not isinstance(v, (int, Fraction)):
-            raise ModelError(error("E712", f"the likelihood of {a.pretty()} in world {w} is "
-                                   f"{C.format_value(v)}, not a number", span))  # type: ignore[arg-type]
+            raise ModelError(
+                error("E712", f"the likelihood of {a.pretty()} in world {w} is {C.format_value(v)}, not a number", span)  # type: ignore[arg-type]
+            )
         v = Fraction(v)
         if not 0 <= v <= 1:
-            raise ModelError(error("E712", f"the likelihood of {a.pretty()} in world {w} is "
-                                   f"{C.format_value(v)}, outside [0, 1]", span))  # type: ignore[arg-type]
+            raise ModelError(
+                error(
+                    "E712",
+                    f"the likelihood of {a.pretty()} in world {w} is {C.format_value(v)}, outside [0, 1]",
+                    span,  # type: ignore[arg-type]
+                )
+            )
         return v
 
     def oi_class(self, a: C.GroundAction) -> tuple[C.GroundAction, ...]:
@@ -225,12 +243,18 @@ class Model:
                 assert ax.value_var is not None
                 out = []
                 for b in self.all_ground_actions():
-                    if self._closed(ax, {ax.action_var: b, ax.value_var: a}, self.empty_world, None,
-                                    f"oi({b.pretty()}, {a.pretty()})"):
+                    if self._closed(
+                        ax,
+                        {ax.action_var: b, ax.value_var: a},
+                        self.empty_world,
+                        None,
+                        f"oi({b.pretty()}, {a.pretty()})",
+                    ):
                         out.append(b)
                 if a not in out:
-                    raise ModelError(error("E716", f"the oi axiom says {a.pretty()} is distinguishable from itself",
-                                           ax.span))  # type: ignore[arg-type]
+                    raise ModelError(
+                        error("E716", f"the oi axiom says {a.pretty()} is distinguishable from itself", ax.span)
+                    )  # type: ignore[arg-type]
                 got = tuple(out)
             self._oi[a] = got
         return got
@@ -258,41 +282,55 @@ class Model:
                 for v, s, _hv in zip(t, sorts, ssa.head):
                     if v not in s:
                         atom = atom_str((fname, t))
-                        raise ModelError(error(
-                            "E713",
-                            f"after {a.pretty()} in world {w}, {atom} would hold, but {C.format_value(v)} is not "
-                            f"in {s.describe()}",
-                            ssa.span,  # type: ignore[arg-type]
-                            hint="widen the sort, or make the action impossible there in the precondition axiom",
-                        ))
+                        raise ModelError(
+                            error(
+                                "E713",
+                                f"after {a.pretty()} in world {w}, {atom} would hold, but {C.format_value(v)} is not "
+                                f"in {s.describe()}",
+                                ssa.span,  # type: ignore[arg-type]
+                                hint="widen the sort, or make the action impossible there in the precondition axiom",
+                            )
+                        )
                 atoms.append((fname, t))
             if f.functional:
                 self._check_functional(f, a, w, sols, ssa)
         return self.world(atoms)
 
-    def _check_functional(self, f: C.FluentSig, a: C.GroundAction, w: World, sols: set[tuple[C.Value, ...]],
-                          ssa: C.SSA) -> None:
+    def _check_functional(
+        self, f: C.FluentSig, a: C.GroundAction, w: World, sols: set[tuple[C.Value, ...]], ssa: C.SSA
+    ) -> None:
         seen: dict[tuple[C.Value, ...], C.Value] = {}
         for t in sols:
             k = t[:-1]
             if k in seen and seen[k] != t[-1]:
-                raise ModelError(error("E714", f"after {a.pretty()} in world {w}, {f.name} has two values: "
-                                       f"{C.format_value(seen[k])} and {C.format_value(t[-1])}",
-                                       ssa.span))  # type: ignore[arg-type]
+                raise ModelError(
+                    error(
+                        "E714",
+                        f"after {a.pretty()} in world {w}, {f.name} has two values: "
+                        f"{C.format_value(seen[k])} and {C.format_value(t[-1])}",
+                        ssa.span,
+                    )
+                )  # type: ignore[arg-type]
             seen[k] = t[-1]
         for combo in itertools.product(*[s.values for s in f.params]):
             if combo not in seen:
                 what = f"{f.name}({', '.join(C.format_value(c) for c in combo)})" if combo else f.name
-                raise ModelError(error("E714", f"after {a.pretty()} in world {w}, {what} has no value",
-                                       ssa.span))  # type: ignore[arg-type]
+                raise ModelError(error("E714", f"after {a.pretty()} in world {w}, {what} has no value", ssa.span))  # type: ignore[arg-type]
 
     def _closed_ssa(self, ssa: C.SSA, a: C.GroundAction, w: World) -> set[tuple[C.Value, ...]]:
         env: Env = {ssa.action_var: a}
         if not ssa.outer:
             return self.ev.solutions(ssa.body, ssa.head, env, w)
         results = self._per_outer(ssa.outer, lambda e: frozenset(self.ev.solutions(ssa.body, ssa.head, e, w)), env)
-        agreed = self._agree(results, ssa.outer, f"the successor state axiom of {ssa.fluent.name}", a, w, ssa.span,
-                             lambda r: _show_atoms(ssa.fluent.name, r))
+        agreed = self._agree(
+            results,
+            ssa.outer,
+            f"the successor state axiom of {ssa.fluent.name}",
+            a,
+            w,
+            ssa.span,
+            lambda r: _show_atoms(ssa.fluent.name, r),
+        )
         return set(cast(frozenset[tuple[C.Value, ...]], agreed))
 
     def _closed(self, ax: C.ActionAxiom, env: Env, w: World, target: C.VarInfo | None, what: str) -> object:
@@ -300,6 +338,7 @@ class Model:
 
         Variables free on the right only are quantified universally around the axiom, as the paper
         says: the axiom is consistent only if every value of them gives the same answer."""
+
         def run(e: Env) -> object:
             if target is None:
                 return self.ev.holds(ax.body, e, w)
@@ -309,12 +348,16 @@ class Model:
             return run(dict(env))
         a = env.get(ax.action_var)
         results = self._per_outer(ax.outer, run, env)
-        show = (lambda r: str(r).lower()) if target is None else (
-            lambda r: ("u = " + ", ".join(sorted(C.format_value(v[0]) for v in r))) if r else "no value")
+        show = (
+            (lambda r: str(r).lower())
+            if target is None
+            else (lambda r: ("u = " + ", ".join(sorted(C.format_value(v[0]) for v in r))) if r else "no value")
+        )
         return self._agree(results, ax.outer, what, a, w, ax.span, show)  # type: ignore[arg-type]
 
-    def _per_outer(self, outer: tuple[C.VarInfo, ...], run: object, env: Env) -> list[tuple[tuple[C.Value, ...],
-                                                                                         object]]:
+    def _per_outer(
+        self, outer: tuple[C.VarInfo, ...], run: object, env: Env
+    ) -> list[tuple[tuple[C.Value, ...], object]]:
         doms = [_finite(v.sort, f"the free variable {v.name}") if v.sort is not None else _no_sort(v) for v in outer]
         out = []
         for combo in itertools.product(*doms):
@@ -323,8 +366,16 @@ class Model:
             out.append((combo, run(e)))  # type: ignore[operator]
         return out
 
-    def _agree(self, results: list[tuple[tuple[C.Value, ...], object]], outer: tuple[C.VarInfo, ...], what: str,
-               a: C.GroundAction | None, w: World, span: object, show: object) -> object:
+    def _agree(
+        self,
+        results: list[tuple[tuple[C.Value, ...], object]],
+        outer: tuple[C.VarInfo, ...],
+        what: str,
+        a: C.GroundAction | None,
+        w: World,
+        span: object,
+        show: object,
+    ) -> object:
         distinct: dict[object, tuple[C.Value, ...]] = {}
         for combo, r in results:
             distinct.setdefault(r, combo)
@@ -336,17 +387,25 @@ class Model:
             return ", ".join(f"{v.name} = {C.format_value(x)}" for v, x in zip(outer, c))
 
         names = ", ".join(v.name for v in outer)
-        msg = (f"{what} is inconsistent in world {w}: its right-hand side depends on the free variable {names} "
-               f"(with {binding(c1)}: {show(r1)}; with {binding(c2)}: {show(r2)})")  # type: ignore[operator]
-        raise ModelError(error("E710", msg, span,  # type: ignore[arg-type]
-                               hint=f"bind {names} on the right with exists, where it is used",
-                               notes=("free variables of an axiom are quantified universally around the whole "
-                                      "axiom",)))
+        msg = (
+            f"{what} is inconsistent in world {w}: its right-hand side depends on the free variable {names} "
+            f"(with {binding(c1)}: {show(r1)}; with {binding(c2)}: {show(r2)})"  # type: ignore[operator]
+        )
+        raise ModelError(
+            error(
+                "E710",
+                msg,
+                span,  # type: ignore[arg-type]
+                hint=f"bind {names} on the right with exists, where it is used",
+                notes=("free variables of an axiom are quantified universally around the whole axiom",),
+            )
+        )
 
     # ------------------------------------------------------------ nature
 
-    def nature(self, act: C.ActionSig, agent_args: tuple[C.Value, ...], w: World
-               ) -> tuple[tuple[C.GroundAction, Fraction], ...]:
+    def nature(
+        self, act: C.ActionSig, agent_args: tuple[C.Value, ...], w: World
+    ) -> tuple[tuple[C.GroundAction, Fraction], ...]:
         """Nature's choice in world ``w``: the possible instances with positive likelihood, and their
         likelihoods. Empty when no instance is possible (the program is stuck there). The likelihoods of
         the possible instances must sum to 1."""
@@ -359,14 +418,16 @@ class Model:
             if possible and total != 1:
                 shown = ", ".join(f"{g.pretty()}: {C.format_value(p)}" for g, p in weighted if p) or "all 0"
                 agent = f"{act.name}({', '.join(C.format_value(v) for v in agent_args)})"
-                raise ModelError(error(
-                    "E715",
-                    f"the likelihoods of the possible instances of {agent} sum to {C.format_value(total)} in world "
-                    f"{w}, not 1",
-                    self.theory.likelihood.span if self.theory.likelihood else act.span,  # type: ignore[arg-type]
-                    notes=(shown,),
-                    hint="widen the sort of nature's parameter, or fix the likelihood axiom",
-                ))
+                raise ModelError(
+                    error(
+                        "E715",
+                        f"the likelihoods of the possible instances of {agent} sum to {C.format_value(total)} in world "
+                        f"{w}, not 1",
+                        self.theory.likelihood.span if self.theory.likelihood else act.span,  # type: ignore[arg-type]
+                        notes=(shown,),
+                        hint="widen the sort of nature's parameter, or fix the likelihood axiom",
+                    )
+                )
             got = tuple((g, p) for g, p in weighted if p > 0)
             self._nature[key] = got
         return got
@@ -386,13 +447,21 @@ class Model:
                 if alt.weight is not None:
                     weight = self.ev.ev(alt.weight, env, self.empty_world)
                 if isinstance(weight, bool) or not isinstance(weight, (int, Fraction)) or weight < 0:
-                    raise ModelError(error("E307", f"an initial weight must be a number >= 0, got "
-                                           f"{C.format_value(weight)}", alt.span))  # type: ignore[arg-type]
+                    raise ModelError(
+                        error(
+                            "E307", f"an initial weight must be a number >= 0, got {C.format_value(weight)}", alt.span
+                        )
+                    )  # type: ignore[arg-type]
                 acc[w] = acc.get(w, Fraction(0)) + Fraction(weight)
         total = sum(acc.values(), Fraction(0))
         if total == 0:
-            raise ModelError(error("E308", "the initial belief has no world of positive weight",
-                                   th.initial[0].span if th.initial else None))  # type: ignore[arg-type]
+            raise ModelError(
+                error(
+                    "E308",
+                    "the initial belief has no world of positive weight",
+                    th.initial[0].span if th.initial else None,
+                )
+            )  # type: ignore[arg-type]
         return sorted(((w, p / total) for w, p in acc.items() if p > 0), key=lambda x: x[0].sort_key())
 
     def _initial_world(self, alt: C.InitialAlternative, env: Env) -> World:
@@ -408,19 +477,26 @@ class Model:
             sorts = list(f.params) + ([f.result] if f.result is not None else [])
             for v, s in zip(args, sorts):
                 if v not in s:
-                    raise ModelError(error("E306", f"initially {atom_str((name, args))}, but {C.format_value(v)} is "
-                                           f"not in {s.describe()}", alt.span))  # type: ignore[arg-type]
+                    raise ModelError(
+                        error(
+                            "E306",
+                            f"initially {atom_str((name, args))}, but {C.format_value(v)} is not in {s.describe()}",
+                            alt.span,
+                        )
+                    )  # type: ignore[arg-type]
         w = self.world(atoms)
         if not self.ev.holds(alt.formula, dict(env), w):
             gen = ", ".join(f"{v.name} = {C.format_value(x)}" for v, x in env.items())
-            raise ModelError(error(
-                "E306",
-                f"the initial state is not true in its closed-world reading {w}" + (f" (for {gen})" if gen else ""),
-                alt.span,  # type: ignore[arg-type]
-                hint="state the true atoms as a conjunction of atoms or of  forall x (F(x) <-> ...);  "
-                     "for several possible worlds write  initially uniform { ... }",
-                notes=("every atom the formula does not make true is false",),
-            ))
+            raise ModelError(
+                error(
+                    "E306",
+                    f"the initial state is not true in its closed-world reading {w}" + (f" (for {gen})" if gen else ""),
+                    alt.span,  # type: ignore[arg-type]
+                    hint="state the true atoms as a conjunction of atoms or of  forall x (F(x) <-> ...);  "
+                    "for several possible worlds write  initially uniform { ... }",
+                    notes=("every atom the formula does not make true is false",),
+                )
+            )
         for f in self.theory.fluents.values():
             if f.functional:
                 for combo in itertools.product(*[s.values for s in f.params]):
@@ -435,8 +511,14 @@ def _finite(sort: C.Sort, what: str) -> tuple[C.Value, ...]:
 
 
 def _no_sort(v: C.VarInfo) -> tuple[C.Value, ...]:
-    raise ModelError(error("E717", f"the free variable {v.name} has no sort that dsctl could infer", v.span,
-                           hint=f"bind {v.name} with exists where it is used"))
+    raise ModelError(
+        error(
+            "E717",
+            f"the free variable {v.name} has no sort that dsctl could infer",
+            v.span,
+            hint=f"bind {v.name} with exists where it is used",
+        )
+    )
 
 
 def _show_atoms(name: str, r: object) -> str:

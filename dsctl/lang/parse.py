@@ -1,4 +1,4 @@
-"""Text to syntax trees: the lark grammars in ``grammars/``, a positional transformer, and syntax errors
+"""Text to syntax trees: the lark grammars in ``dsctl/lang/grammars/``, a positional transformer, and syntax errors
 turned into diagnostics that say what was expected."""
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from typing import Any
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
+from ..diagnostics import SOURCES, Diagnostic, DsctlError, InputError, error, warning
 from . import syntax as S
 from .parsercache import cached_parser
-from .errors import SOURCES, Diagnostic, DsctlError, InputError, error, warning
 
 # Each language is its own grammar file over the shared lexical syntax and expressions.
 GRAMMAR_FILES = {
@@ -32,12 +32,11 @@ KIND_OF_SUFFIX = {".bat": "bat", ".golog": "golog", ".map": "map", ".trace": "tr
 
 
 def grammar_dir() -> Path:
-    """The grammars: inside the installed package, or beside it in a source checkout."""
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "grammars", here.parent / "grammars"):
-        if (candidate / "common.lark").is_file():
-            return candidate
-    raise InputError(error("E001", f"dsctl's grammars are missing (looked in {here / 'grammars'})"))
+    """The grammars, shipped inside the package beside this module."""
+    d = Path(__file__).resolve().parent / "grammars"
+    if not (d / "common.lark").is_file():
+        raise InputError(error("E001", f"dsctl's grammars are missing (looked in {d})"))
+    return d
 
 
 @cache
@@ -506,9 +505,12 @@ def _expected(kind: str, names: set[str] | frozenset[str] | list[str]) -> list[s
     if _EXPR_START <= names:
         # where any formula or term may start, say so instead of listing every way one can start
         lark = _parser(kind)
-        starters = {t.name for t in lark.terminals
-                    if t.pattern.type == "str" and t.pattern.value in ("exists", "forall", "∃", "∀", "true", "false",
-                                                                      "⊤", "⊥", "if")}
+        starters = {
+            t.name
+            for t in lark.terminals
+            if t.pattern.type == "str"
+            and t.pattern.value in ("exists", "forall", "∃", "∀", "true", "false", "⊤", "⊥", "if")
+        }
         names = (names - _EXPR_START - starters) | {"FORMULA"}
     hidden = {"STRAY_COMMA", "COMMENT"}
     descs = sorted({_describe_terminal(kind, n) for n in names if n not in hidden})
@@ -639,7 +641,7 @@ def _starts_statement(text: str, pos: int) -> bool:
     """Whether only blanks, comments or a ';' stand between the line's start (or the last ';') and pos."""
     before = text[:pos]
     cut = max(before.rfind("\n"), before.rfind(";"))
-    return before[cut + 1:].strip() == ""
+    return before[cut + 1 :].strip() == ""
 
 
 def _can_start_token(kind: str, ch: str) -> bool:
@@ -698,10 +700,17 @@ def parse_text(text: str, kind: str, path: str = "<input>") -> ParseResult:
     except (RecursionError, VisitError) as exc:
         if isinstance(exc, VisitError) and not isinstance(exc.orig_exc, RecursionError):
             raise exc.orig_exc from exc  # pragma: no cover - a bug in the transformer
-        return ParseResult(None, [error("E106", "the file nests too deeply for dsctl to read",
-                                        S.Span(path, 1, 1, 1, 2),
-                                        hint="split deeply nested formulas or programs into definitions "
-                                             "or procedures")])
+        return ParseResult(
+            None,
+            [
+                error(
+                    "E106",
+                    "the file nests too deeply for dsctl to read",
+                    S.Span(path, 1, 1, 1, 2),
+                    hint="split deeply nested formulas or programs into definitions or procedures",
+                )
+            ],
+        )
     finally:
         sys.setrecursionlimit(old)
     result = _wrap(kind, path, node)
@@ -864,7 +873,7 @@ def _parse_json_trace(text: str, path: str) -> ParseResult:
             else:
                 actions.append(S.TraceAction(item[0], tuple(args)))
         else:
-            diags.append(error("E105", f"entry {i} of the JSON trace is neither \"move(-1,0)\" nor [\"move\", -1, 0]"))
+            diags.append(error("E105", f'entry {i} of the JSON trace is neither "move(-1,0)" nor ["move", -1, 0]'))
     if diags:
         return ParseResult(None, diags)
     return ParseResult(S.TraceFile(path, tuple(actions)), [])

@@ -10,11 +10,11 @@ from fractions import Fraction
 from typing import Union
 
 from .. import core as C
-from ..errors import ModelError
-from .belief import Belief
-from .engine import Engine, with_step
-from .model import World
-from .program import Event, Option
+from ..diagnostics import ModelError
+from ..semantics.belief import Belief
+from ..semantics.engine import Engine, with_step
+from ..semantics.machine import Event, Option
+from ..semantics.model import World
 
 Number = Union[Fraction, float]
 STRATEGIES = ("random", "first", "last")
@@ -84,8 +84,15 @@ def draw(pairs: Sequence[tuple[object, Fraction]], rng: random.Random) -> object
     return pairs[-1][0]
 
 
-def sample_run(engine: Engine, rng: random.Random, *, world: World | None = None, strategy: str = "random",
-               max_actions: int = 1000, keep_beliefs: bool = True) -> Run:
+def sample_run(
+    engine: Engine,
+    rng: random.Random,
+    *,
+    world: World | None = None,
+    strategy: str = "random",
+    max_actions: int = 1000,
+    keep_beliefs: bool = True,
+) -> Run:
     """One run. The true initial world is drawn from the initial belief unless given."""
     b0w = engine.initial_worlds()
     if world is None:
@@ -144,8 +151,9 @@ def sample_run(engine: Engine, rng: random.Random, *, world: World | None = None
     return Run(world, b_init, steps, status, prob, reason, final_events, hl0, s_h, notes)
 
 
-def _hl_events(engine: Engine, events: tuple[Event, ...], s_h: World | None, notes: list[str], index: int
-               ) -> World | None:
+def _hl_events(
+    engine: Engine, events: tuple[Event, ...], s_h: World | None, notes: list[str], index: int
+) -> World | None:
     if s_h is None:
         return None
     for ev in events:
@@ -178,8 +186,16 @@ class SampleSummary:
         return sum(k * v for k, v in self.lengths.items()) / self.runs if self.runs else 0.0
 
 
-def sample_many(engine: Engine, n: int, seed: int | None, *, world: World | None = None, strategy: str = "random",
-                max_actions: int = 1000, progress: Callable[[int], None] | None = None) -> SampleSummary:
+def sample_many(
+    engine: Engine,
+    n: int,
+    seed: int | None,
+    *,
+    world: World | None = None,
+    strategy: str = "random",
+    max_actions: int = 1000,
+    progress: Callable[[int], None] | None = None,
+) -> SampleSummary:
     """``n`` runs with one random generator; beliefs kept only as far as the conditions need them."""
     rng = random.Random(seed)
     status: Counter[str] = Counter()

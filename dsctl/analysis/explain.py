@@ -9,13 +9,13 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Union
 
-from . import core as C
-from .errors import SOURCES, ModelError
-from .numbers import one_of, prob, short, zero_of
-from .semantics.belief import Belief, View
-from .semantics.engine import Engine, with_step
-from .semantics.model import Model, World
-from .semantics.program import Config, Decision, Event, Option
+from .. import core as C
+from ..diagnostics import SOURCES, ModelError
+from ..numbers import one_of, prob, short, zero_of
+from ..semantics.belief import Belief, View
+from ..semantics.engine import Engine, with_step
+from ..semantics.machine import Config, Decision, Event, Option
+from ..semantics.model import Model, World
 
 Num = Union[Fraction, float]
 MAX_SEGMENTATIONS = 10
@@ -221,8 +221,9 @@ def _parse(engine: Engine, trace: list[C.GroundAction], beliefs: list[Belief]) -
             blocked.extend(b.reason for b in blk)
         if not nxt:
             decisions = _decisions(engine, layers[-1], beliefs[i])
-            exp = list(dict.fromkeys(expected)) or [f"nothing ({'; '.join(dict.fromkeys(blocked))})" if blocked
-                                                    else "nothing"]
+            exp = list(dict.fromkeys(expected)) or [
+                f"nothing ({'; '.join(dict.fromkeys(blocked))})" if blocked else "nothing"
+            ]
             return _Parse(layers, i, exp, decisions)
         layers.append(nxt)
     return _Parse(layers, None, [], [])
@@ -241,8 +242,9 @@ def _decisions(engine: Engine, layer: Iterable[Config], b: Belief) -> list[str]:
     return out
 
 
-def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segmenter: Engine | None = None,
-                  model: Model) -> Explanation:
+def explain_trace(
+    trace: list[C.GroundAction], *, engine: Engine | None, segmenter: Engine | None = None, model: Model
+) -> Explanation:
     """Explain ``trace``. ``engine`` runs the program the verdict is about (a refined high-level program
     gives the segmentation too); ``segmenter`` (any sequence of refinements) reads a low-level
     program's trace as high-level actions."""
@@ -271,20 +273,28 @@ def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segment
             b2 = b.progress(model, a)
         except ModelError as exc:
             if exc.diagnostics and exc.diagnostics[0].code == "E720":
-                belief_fail = Failure(i, f"the belief would become empty: {a.pretty()} has probability 0 in every "
-                                         "world the agent considers possible", "belief",
-                                      [f"the agent considered possible: {', '.join(_world_weight(b, w) for w in b.worlds()[:6])}"])
+                belief_fail = Failure(
+                    i,
+                    f"the belief would become empty: {a.pretty()} has probability 0 in every "
+                    "world the agent considers possible",
+                    "belief",
+                    [f"the agent considered possible: {', '.join(_world_weight(b, w) for w in b.worlds()[:6])}"],
+                )
                 break
             raise with_step(exc, i, a.pretty(), of="trace") from None
         if not nw and lik_fail is None:
             support_zero = all(not model.poss(a, s) or model.likelihood(a, s) == 0 for s in b.support)
             if support_zero:
-                reason = (f"{a.pretty()} has likelihood 0 in every world the agent considers possible "
-                          f"({', '.join(', '.join(w.atom_list()) for w in b.worlds()[:4])})")
+                reason = (
+                    f"{a.pretty()} has likelihood 0 in every world the agent considers possible "
+                    f"({', '.join(', '.join(w.atom_list()) for w in b.worlds()[:4])})"
+                )
             else:
                 where = ", ".join(", ".join(w.atom_list()) for w in sorted(w_cur, key=lambda w: w.sort_key())[:4])
-                reason = (f"{a.pretty()} has likelihood 0 in every world where the trace so far can have happened "
-                          f"({where}), though the agent, not seeing nature's choices, still thinks it possible")
+                reason = (
+                    f"{a.pretty()} has likelihood 0 in every world where the trace so far can have happened "
+                    f"({where}), though the agent, not seeing nature's choices, still thinks it possible"
+                )
             lik_fail = Failure(i, reason, "likelihood", _likelihood_details(model, a, list(w_cur)[:4]))
         beliefs.append(b2)
         trace_prob = sum(nw.values(), zero_of(exact))
@@ -297,21 +307,33 @@ def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segment
     prog_fail = None
     if parse.stop is not None:
         a = trace[parse.stop]
-        prog_fail = Failure(parse.stop, f"the program does not allow {a.pretty()} here: it would "
-                                        f"{_or(parse.expected)}", "program" if engine is not None else "refinement",
-                            parse.decisions)
+        prog_fail = Failure(
+            parse.stop,
+            f"the program does not allow {a.pretty()} here: it would {_or(parse.expected)}",
+            "program" if engine is not None else "refinement",
+            parse.decisions,
+        )
     failures = [f for f in (prog_fail, belief_fail, lik_fail) if f is not None]
     failure = min(failures, key=lambda f: f.index) if failures else None
     n_ok = failure.index if failure else len(trace)
     steps: list[ExplainStep] = []
     for i in range(n_ok):
-        steps.append(ExplainStep(i, trace[i], beliefs[i + 1], worlds[i] if i < len(worlds) else None,
-                                 _noise(model, trace[i], beliefs[i])))
+        steps.append(
+            ExplainStep(
+                i, trace[i], beliefs[i + 1], worlds[i] if i < len(worlds) else None, _noise(model, trace[i], beliefs[i])
+            )
+        )
     mapping = next((e.mapping for e in (engine, segmenter) if e is not None and e.mapping is not None), None)
-    ex = Explanation("impossible" if failure else "incomplete", trace, b0, steps,
-                     engine.program.path if engine is not None else None,
-                     mapping.path if mapping is not None else None,
-                     trace_prob if not failure else 0, failure)
+    ex = Explanation(
+        "impossible" if failure else "incomplete",
+        trace,
+        b0,
+        steps,
+        engine.program.path if engine is not None else None,
+        mapping.path if mapping is not None else None,
+        trace_prob if not failure else 0,
+        failure,
+    )
     if failure is None:
         _verdict(ex, main, parse, beliefs[-1], worlds[-1] if worlds else None)
     # the high-level reading
@@ -319,8 +341,12 @@ def explain_trace(trace: list[C.GroundAction], *, engine: Engine | None, segment
     if seg_engine is not None:
         if seg_engine is main:
             # the high-level reading covers only the actions that can happen
-            seg_parse = _Parse(parse.layers[: n_ok + 1], parse.stop if parse.stop is not None and parse.stop < n_ok
-                               else None, parse.expected, parse.decisions)
+            seg_parse = _Parse(
+                parse.layers[: n_ok + 1],
+                parse.stop if parse.stop is not None and parse.stop < n_ok else None,
+                parse.expected,
+                parse.decisions,
+            )
         else:
             seg_parse = _parse(seg_engine, trace[:n_ok], beliefs)
         _segment(ex, seg_engine, seg_parse, trace[:n_ok], beliefs, n_ok)
@@ -374,11 +400,16 @@ def _verdict(ex: Explanation, engine: Engine, parse: _Parse, b: Belief, where: B
     ex.why = _decisions(engine, last, b)
     # the next action may be impossible wherever the trace can have got to: then the run is stuck here
     worlds = where.worlds() if where is not None else b.worlds()
-    if acts and worlds and all(o.action is not None and not engine.model.nature(o.action, o.args, w)
-                               for o in acts for w in worlds):
+    if (
+        acts
+        and worlds
+        and all(o.action is not None and not engine.model.nature(o.action, o.args, w) for o in acts for w in worlds)
+    ):
         shown = ", ".join(dict.fromkeys(o.describe() for o in acts))
-        ex.notes.append(f"the program is stuck here: {shown} is not possible in any world where the trace can have "
-                        f"got to ({', '.join(', '.join(w.atom_list()) for w in worlds[:4])})")
+        ex.notes.append(
+            f"the program is stuck here: {shown} is not possible in any world where the trace can have "
+            f"got to ({', '.join(', '.join(w.atom_list()) for w in worlds[:4])})"
+        )
 
 
 def _noise(model: Model, a: C.GroundAction, before: Belief) -> str | None:
@@ -413,13 +444,16 @@ def _noise(model: Model, a: C.GroundAction, before: Belief) -> str | None:
     mine = next((p for g, p in nat if g == a), Fraction(0))
     where = ", ".join(w.atom_list())
     if not act.agent_params:
-        return (f"disagrees with the most likely world {where} (there {tops[0].pretty()}: {short(best)}, "
-                f"this one: {short(mine)})")
+        return (
+            f"disagrees with the most likely world {where} (there {tops[0].pretty()}: {short(best)}, "
+            f"this one: {short(mine)})"
+        )
     return f"went off (in the most likely world {where}: {tops[0].pretty()}: {short(best)}, this one: {short(mine)})"
 
 
-def _segment(ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.GroundAction], beliefs: list[Belief],
-             n_ok: int) -> None:
+def _segment(
+    ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.GroundAction], beliefs: list[Belief], n_ok: int
+) -> None:
     """Read the high-level actions off the parse: the segmentations, whether they are unique, and
     the first index that no refinement explains."""
     intents = refinement_intents(engine)
@@ -427,9 +461,13 @@ def _segment(ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.Groun
     k = len(layers) - 1  # actions explained
     if parse.stop is not None and parse.stop < n_ok:
         a = trace[parse.stop]
-        ex.unexplained = Failure(parse.stop, f"no refinement explains {a.pretty()} here: the refinements would "
-                                             f"{_or(parse.expected, 'end the high-level trace here')}",
-                                 "refinement", parse.decisions)
+        ex.unexplained = Failure(
+            parse.stop,
+            f"no refinement explains {a.pretty()} here: the refinements would "
+            f"{_or(parse.expected, 'end the high-level trace here')}",
+            "refinement",
+            parse.decisions,
+        )
     # what happens after the last explained action, before the next one or the end: refinements that
     # end, and high-level actions whose refinement does no action at all
     tail: dict[Config, tuple[Event, ...]] = {}
@@ -492,8 +530,10 @@ def _segment(ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.Groun
             if not seg.complete or s_h is None:
                 break
             if not engine.hl_poss(seg.hl_action, s_h):
-                ex.notes.append(f"{seg.hl_action.pretty()} is not possible at the high level in "
-                                f"{', '.join(s_h.atom_list()) or 'the initial state'}")
+                ex.notes.append(
+                    f"{seg.hl_action.pretty()} is not possible at the high level in "
+                    f"{', '.join(s_h.atom_list()) or 'the initial state'}"
+                )
             s_h = engine.hl_do(seg.hl_action, s_h)
             ex.hl_states.append(s_h)
 

@@ -18,14 +18,14 @@ import itertools
 from collections import deque
 from dataclasses import dataclass, field
 
-from . import core as C
-from .errors import Diagnostic, ModelError
-from .numbers import one_of, prob, short, zero_of
-from .semantics.belief import Belief
-from .semantics.chain import BLOCKED, Chain, explore, quotient
-from .semantics.engine import Engine
-from .semantics.markov import almost_surely, can_reach
-from .semantics.model import Model, World, model_error_with
+from .. import core as C
+from ..diagnostics import Diagnostic, ModelError
+from ..numbers import one_of, prob, short, zero_of
+from ..semantics.belief import Belief
+from ..semantics.engine import Engine
+from ..semantics.model import Model, World, model_error_with
+from .chain import BLOCKED, Chain, explore, quotient
+from .markov import almost_surely, can_reach
 
 KINDS = ("initial state", "isomorphism", "precondition", "effect", "non-termination", "stuck")
 
@@ -84,8 +84,16 @@ def _ground_hl_actions(model: Model) -> list[C.GroundAction]:
 
 
 class Verifier:
-    def __init__(self, mapping: C.MappingDef, *, exact: bool = False, max_pairs: int = 20_000,
-                 max_depth: int | None = None, max_states: int = 200_000, max_violations: int = 50):
+    def __init__(
+        self,
+        mapping: C.MappingDef,
+        *,
+        exact: bool = False,
+        max_pairs: int = 20_000,
+        max_depth: int | None = None,
+        max_states: int = 200_000,
+        max_violations: int = 50,
+    ):
         self.mapping = mapping
         self.low = Model(mapping.low)
         self.high = Model(mapping.high)
@@ -135,12 +143,16 @@ class Verifier:
             values = {w: self.mapped_holds(f, args, w) for w in b.worlds()}
             if true_h and not all(values.values()):
                 bad = [w for w, v in values.items() if not v]
-                out.append(f"{atom} holds at the high level, but the agent does not know m({atom}): "
-                           f"{self._degree(b, values, True)}; it is false in {self._worlds(b, bad)}")
+                out.append(
+                    f"{atom} holds at the high level, but the agent does not know m({atom}): "
+                    f"{self._degree(b, values, True)}; it is false in {self._worlds(b, bad)}"
+                )
             if not true_h and any(values.values()):
                 bad = [w for w, v in values.items() if v]
-                out.append(f"{atom} is false at the high level, but the agent does not know ¬m({atom}): "
-                           f"{self._degree(b, values, True)}; m({atom}) is true in {self._worlds(b, bad)}")
+                out.append(
+                    f"{atom} is false at the high level, but the agent does not know ¬m({atom}): "
+                    f"{self._degree(b, values, True)}; m({atom}) is true in {self._worlds(b, bad)}"
+                )
         return out
 
     def _degree(self, b: Belief, values: dict[World, bool], want: bool) -> str:
@@ -223,9 +235,20 @@ class Verifier:
         bounded = bounded_reason is not None
         sound = False if (sound_broken or iso_broken) else (None if bounded else True)
         complete = False if (complete_broken or iso_broken) else (None if bounded else True)
-        return Verification(self.mapping.path, "support" if self.support else "beliefs", sound, complete, bounded,
-                            pairs, len(self.actions), self.ll_states, self.violations, bounded_reason,
-                            self.truncated, errors)
+        return Verification(
+            self.mapping.path,
+            "support" if self.support else "beliefs",
+            sound,
+            complete,
+            bounded,
+            pairs,
+            len(self.actions),
+            self.ll_states,
+            self.violations,
+            bounded_reason,
+            self.truncated,
+            errors,
+        )
 
     def _hl_initial(self) -> World:
         s = next(iter(self.engines.values())).hl_initial()
@@ -250,8 +273,11 @@ class Verifier:
         poss = self.high.poss(g, pair.s_h)
         s_h2 = self.high.do(g, pair.s_h) if poss else None
         # the states where a run of m(A) terminates (a program that cannot go on is stuck, not terminated)
-        finals = [s for s in range(3, len(chain.states))
-                  if any(tr.option.final and tr.outcomes[0][0] == chain.term for tr in chain.trans[s])]
+        finals = [
+            s
+            for s in range(3, len(chain.states))
+            if any(tr.option.final and tr.outcomes[0][0] == chain.term for tr in chain.trans[s])
+        ]
 
         def witness(s: int) -> list[C.GroundAction]:
             k, acts = chain.path_to(s)
@@ -262,9 +288,16 @@ class Verifier:
         if finals and not poss:
             res.sound_broken = True
             s = finals[0]
-            self._add(Violation("precondition", hl_t, witness(s),
-                                f"m({g.pretty()}) can terminate, but Poss({g.pretty()}) is false at the high level "
-                                f"in {self._hl_str(pair.s_h)}", hl_action=g))
+            self._add(
+                Violation(
+                    "precondition",
+                    hl_t,
+                    witness(s),
+                    f"m({g.pretty()}) can terminate, but Poss({g.pretty()}) is false at the high level "
+                    f"in {self._hl_str(pair.s_h)}",
+                    hl_action=g,
+                )
+            )
         succ: dict[object, tuple[Belief, dict[World, list[C.GroundAction]]]] = {}
         effect_reported = False
         for s in finals:
@@ -276,9 +309,17 @@ class Verifier:
                 if probs and not effect_reported:
                     res.sound_broken = True
                     effect_reported = True
-                    self._add(Violation("effect", hl_t, witness(s),
-                                        f"m({g.pretty()}) ends in a belief that is not m-isomorphic to the high-level "
-                                        f"state after it, {self._hl_str(s_h2)}", probs, hl_action=g))
+                    self._add(
+                        Violation(
+                            "effect",
+                            hl_t,
+                            witness(s),
+                            f"m({g.pretty()}) ends in a belief that is not m-isomorphic to the high-level "
+                            f"state after it, {self._hl_str(s_h2)}",
+                            probs,
+                            hl_action=g,
+                        )
+                    )
                 key = b.key()
                 entry = succ.setdefault(key, (b, {}))
                 entry[1].setdefault(w, witness(s))
@@ -302,39 +343,73 @@ class Verifier:
                 if bad:
                     res.complete_broken = True
                     live = set(range(3, len(chain.states)))
-                    stuck_states = sorted((s for s in live if any(t == chain.stuck for tr in chain.trans[s]
-                                                                  for t, _, _ in tr.outcomes)),
-                                          key=lambda x: chain.depth[x])
+                    stuck_states = sorted(
+                        (s for s in live if any(t == chain.stuck for tr in chain.trans[s] for t, _, _ in tr.outcomes)),
+                        key=lambda x: chain.depth[x],
+                    )
                     # a program that loops without acting is a state that only goes back to itself
-                    silent = sorted((s for s in live if chain.trans[s] and chain.trans[s][0].option is BLOCKED
-                                     and chain.trans[s][0].outcomes[0][0] == s), key=lambda x: chain.depth[x])
+                    silent = sorted(
+                        (
+                            s
+                            for s in live
+                            if chain.trans[s]
+                            and chain.trans[s][0].option is BLOCKED
+                            and chain.trans[s][0].outcomes[0][0] == s
+                        ),
+                        key=lambda x: chain.depth[x],
+                    )
                     real_stuck = stuck_states
                     if real_stuck:
                         s = real_stuck[0]
-                        self._add(Violation("stuck", hl_t, witness(s),
-                                            f"m({g.pretty()}) gets stuck: "
-                                            f"{chain.stuck_reasons.get(s, 'it cannot continue')}", hl_action=g))
+                        self._add(
+                            Violation(
+                                "stuck",
+                                hl_t,
+                                witness(s),
+                                f"m({g.pretty()}) gets stuck: {chain.stuck_reasons.get(s, 'it cannot continue')}",
+                                hl_action=g,
+                            )
+                        )
                     # runs that go on for ever: states from which no run ends, terminated or stuck
                     ends = can_reach(mdp, {chain.term, chain.stuck})
                     forever = sorted((s for s in live if s not in ends), key=lambda x: chain.depth[x])
                     if silent:
                         s = silent[0]
-                        self._add(Violation("non-termination", hl_t, witness(s),
-                                            f"m({g.pretty()}) can run forever: {chain.stuck_reasons[s]}",
-                                            hl_action=g))
+                        self._add(
+                            Violation(
+                                "non-termination",
+                                hl_t,
+                                witness(s),
+                                f"m({g.pretty()}) can run forever: {chain.stuck_reasons[s]}",
+                                hl_action=g,
+                            )
+                        )
                     elif forever:
                         s = forever[0]
                         cyc = _cycle_hint(chain, s)
-                        self._add(Violation(
-                            "non-termination", hl_t, witness(s),
-                            f"m({g.pretty()}) can run forever: after this trace it can never terminate "
-                            f"(true world {', '.join(chain.states[s][1].atom_list())})",  # type: ignore[index]
-                            [cyc] if cyc else [], hl_action=g))
+                        self._add(
+                            Violation(
+                                "non-termination",
+                                hl_t,
+                                witness(s),
+                                f"m({g.pretty()}) can run forever: after this trace it can never terminate "
+                                f"(true world {', '.join(chain.states[s][1].atom_list())})",  # type: ignore[index]
+                                [cyc] if cyc else [],
+                                hl_action=g,
+                            )
+                        )
                     elif not real_stuck:
                         w = worlds[bad[0]]
-                        self._add(Violation("non-termination", hl_t, pair.witness.get(w, []),
-                                            f"m({g.pretty()}) does not terminate with probability 1 from the true "
-                                            f"world {', '.join(w.atom_list())}", hl_action=g))
+                        self._add(
+                            Violation(
+                                "non-termination",
+                                hl_t,
+                                pair.witness.get(w, []),
+                                f"m({g.pretty()}) does not terminate with probability 1 from the true "
+                                f"world {', '.join(w.atom_list())}",
+                                hl_action=g,
+                            )
+                        )
         return res
 
     def _hl_str(self, s: World) -> str:

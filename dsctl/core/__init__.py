@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import TypeVar, Union, dataclass_transform
 
-from .syntax import Span
+from ..lang.syntax import Span
 
 _T = TypeVar("_T")
 
@@ -175,8 +175,7 @@ class ActionSig:
         return tuple(p for p in self.params if p.nature)
 
     def signature(self) -> str:
-        parts = [("nature " if p.nature else "") + (f"{p.name}: " if p.name else "") + p.sort.name
-                 for p in self.params]
+        parts = [("nature " if p.nature else "") + (f"{p.name}: " if p.name else "") + p.sort.name for p in self.params]
         return f"{self.name}({', '.join(parts)})"
 
 
@@ -210,6 +209,7 @@ class VarInfo:
 
 
 # ---------------------------------------------------------------- expressions
+
 
 @dataclass_transform(frozen_default=True, field_specifiers=(field,))
 def core(cls: type[_T]) -> type[_T]:
@@ -359,8 +359,26 @@ class Mapped:
 
 
 Expr = Union[
-    Const, Var, Arith, Negate, Builtin, DefCall, IfTerm, ActionTerm, FluentValue, Atom, Cmp, NotF, AndF, OrF,
-    IffF, Exists, Know, Bel, Expect, Mapped,
+    Const,
+    Var,
+    Arith,
+    Negate,
+    Builtin,
+    DefCall,
+    IfTerm,
+    ActionTerm,
+    FluentValue,
+    Atom,
+    Cmp,
+    NotF,
+    AndF,
+    OrF,
+    IffF,
+    Exists,
+    Know,
+    Bel,
+    Expect,
+    Mapped,
 ]
 
 TRUE = Const(True)
@@ -402,8 +420,14 @@ def children(e: Expr) -> Iterator[Expr]:
             yield b
         case Negate(a) | NotF(a) | Know(a) | Bel(a) | Expect(a):
             yield a
-        case Builtin(_, args) | DefCall(_, args) | ActionTerm(_, args) | FluentValue(_, args) | Atom(_, args) \
-                | Mapped(_, args):
+        case (
+            Builtin(_, args)
+            | DefCall(_, args)
+            | ActionTerm(_, args)
+            | FluentValue(_, args)
+            | Atom(_, args)
+            | Mapped(_, args)
+        ):
             yield from args
         case AndF(parts) | OrF(parts):
             yield from parts

@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 from typing import Protocol, cast
 
 from .. import core as C
-from ..errors import ModelError, error
-from ..syntax import Span
+from ..diagnostics import ModelError, error
+from ..lang.syntax import Span
 from .evaluate import Env
 
 UNSET = object()
@@ -352,8 +352,9 @@ class Machine:
         ins = self.units[ui].code[pc]
         return getattr(ins, "span", None)
 
-    def options(self, config: Config, view: Judge, log: list[Decision] | None = None
-                ) -> tuple[list[Option], list[Blocked]]:
+    def options(
+        self, config: Config, view: Judge, log: list[Decision] | None = None
+    ) -> tuple[list[Option], list[Blocked]]:
         """The agent's next steps from ``config``, with ``view`` deciding conditions (and evaluating
         arguments) against the belief. Paths of silent steps that fail a test, or loop without
         acting, are ``Blocked``. With ``log``, every condition decided on the way is recorded."""
@@ -362,16 +363,27 @@ class Machine:
         seen: set[object] = set()
         holds: Callable[[C.Expr, Env], bool] = view.holds
         if log is not None:
+
             def logged(c: C.Expr, env: Env) -> bool:
                 v = view.holds(c, env)
                 log.append(Decision(c, env, v))
                 return v
+
             holds = logged
         self._walk(config, (), view, holds, out, blocked, seen, set())
         return out, blocked
 
-    def _walk(self, config: Config, events: tuple[Event, ...], view: Judge, holds: Callable[[C.Expr, Env], bool],
-              out: list[Option], blocked: list[Blocked], seen: set[object], path: set[Config]) -> None:
+    def _walk(
+        self,
+        config: Config,
+        events: tuple[Event, ...],
+        view: Judge,
+        holds: Callable[[C.Expr, Env], bool],
+        out: list[Option],
+        blocked: list[Blocked],
+        seen: set[object],
+        path: set[Config],
+    ) -> None:
         while True:
             if not config:
                 key: object = ((), events)
@@ -380,8 +392,9 @@ class Machine:
                     out.append(Option(True, None, (), (), events, None, None))
                 return
             if config in path:
-                blocked.append(Blocked("the program loops for ever without doing any action", self.where(config),
-                                       loops=True))
+                blocked.append(
+                    Blocked("the program loops for ever without doing any action", self.where(config), loops=True)
+                )
                 return
             path = path | {config}
             ui, pc, vals = config[-1]
@@ -427,14 +440,24 @@ class Machine:
                     return
                 case Call(callee, args, nxt, span):
                     if len(config) >= self.max_depth:
-                        raise ModelError(error("E731", f"calls nested deeper than {self.max_depth}", span,
-                                               hint="a recursive procedure that never stops?"))
+                        raise ModelError(
+                            error(
+                                "E731",
+                                f"calls nested deeper than {self.max_depth}",
+                                span,
+                                hint="a recursive procedure that never stops?",
+                            )
+                        )
                     env = self.env(config[-1])
                     cu = self.units[callee]
                     argv = [view.value(a, env) for a in args]
-                    _check_sorts(argv, [p.sort for p in cu.params], f"the {'procedure' if cu.kind == 'proc' else 'action'} "
-                                 f"{cu.name}", span)
-                    cvals = tuple(argv) + tuple(UNSET for _ in cu.slots[len(argv):])
+                    _check_sorts(
+                        argv,
+                        [p.sort for p in cu.params],
+                        f"the {'procedure' if cu.kind == 'proc' else 'action'} {cu.name}",
+                        span,
+                    )
+                    cvals = tuple(argv) + tuple(UNSET for _ in cu.slots[len(argv) :])
                     frame: Frame = (callee, 0, cvals)
                     if cu.kind == "refine":
                         events = events + (Event("begin", self._hl(cu, frame)),)
@@ -448,14 +471,18 @@ class Machine:
                     config = config[:-1]
 
 
-
-def _check_sorts(values: Sequence[object], sorts: list[C.Sort | None], what: str,
-                 span: Span | None) -> None:
+def _check_sorts(values: Sequence[object], sorts: list[C.Sort | None], what: str, span: Span | None) -> None:
     """Arguments computed during a run must stay in their declared sorts."""
     for i, (v, s) in enumerate(zip(values, sorts)):
         if s is not None and s.finite and v not in s:
-            raise ModelError(error("E734", f"argument {i + 1} of {what} is {C.format_value(v)}, which is not in "
-                                   f"{s.describe()}", span, hint="values that leave their sort are errors"))
+            raise ModelError(
+                error(
+                    "E734",
+                    f"argument {i + 1} of {what} is {C.format_value(v)}, which is not in {s.describe()}",
+                    span,
+                    hint="values that leave their sort are errors",
+                )
+            )
 
 
 class Judge(Protocol):
@@ -488,6 +515,12 @@ def map_formula(f: C.Expr, mapping: C.MappingDef) -> C.Expr:
         case C.Atom(fl, args):
             return C.Mapped(mapping.fluents[fl.name], tuple(map_formula(a, mapping) for a in args), f.span)
         case C.FluentValue(fl, _):
-            raise ModelError(error("E733", f"the high-level functional fluent {fl.name} cannot be read through a "
-                                   "mapping in a condition", f.span, hint=f"compare with an atom: {fl.name}(...) = v"))
+            raise ModelError(
+                error(
+                    "E733",
+                    f"the high-level functional fluent {fl.name} cannot be read through a mapping in a condition",
+                    f.span,
+                    hint=f"compare with an atom: {fl.name}(...) = v",
+                )
+            )
     return C.map_children(f, lambda a: map_formula(a, mapping))

@@ -224,8 +224,9 @@ def _solve(rows: dict[int, dict[int, Number]], rhs: dict[int, Number], exact: bo
 # ---------------------------------------------------------------- reachability
 
 
-def reach(mdp: MDP, targets: set[int], mode: str = "dtmc", exact: bool = False,
-          policy: list[int] | None = None) -> list[Number]:
+def reach(
+    mdp: MDP, targets: set[int], mode: str = "dtmc", exact: bool = False, policy: list[int] | None = None
+) -> list[Number]:
     """The probability of eventually reaching ``targets`` from each state: in the chain (``dtmc``, or
     under a fixed ``policy``), or the ``min``/``max`` over the agent's strategies."""
     mdp = absorb(mdp, targets)
@@ -296,8 +297,9 @@ def _reach_opt(mdp: MDP, targets: set[int], mode: str, exact: bool) -> list[Numb
     raise ArithmeticError("policy iteration did not converge")  # pragma: no cover
 
 
-def _reach_policy_fixed(mdp: MDP, targets: set[int], pol: Sequence[int], exact: bool, zero: set[int],
-                        one: set[int]) -> list[Number]:
+def _reach_policy_fixed(
+    mdp: MDP, targets: set[int], pol: Sequence[int], exact: bool, zero: set[int], one: set[int]
+) -> list[Number]:
     # the states of value 0 and 1 are settled: make them absorbing, so that the policy's system
     # uses their values instead of what the policy would do there
     fixed = absorb(mdp, zero | one)
@@ -312,8 +314,7 @@ def _towards(mdp: MDP, targets: set[int]) -> list[int]:
     for s in range(mdp.n):
         chs = mdp.choices[s]
         if chs:
-            pol[s] = min(range(len(chs)), key=lambda c: min((dist.get(t, far) for t, p in chs[c][0] if p),
-                                                             default=far))
+            pol[s] = min(range(len(chs)), key=lambda c: min((dist.get(t, far) for t, p in chs[c][0] if p), default=far))
     return pol
 
 
@@ -336,8 +337,7 @@ def _distances(mdp: MDP, targets: set[int]) -> dict[int, int]:
 INF = float("inf")
 
 
-def expected_reward(mdp: MDP, absorbing: set[int], mode: str = "dtmc", exact: bool = False
-                    ) -> list[Number]:
+def expected_reward(mdp: MDP, absorbing: set[int], mode: str = "dtmc", exact: bool = False) -> list[Number]:
     """The expected total reward (number of actions) until an ``absorbing`` state: infinite where
     absorption is not certain (under the chain, the worst strategy for ``max``, the best for ``min``)."""
     mdp = absorb(mdp, absorbing)
@@ -374,9 +374,16 @@ def _reward_opt(mdp: MDP, absorbing: set[int], mode: str, exact: bool) -> list[N
     else:
         sure = almost_surely(mdp, absorbing, "max")  # some strategy is absorbed
     # restrict choices to those that keep absorption certain
-    restricted = MDP([[(succ, r) for succ, r in mdp.choices[s]
-                       if s not in sure or all(t in sure or t in absorbing for t, p in succ if p)]
-                      for s in range(mdp.n)])
+    restricted = MDP(
+        [
+            [
+                (succ, r)
+                for succ, r in mdp.choices[s]
+                if s not in sure or all(t in sure or t in absorbing for t, p in succ if p)
+            ]
+            for s in range(mdp.n)
+        ]
+    )
     # for min, start from a policy that is absorbed for sure (every state moves towards absorption)
     pol = _towards(restricted, absorbing) if mode == "min" else [0] * mdp.n
     better = (lambda a, b: a > b) if mode == "max" else (lambda a, b: a < b)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from .syntax import Span
+from .lang.syntax import Span
 
 ERROR = "error"
 WARNING = "warning"
@@ -70,13 +70,27 @@ class ModelError(DsctlError):
     likelihoods that do not sum to 1, a value that leaves its sort, an empty belief)."""
 
 
-def error(code: str, message: str, span: Span | None = None, *, hint: str | None = None,
-          notes: Iterable[str] = (), context: Iterable[str] = ()) -> Diagnostic:
+def error(
+    code: str,
+    message: str,
+    span: Span | None = None,
+    *,
+    hint: str | None = None,
+    notes: Iterable[str] = (),
+    context: Iterable[str] = (),
+) -> Diagnostic:
     return Diagnostic(ERROR, code, message, span, tuple(notes), hint, tuple(context))
 
 
-def warning(code: str, message: str, span: Span | None = None, *, hint: str | None = None,
-            notes: Iterable[str] = (), context: Iterable[str] = ()) -> Diagnostic:
+def warning(
+    code: str,
+    message: str,
+    span: Span | None = None,
+    *,
+    hint: str | None = None,
+    notes: Iterable[str] = (),
+    context: Iterable[str] = (),
+) -> Diagnostic:
     return Diagnostic(WARNING, code, message, span, tuple(notes), hint, tuple(context))
 
 
@@ -96,7 +110,7 @@ class Sources:
         text = self._texts.get(span.path)
         if text is None or span.end <= span.start:
             return None
-        return " ".join(text[span.start:span.end].split())
+        return " ".join(text[span.start : span.end].split())
 
     def line(self, path: str, line: int) -> str | None:
         text = self._texts.get(path)

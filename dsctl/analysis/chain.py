@@ -14,13 +14,13 @@ from fractions import Fraction
 from typing import Union
 
 from .. import core as C
-from ..errors import ModelError, error
+from ..diagnostics import ModelError, error
 from ..numbers import one_of, zero_of
-from .belief import Belief
-from .engine import Engine, with_step
+from ..semantics.belief import Belief
+from ..semantics.engine import Engine, with_step
+from ..semantics.machine import Config, Event, Option
+from ..semantics.model import World
 from .markov import INF, MDP, Number, backward_closure, expected_reward, reach
-from .model import World
-from .program import Config, Event, Option
 
 Num = Union[Fraction, float]
 
@@ -86,8 +86,12 @@ class Chain:
         for ts in self.trans:
             # a choice costs one action when nature picks an instance; stopping, getting stuck and the
             # start's pick of the true world cost none
-            m.choices.append([([(t, p) for t, p, _ in tr.outcomes],
-                               1 if any(a is not None for _, _, a in tr.outcomes) else 0) for tr in ts])
+            m.choices.append(
+                [
+                    ([(t, p) for t, p, _ in tr.outcomes], 1 if any(a is not None for _, _, a in tr.outcomes) else 0)
+                    for tr in ts
+                ]
+            )
         return m
 
     def random_policy_chain(self) -> MDP:
@@ -107,9 +111,14 @@ class Chain:
         return m
 
 
-def explore(engine: Engine, *, max_states: int = 200_000, max_actions: int | None = None,
-            progress: Callable[[int], None] | None = None,
-            starts: list[tuple[Config, World, Belief, Num]] | None = None) -> Chain:
+def explore(
+    engine: Engine,
+    *,
+    max_states: int = 200_000,
+    max_actions: int | None = None,
+    progress: Callable[[int], None] | None = None,
+    starts: list[tuple[Config, World, Belief, Num]] | None = None,
+) -> Chain:
     """Breadth-first exploration of (configuration, true world, belief), from the initial belief (each
     initial world with its weight as the true world) or from the given ``starts``."""
     exact = engine.exact
@@ -263,8 +272,13 @@ def quotient(chain: Chain) -> tuple[MDP, list[int], set[int]]:
                 weights.append(one_of(exact))
                 continue
             if b.weights is None:
-                raise ModelError(error("E743", "the agent's choices need its belief with weights; explore with "
-                                       "--representation beliefs", None))
+                raise ModelError(
+                    error(
+                        "E743",
+                        "the agent's choices need its belief with weights; explore with --representation beliefs",
+                        None,
+                    )
+                )
             weights.append(b.weights[st[1]])
         wsum = sum(weights, zero)
         norm = [w / wsum if wsum else 1 / len(ms) for w in weights]
@@ -384,10 +398,25 @@ def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = Tru
     dist, tail = length_distribution(chain, rnd, max_length)
     traces, mass = top_traces(chain, top)
     an = Analysis(
-        chain.engine.rep.name, exact, chain.n_states, chain.engine.rep_reason, chain.n_transitions, not det, termination, stuck_v,
-        unexplored, expected, dist, tail, traces, mass, chain.bound_hit, notes=notes,
-        strategy_note=None if det else "distributions and traces are for the random strategy (each option equally "
-                                       "likely)",
+        chain.engine.rep.name,
+        exact,
+        chain.n_states,
+        chain.engine.rep_reason,
+        chain.n_transitions,
+        not det,
+        termination,
+        stuck_v,
+        unexplored,
+        expected,
+        dist,
+        tail,
+        traces,
+        mass,
+        chain.bound_hit,
+        notes=notes,
+        strategy_note=None
+        if det
+        else "distributions and traces are for the random strategy (each option equally likely)",
     )
     if hl and chain.engine.mapping is not None:
         an.hl_traces, an.hl_mass = hl_trace_distribution(chain, rnd)
@@ -548,7 +577,7 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
             ts = chain.trans[s]
             if not ts or s in chain.frontier:
                 continue
-            share: Num = (Fraction(1, len(ts)) if exact else 1.0 / len(ts))
+            share: Num = Fraction(1, len(ts)) if exact else 1.0 / len(ts)
             for tr in ts:
                 for t, p, a in tr.outcomes:
                     label: object = a if a is not None else (("terminated",) if t == chain.term else ("stuck",))
@@ -566,8 +595,9 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
     return done, total
 
 
-def _visits(chain: Chain, rnd: MDP, entry: dict[int, Num], inner: Callable[[int, Transition], bool]
-            ) -> tuple[dict[int, Num], Num]:
+def _visits(
+    chain: Chain, rnd: MDP, entry: dict[int, Num], inner: Callable[[int, Transition], bool]
+) -> tuple[dict[int, Num], Num]:
     """Expected visits of each state, starting from ``entry``, following only the transitions for
     which ``inner`` holds (the others leave the region); and the probability of entering a part of
     the region that is never left (runs that go on there for ever, visiting it infinitely often)."""
@@ -638,8 +668,9 @@ def _ends(events: tuple[Event, ...]) -> tuple[C.GroundAction, ...]:
     return tuple(e.hl for e in events if e.kind == "end")
 
 
-def hl_trace_distribution(chain: Chain, rnd: MDP, max_prefixes: int = 200
-                          ) -> tuple[list[tuple[list[C.GroundAction], Num, str]], Num]:
+def hl_trace_distribution(
+    chain: Chain, rnd: MDP, max_prefixes: int = 200
+) -> tuple[list[tuple[list[C.GroundAction], Num, str]], Num]:
     """The distribution over high-level traces (the high-level actions that completed), with how the
     run ended: exact per prefix, by solving for the expected visits between high-level events."""
     exact = chain.exact
@@ -718,9 +749,18 @@ def hl_statistics(chain: Chain, rnd: MDP, max_length: int) -> list[HLStat]:
                     d = begins.setdefault(ev.hl.pretty(), {})
                     d[s] = d.get(s, zero) + v * share
     stats = []
-    first_seen = {name: i for i, name in enumerate(dict.fromkeys(
-        ev.hl.pretty() for s in sorted(visits, key=lambda s: chain.depth[s]) for tr in chain.trans[s]
-        for ev in tr.option.events if ev.kind == "begin"))}
+    first_seen = {
+        name: i
+        for i, name in enumerate(
+            dict.fromkeys(
+                ev.hl.pretty()
+                for s in sorted(visits, key=lambda s: chain.depth[s])
+                for tr in chain.trans[s]
+                for ev in tr.option.events
+                if ev.kind == "begin"
+            )
+        )
+    }
     for name in sorted(count, key=lambda n: first_seen.get(n, 1 << 30)):
         n_exec = count[name]
         exp = tagged.get(name, zero) / n_exec if n_exec else None
@@ -729,8 +769,7 @@ def hl_statistics(chain: Chain, rnd: MDP, max_length: int) -> list[HLStat]:
     return stats
 
 
-def _segment_lengths(chain: Chain, entry: dict[int, Num], name: str, max_length: int
-                     ) -> tuple[dict[int, Num], Num]:
+def _segment_lengths(chain: Chain, entry: dict[int, Num], name: str, max_length: int) -> tuple[dict[int, Num], Num]:
     """The distribution of the number of low-level actions in one execution of high-level action
     ``name``, for a random execution (the entry states weighted by how often it begins there)."""
     exact = chain.exact
@@ -780,7 +819,7 @@ def _segment_lengths(chain: Chain, entry: dict[int, Num], name: str, max_length:
 
 def _after_last(events: tuple[Event, ...], kind: str, name: str) -> tuple[Event, ...]:
     idx = max(i for i, e in enumerate(events) if e.kind == kind and e.hl.pretty() == name)
-    return events[idx + 1:]
+    return events[idx + 1 :]
 
 
 def _begin_share(chain: Chain, s: int, name: str) -> Num:

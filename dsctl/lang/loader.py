@@ -6,10 +6,10 @@ import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import core as C
+from .. import core as C
+from ..diagnostics import Diagnostic, DsctlError, InputError, error
 from . import syntax as S
 from .check import check_mapping, check_program, check_theory, check_trace
-from .errors import Diagnostic, DsctlError, InputError, error
 from .parse import kind_of, parse_file, parse_text
 
 
@@ -48,8 +48,9 @@ class Loader:
             return self.files[key]
         kind = kind or kind_of(path)
         if kind is None:
-            raise InputError(error("E003", f"{path}: unknown kind of file",
-                                   hint="dsctl reads .bat, .golog, .map and .trace files"))
+            raise InputError(
+                error("E003", f"{path}: unknown kind of file", hint="dsctl reads .bat, .golog, .map and .trace files")
+            )
         res = parse_file(path, kind)
         loaded = Loaded(str(path), kind, res.tree, None, list(res.diagnostics))
         self.files[key] = loaded
@@ -80,9 +81,14 @@ class Loader:
             exists = False
         if not exists:
             near = difflib.get_close_matches(Path(d.target).name, [p.name for p in base.glob("*")], n=1)
-            loaded.diagnostics.append(error(
-                "E004", f"cannot find '{d.target}' (looked in {base or '.'})", d.span,
-                hint=f"did you mean '{near[0]}'?" if near else None))
+            loaded.diagnostics.append(
+                error(
+                    "E004",
+                    f"cannot find '{d.target}' (looked in {base or '.'})",
+                    d.span,
+                    hint=f"did you mean '{near[0]}'?" if near else None,
+                )
+            )
             return None
         if kind_of(target) != kind:
             loaded.diagnostics.append(error("E004", f"'{d.target}' is not a .{kind} file", d.span))
@@ -96,9 +102,14 @@ class Loader:
         dirs = {d.kind: d for d in tree.directives}
         for want in ("high", "low"):
             if want not in dirs:
-                loaded.diagnostics.append(error("E006", f"the mapping names no {want}-level theory",
-                                                S.Span(tree.path, 1, 1, 1, 2),
-                                                hint=f'add  {want} "file.bat";'))
+                loaded.diagnostics.append(
+                    error(
+                        "E006",
+                        f"the mapping names no {want}-level theory",
+                        S.Span(tree.path, 1, 1, 1, 2),
+                        hint=f'add  {want} "file.bat";',
+                    )
+                )
         high = self._named(loaded, dirs["high"], "bat") if "high" in dirs else None
         low = self._named(loaded, dirs["low"], "bat") if "low" in dirs else None
         if high is None or low is None or high.definition is None or low.definition is None:
@@ -129,15 +140,26 @@ class Loader:
             if tl is None or tl.definition is None:
                 failed = True
             elif theory is not None and tl.definition is not theory:
-                loaded.diagnostics.append(error(
-                    "E310", "the program's theory is not the high-level theory of its mapping", dirs["theory"].span,
-                    hint="a refined program runs on the mapping's high-level theory; drop the theory line"))
+                loaded.diagnostics.append(
+                    error(
+                        "E310",
+                        "the program's theory is not the high-level theory of its mapping",
+                        dirs["theory"].span,
+                        hint="a refined program runs on the mapping's high-level theory; drop the theory line",
+                    )
+                )
                 failed = True
             else:
                 theory = tl.definition  # type: ignore[assignment]
         if theory is None and not failed:
-            loaded.diagnostics.append(error("E309", "the program names no theory", S.Span(tree.path, 1, 1, 1, 2),
-                                            hint='start it with  theory "robot.bat";'))
+            loaded.diagnostics.append(
+                error(
+                    "E309",
+                    "the program names no theory",
+                    S.Span(tree.path, 1, 1, 1, 2),
+                    hint='start it with  theory "robot.bat";',
+                )
+            )
         if theory is None or failed:
             return
         prog, diags = check_program(tree, theory, mapping)
@@ -189,8 +211,8 @@ def model_checks(theory: C.TheoryDef, max_instances: int = 5000) -> list[Diagnos
     that do not sum to 1, effects that leave a sort. Each problem once (by code and place)."""
     import itertools
 
-    from .errors import ModelError
-    from .semantics.model import Model
+    from ..diagnostics import ModelError
+    from ..semantics.model import Model
 
     out: list[Diagnostic] = []
     seen: set[tuple[str, object]] = set()

@@ -10,11 +10,11 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from . import core as C
-from .errors import Diagnostic, format_diagnostic
-from .numbers import prob, short
-from .semantics.belief import Belief
-from .semantics.model import World, atom_str
+from .. import core as C
+from ..diagnostics import Diagnostic, format_diagnostic
+from ..numbers import prob, short
+from ..semantics.belief import Belief
+from ..semantics.model import World, atom_str
 
 SEVERITY_STYLE = {"error": "bold red", "warning": "yellow", "note": "cyan"}
 
@@ -75,7 +75,9 @@ def world_labels(worlds: Sequence[World]) -> dict[World, str]:
     for w in worlds:
         atoms = sorted(w.atoms - common, key=lambda a: (a[0], tuple(str(x) for x in a[1])))
         if not atoms:
-            out[w] = "{" + ", ".join(atom_str(a, True, w.functional) for a in sorted(w.atoms)) + "}" if w.atoms else "{}"
+            out[w] = (
+                "{" + ", ".join(atom_str(a, True, w.functional) for a in sorted(w.atoms)) + "}" if w.atoms else "{}"
+            )
         else:
             out[w] = ", ".join(atom_str(a, True, w.functional) for a in _ordered(atoms))
     return out
@@ -129,8 +131,9 @@ def bar(x: float, width: int) -> str:
     return s
 
 
-def distribution_chart(console: Console, dist: Mapping[int, object], tail: object = 0, *, label: str = "actions",
-                       max_rows: int = 24) -> None:
+def distribution_chart(
+    console: Console, dist: Mapping[int, object], tail: object = 0, *, label: str = "actions", max_rows: int = 24
+) -> None:
     """Run lengths as a small bar chart: the most likely lengths, in order of length."""
     if not dist:
         console.print("  (no run ended within the bound)")
@@ -227,8 +230,9 @@ def _rest(console: Console, widths: list[int], extra_columns: int) -> int:
     return max(16, console.width - sum(widths) - gaps)
 
 
-def zh_cells(segments: Sequence[tuple[C.GroundAction | None, int, int, list[str], str | None]], n: int,
-             width: int = ZH_WIDTH) -> list[Text]:
+def zh_cells(
+    segments: Sequence[tuple[C.GroundAction | None, int, int, list[str], str | None]], n: int, width: int = ZH_WIDTH
+) -> list[Text]:
     """The z_h column for ``n`` low-level rows: each high-level action on the first row of its segment,
     what it runs until on the rows below (wrapped to the column), and the state it leads to last."""
     import textwrap
@@ -271,16 +275,26 @@ def _segments_of_run(steps: Sequence[object]) -> list[tuple[C.GroundAction | Non
     return out
 
 
-def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = None, show_world: bool = True,
-        seed: int | None = None, given_world: bool = False) -> None:
+def run(
+    console: Console,
+    r: object,
+    *,
+    intents: dict[str, list[str]] | None = None,
+    show_world: bool = True,
+    seed: int | None = None,
+    given_world: bool = False,
+) -> None:
     """One sampled run: the trace with the belief after each action, the high-level actions beside
     the low-level segments that refine them, and how the run ended."""
-    from .semantics.sampling import Run
+    from ..analysis.sampling import Run
 
     assert isinstance(r, Run)
     hl = r.hl_initial is not None
-    how = "given" if given_world else (f"drawn from the initial belief, seed {seed}" if seed is not None
-                                       else "drawn from the initial belief")
+    how = (
+        "given"
+        if given_world
+        else (f"drawn from the initial belief, seed {seed}" if seed is not None else "drawn from the initial belief")
+    )
     console.print(Text.assemble(("true initial world  ", "bold"), world_str(r.initial_world), (f"  ({how})", "dim")))
     console.print(Text.assemble(("initial belief      ", "bold"), belief_inline(r.initial_belief)))
     if hl:
@@ -294,8 +308,15 @@ def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = N
     rows = []
     for tag, a, b in segs:
         after = _state_after(r, b - 1) if b > a and _ends_after(r, b - 1) else None
-        rows.append((tag, a, b, (intents or {}).get(tag.pretty(), []) if tag is not None else [],
-                     world_str(after) if after is not None else None))
+        rows.append(
+            (
+                tag,
+                a,
+                b,
+                (intents or {}).get(tag.pretty(), []) if tag is not None else [],
+                world_str(after) if after is not None else None,
+            )
+        )
     zh = zh_cells(rows, len(r.steps)) if hl else []
     for i, st in enumerate(r.steps):
         row: list[object] = [zh[i]] if hl else []
@@ -306,21 +327,31 @@ def run(console: Console, r: object, *, intents: dict[str, list[str]] | None = N
         row.append(belief_inline(st.belief))
         t.row(*row)
     t.render(console)
-    status = {"terminated": "[green]terminated[/]", "stuck": "[red]stuck[/]",
-              "diverged": "[red]runs for ever without acting[/]",
-              "limit": "[yellow]stopped at the action limit[/]"}[r.status]
+    status = {
+        "terminated": "[green]terminated[/]",
+        "stuck": "[red]stuck[/]",
+        "diverged": "[red]runs for ever without acting[/]",
+        "limit": "[yellow]stopped at the action limit[/]",
+    }[r.status]
     n = len(r.steps)
     done = f"after {n} action{'s' if n != 1 else ''}"
     if r.status == "diverged":
-        console.print(f"[red]diverged[/] {done}: the program loops for ever without acting; probability of this "
-                      f"run {short(r.probability)}")
+        console.print(
+            f"[red]diverged[/] {done}: the program loops for ever without acting; probability of this "
+            f"run {short(r.probability)}"
+        )
     else:
         console.print(f"{status} {done}; probability of this run {short(r.probability)}")
     if r.reason and r.status != "diverged":
         console.print(f"  {r.reason}", style="red" if r.status == "stuck" else "")
     if hl:
-        console.print(Text.assemble(("z_h = ", "bold"), "⟨" + trace_str(r.hl_trace()) + "⟩",
-                                    f"   ({len(r.hl_trace())} high-level, {n} low-level actions)"))
+        console.print(
+            Text.assemble(
+                ("z_h = ", "bold"),
+                "⟨" + trace_str(r.hl_trace()) + "⟩",
+                f"   ({len(r.hl_trace())} high-level, {n} low-level actions)",
+            )
+        )
         if r.hl_final is not None:
             console.print(Text.assemble(("final high-level state  ", "bold"), world_str(r.hl_final)))
     for note in r.notes:
@@ -342,17 +373,21 @@ def _state_after(r: object, i: int) -> World | None:
 
 
 def samples(console: Console, s: object, top: int = 5) -> None:
-    from .semantics.sampling import SampleSummary
+    from ..analysis.sampling import SampleSummary
 
     assert isinstance(s, SampleSummary)
     n = s.runs
     st = s.status
     pct = (lambda k: f"{100 * st[k] / n:.1f}%") if n else (lambda k: "–")
-    console.print(Text.assemble((f"{n} runs", "bold"), f" (seed {s.seed})" if s.seed is not None else "",
-                                f": terminated {st['terminated']} ({pct('terminated')}), stuck {st['stuck']} "
-                                f"({pct('stuck')}), action limit {st['limit']} ({pct('limit')})"
-                                + (f", run for ever without acting {st['diverged']} ({pct('diverged')})"
-                                   if st["diverged"] else "")))
+    console.print(
+        Text.assemble(
+            (f"{n} runs", "bold"),
+            f" (seed {s.seed})" if s.seed is not None else "",
+            f": terminated {st['terminated']} ({pct('terminated')}), stuck {st['stuck']} "
+            f"({pct('stuck')}), action limit {st['limit']} ({pct('limit')})"
+            + (f", run for ever without acting {st['diverged']} ({pct('diverged')})" if st["diverged"] else ""),
+        )
+    )
     if n:
         lens = s.lengths
         console.print(f"run length: mean {s.mean_length():.2f}, min {min(lens)}, max {max(lens)}")
@@ -377,7 +412,7 @@ def _frequent(console: Console, title: str, column: str, counts: object, n: int,
 
 
 def _value(v: object) -> str:
-    from .semantics.chain import Interval
+    from ..analysis.chain import Interval
 
     if isinstance(v, Interval):
         if v.min == v.max:
@@ -389,18 +424,25 @@ def _value(v: object) -> str:
 
 
 def analysis(console: Console, an: object, program: str) -> None:
-    from .semantics.chain import Analysis, Interval, bounds
+    from ..analysis.chain import Analysis, Interval, bounds
 
     assert isinstance(an, Analysis)
-    rep = (f"support abstraction ({an.representation_reason})" if an.representation == "support"
-           else f"beliefs with their weights ({an.representation_reason})")
+    rep = (
+        f"support abstraction ({an.representation_reason})"
+        if an.representation == "support"
+        else f"beliefs with their weights ({an.representation_reason})"
+    )
     console.print(Text.assemble(("exact analysis of ", "bold"), program))
     console.print(f"representation: {rep}")
-    console.print(f"states: {an.states}, transitions: {an.transitions}; numbers "
-                  f"{'exact (rationals)' if an.exact else 'in floating point'}")
+    console.print(
+        f"states: {an.states}, transitions: {an.transitions}; numbers "
+        f"{'exact (rationals)' if an.exact else 'in floating point'}"
+    )
     if an.bound_hit:
-        console.print(f"[yellow]bound hit ({an.bound_hit}):[/] the numbers below cover only the runs within it; "
-                      f"probability of reaching unexplored states: {_value(an.unexplored)}")
+        console.print(
+            f"[yellow]bound hit ({an.bound_hit}):[/] the numbers below cover only the runs within it; "
+            f"probability of reaching unexplored states: {_value(an.unexplored)}"
+        )
     t = Table(box=None, show_header=False, pad_edge=False)
     t.add_column(style="bold")
     t.add_column()
@@ -409,8 +451,11 @@ def analysis(console: Console, an: object, program: str) -> None:
         # gives and that plus the probability of reaching the unexplored part
         for label, v in (("termination probability", an.termination), ("stuck probability", an.stuck)):
             lo, hi = bounds(v, an.unexplored)
-            t.add_row(label, f"at least {short(lo)}, at most {short(hi)}" + (
-                "  (over the agent's choices)" if isinstance(v, Interval) else ""))
+            t.add_row(
+                label,
+                f"at least {short(lo)}, at most {short(hi)}"
+                + ("  (over the agent's choices)" if isinstance(v, Interval) else ""),
+            )
     else:
         t.add_row("termination probability", _value(an.termination))
         t.add_row("stuck probability", _value(an.stuck))
@@ -435,13 +480,16 @@ def analysis(console: Console, an: object, program: str) -> None:
     if an.hl_stats:
         console.print(Text("low-level actions per high-level action", style="bold"))
         for h in an.hl_stats:
-            console.print(f"  {h.action}: runs {short(h.executions)} time(s) per run, "
-                          f"{short(h.expected_actions)} low-level actions on average")
+            console.print(
+                f"  {h.action}: runs {short(h.executions)} time(s) per run, "
+                f"{short(h.expected_actions)} low-level actions on average"
+            )
             distribution_chart(console, h.distribution, h.tail, max_rows=8)
     if not an.traces:
         return
-    console.print(Text(f"most likely traces (of {len(an.traces)} shown, together {short(an.trace_mass)})",
-                       style="bold"))
+    console.print(
+        Text(f"most likely traces (of {len(an.traces)} shown, together {short(an.trace_mass)})", style="bold")
+    )
     t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
     t.add_column("probability", justify="right")
     t.add_column("length", justify="right")
@@ -457,7 +505,7 @@ def analysis(console: Console, an: object, program: str) -> None:
 
 def explanation(console: Console, ex: object, trace_name: str) -> None:
     """A trace's verdict and why, z_h beside z_l with the belief after every step, and the noise."""
-    from .explain import Explanation
+    from ..analysis.explain import Explanation
 
     assert isinstance(ex, Explanation)
     against = ex.program or "any sequence of refinements"
@@ -470,15 +518,21 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
     if ex.status == "complete":
         console.print(Text.assemble(("verdict: complete", style), f" — all {n} actions are a whole run of the program"))
     elif ex.status == "incomplete":
-        console.print(Text.assemble(("verdict: incomplete", style),
-                                    f" — the {n} actions are a valid beginning of a run, but the program would go on"))
+        console.print(
+            Text.assemble(
+                ("verdict: incomplete", style),
+                f" — the {n} actions are a valid beginning of a run, but the program would go on",
+            )
+        )
         console.print(f"  next it would: {', '.join(ex.next_steps) if ex.next_steps else 'nothing'}")
         for w in ex.why:
             console.print(f"  because {w}")
     else:
         f = ex.failure
         assert f is not None
-        console.print(Text.assemble(("verdict: impossible", style), f" at step {f.index} ({ex.trace[f.index].pretty()})"))
+        console.print(
+            Text.assemble(("verdict: impossible", style), f" at step {f.index} ({ex.trace[f.index].pretty()})")
+        )
         console.print(f"  {f.reason}")
         for d in f.details:
             console.print(f"  because {d}" if f.kind in ("program", "refinement") else f"  {d}")
@@ -534,13 +588,19 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         if ex.segmentations > 1:
             console.print(f"[yellow]ambiguous:[/] {ex.segmentations} segmentations explain the trace; the others:")
             for alt in ex.alternatives:
-                console.print("  " + ", ".join(f"{s.hl_action.pretty()} [{s.start}:{s.end}]"
-                                               + ("" if s.complete else " (in progress)") for s in alt))
+                console.print(
+                    "  "
+                    + ", ".join(
+                        f"{s.hl_action.pretty()} [{s.start}:{s.end}]" + ("" if s.complete else " (in progress)")
+                        for s in alt
+                    )
+                )
         elif ex.segments:
             console.print("the segmentation is unique", style="dim")
         if ex.unexplained is not None:
-            console.print(Text.assemble(("unexplained from step ", "red"), str(ex.unexplained.index), ": ",
-                                        ex.unexplained.reason))
+            console.print(
+                Text.assemble(("unexplained from step ", "red"), str(ex.unexplained.index), ": ", ex.unexplained.reason)
+            )
             for d in ex.unexplained.details:
                 console.print(f"  because {d}")
     for note in ex.notes:
@@ -559,7 +619,7 @@ def _actually(b: Belief | None) -> str:
 
 
 def verification(console: Console, v: object) -> None:
-    from .verify import Verification
+    from ..analysis.verify import Verification
 
     assert isinstance(v, Verification)
 
@@ -570,11 +630,16 @@ def verification(console: Console, v: object) -> None:
 
     console.print(Text.assemble(("verify-mapping ", "bold"), v.mapping))
     console.print(Text.assemble(("sound: ", "bold"), word(v.sound), ("   complete: ", "bold"), word(v.complete)))
-    rep = ("support abstraction (exact: the refinements' conditions are Know-based)" if v.representation == "support"
-           else "beliefs with weights")
-    console.print(f"explored {v.pairs} pair{'s' if v.pairs != 1 else ''} of high-level state and low-level belief, "
-                  f"{v.hl_actions} ground high-level action{'s' if v.hl_actions != 1 else ''}, {v.ll_states} low-level "
-                  f"states in their refinements; {rep}")
+    rep = (
+        "support abstraction (exact: the refinements' conditions are Know-based)"
+        if v.representation == "support"
+        else "beliefs with weights"
+    )
+    console.print(
+        f"explored {v.pairs} pair{'s' if v.pairs != 1 else ''} of high-level state and low-level belief, "
+        f"{v.hl_actions} ground high-level action{'s' if v.hl_actions != 1 else ''}, {v.ll_states} low-level "
+        f"states in their refinements; {rep}"
+    )
     if v.errors:
         console.print("[bold red]the exploration stopped: the theories break a rule of the semantics[/]")
         diagnostics(console, v.errors)
@@ -585,17 +650,24 @@ def verification(console: Console, v: object) -> None:
     n = len(v.violations) + v.truncated
     console.print(Text(f"{n} violation{'s' if n != 1 else ''}", style="bold red"))
     for k, x in enumerate(v.violations, 1):
-        again = f" (and {x.occurrences - 1} more time{'s' if x.occurrences > 2 else ''} in other pairs)" \
-            if x.occurrences > 1 else ""
+        again = (
+            f" (and {x.occurrences - 1} more time{'s' if x.occurrences > 2 else ''} in other pairs)"
+            if x.occurrences > 1
+            else ""
+        )
         console.print(Text.assemble((f"[{k}] {x.kind}", "bold red"), ": ", x.message, (again, "dim")))
         for d in x.details:
             console.print(f"    {d}")
         console.print(f"    high-level trace: ⟨{trace_str(x.hl_trace)}⟩")
-        console.print(f"    low-level witness: ⟨{trace_str(x.ll_trace)}⟩" if x.ll_trace else
-                      "    low-level witness: ⟨⟩ (the initial belief)")
+        console.print(
+            f"    low-level witness: ⟨{trace_str(x.ll_trace)}⟩"
+            if x.ll_trace
+            else "    low-level witness: ⟨⟩ (the initial belief)"
+        )
         if x.ll_trace:
             replay = ", ".join(str(a) for a in x.ll_trace)
-            console.print(Text(f"    replay: dsctl explain trace '{replay}' --map {v.mapping}", style="dim"),
-                          soft_wrap=True)
+            console.print(
+                Text(f"    replay: dsctl explain trace '{replay}' --map {v.mapping}", style="dim"), soft_wrap=True
+            )
     if v.truncated:
         console.print(f"… and {v.truncated} more (see --json)", style="dim")

@@ -11,9 +11,9 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
 
-from . import core as C
+from .. import core as C
+from ..diagnostics import SOURCES, Diagnostic, error, warning
 from . import syntax as S
-from .errors import SOURCES, Diagnostic, error, warning
 
 RESERVED = {"Know", "B", "E", "Poss", "l", "oi", "abs", "min", "max"}
 BUILTINS = {"abs": (1, 1), "min": (2, 99), "max": (2, 99)}
@@ -155,8 +155,14 @@ class Checker:
 
     # ------------------------------------------------------------ variables and their sorts
 
-    def new_var(self, decl: S.VarDecl | str, theory: C.TheoryDef, span: S.Span | None = None,
-                need_finite: bool = True, what: str = "variable") -> C.VarInfo:
+    def new_var(
+        self,
+        decl: S.VarDecl | str,
+        theory: C.TheoryDef,
+        span: S.Span | None = None,
+        need_finite: bool = True,
+        what: str = "variable",
+    ) -> C.VarInfo:
         """A bound variable; its sort comes from its declaration or is inferred from its uses."""
         if isinstance(decl, S.VarDecl):
             name, sort_name, span = decl.name, decl.sort, decl.span
@@ -208,8 +214,10 @@ class Checker:
         enums: dict[str, tuple[C.Sort, S.Span | None]] = {}
         ranges: list[C.Sort] = []
         kinds: set[str] = set()
-        if any(isinstance(x, C.Sort) and x.kind == "unknown" for x in (w[1] if isinstance(w, tuple) else w
-                                                                        for w, _ in uses)):
+        if any(
+            isinstance(x, C.Sort) and x.kind == "unknown"
+            for x in (w[1] if isinstance(w, tuple) else w for w, _ in uses)
+        ):
             return  # an unknown sort was reported where it was named
         for w, sp in uses:
             s = w[1] if isinstance(w, tuple) else w
@@ -386,8 +394,9 @@ class Checker:
         if name in BUILTINS:
             lo, hi = BUILTINS[name]
             if not lo <= len(args) <= hi:
-                self.err("E205", f"{name} takes {lo if lo == hi else f'at least {lo}'} argument(s), got {len(args)}",
-                         e.span)
+                self.err(
+                    "E205", f"{name} takes {lo if lo == hi else f'at least {lo}'} argument(s), got {len(args)}", e.span
+                )
             cs = []
             for a in args:
                 c, t = self.expr(a, scope, th, ctx)
@@ -397,8 +406,12 @@ class Checker:
         if name in th.fluents:
             f = th.fluents[name]
             if ctx.rigid_only:
-                self.err("E208", f"'{name}' is a fluent, and a rigid definition cannot depend on the state", span,
-                         context=(f"in {ctx.what}",))
+                self.err(
+                    "E208",
+                    f"'{name}' is a fluent, and a rigid definition cannot depend on the state",
+                    span,
+                    context=(f"in {ctx.what}",),
+                )
             elif not ctx.fluents:
                 self.err("E208", f"the fluent '{name}' cannot appear in {ctx.what}", span)
             fargs = self._args(e, f.params, scope, th, ctx, f"the fluent {name}")
@@ -410,14 +423,17 @@ class Checker:
             act = th.actions[name]
             if not ctx.actions:
                 self.err("E208", f"the action '{name}' cannot appear in {ctx.what}", span)
-            aargs = self._args(e, tuple(p.sort for p in act.params), scope, th, ctx, f"the action {name}",
-                               action=act)
+            aargs = self._args(e, tuple(p.sort for p in act.params), scope, th, ctx, f"the action {name}", action=act)
             return C.ActionTerm(act, aargs, e.span), ACT
         if name in th.defs:
             d = th.defs[name]
             if len(args) != len(d.params):
-                self.err("E205", f"{name} takes {len(d.params)} argument(s), got {len(args)}", e.span,
-                         notes=(f"{name} is defined at {d.span}",) if d.span else ())
+                self.err(
+                    "E205",
+                    f"{name} takes {len(d.params)} argument(s), got {len(args)}",
+                    e.span,
+                    notes=(f"{name} is defined at {d.span}",) if d.span else (),
+                )
             dargs = tuple(self.expr(a, scope, th, ctx)[0] for a in args)
             return C.DefCall(d, dargs, e.span), ANY
         v = scope.lookup(name)
@@ -432,8 +448,16 @@ class Checker:
             self.expr(a, scope, th, ctx)
         return C.Const(False, e.span), ANY
 
-    def _args(self, e: S.App, sorts: tuple[C.Sort, ...], scope: Scope, th: C.TheoryDef, ctx: Ctx, what: str,
-              action: C.ActionSig | None = None) -> tuple[C.Expr, ...]:
+    def _args(
+        self,
+        e: S.App,
+        sorts: tuple[C.Sort, ...],
+        scope: Scope,
+        th: C.TheoryDef,
+        ctx: Ctx,
+        what: str,
+        action: C.ActionSig | None = None,
+    ) -> tuple[C.Expr, ...]:
         args = e.args
         if len(args) != len(sorts):
             notes: tuple[str, ...] = ()
@@ -441,10 +465,11 @@ class Checker:
             if action is not None:
                 notes = (f"declared as  {action.signature()}",)
                 if len(args) == len(action.agent_params) and action.nature_params:
-                    hint = ("in a formula an action term names all its arguments, nature's too: "
-                            f"{action.name}({', '.join(p.name or p.sort.name for p in action.params)})")
-            self.err("E205", f"{what} takes {len(sorts)} argument(s), got {len(args)}", e.span, notes=notes,
-                     hint=hint)
+                    hint = (
+                        "in a formula an action term names all its arguments, nature's too: "
+                        f"{action.name}({', '.join(p.name or p.sort.name for p in action.params)})"
+                    )
+            self.err("E205", f"{what} takes {len(sorts)} argument(s), got {len(args)}", e.span, notes=notes, hint=hint)
         out = []
         for i, a in enumerate(args):
             c, t = self.expr(a, scope, th, ctx)
@@ -473,8 +498,12 @@ class Checker:
             if t != NUM:
                 self.err("E206", f"{pos} must be a number ({sort.describe()}), found {type_name(t)}", a.span)
             elif sort.kind == "int" and isinstance(c, C.Const) and c.value not in sort:
-                self.warn("W206", f"{C.format_value(c.value)} is not in {sort.describe()}", a.span,
-                          hint="an atom with a value outside its sort is always false")
+                self.warn(
+                    "W206",
+                    f"{C.format_value(c.value)} is not in {sort.describe()}",
+                    a.span,
+                    hint="an atom with a value outside its sort is always false",
+                )
 
     def _modal(self, e: S.App, scope: Scope, th: C.TheoryDef, ctx: Ctx) -> tuple[C.Expr, Type]:
         name = e.name
@@ -483,10 +512,19 @@ class Checker:
             self.err("E205", f"{label} takes one argument, got {len(e.args)}", e.span)
             return C.Const(False, e.span), BOOL
         if not ctx.subjective:
-            self.err("E210", f"{label}(...) speaks of the agent's belief and cannot appear in {ctx.what}",
-                     e.name_span or e.span)
-        inner = Ctx(f"{label}(...)", fluents=ctx.fluents, subjective=False, objective_ok=True,
-                    rigid_only=ctx.rigid_only, actions=ctx.actions)
+            self.err(
+                "E210",
+                f"{label}(...) speaks of the agent's belief and cannot appear in {ctx.what}",
+                e.name_span or e.span,
+            )
+        inner = Ctx(
+            f"{label}(...)",
+            fluents=ctx.fluents,
+            subjective=False,
+            objective_ok=True,
+            rigid_only=ctx.rigid_only,
+            actions=ctx.actions,
+        )
         a, t = self.expr(e.args[0], scope, th, inner)
         if name == "E":
             self._want_num(t, e.args[0], "E")
@@ -496,8 +534,9 @@ class Checker:
             return C.Know(a, e.span), BOOL
         return C.Bel(a, e.span), NUM
 
-    def _compare(self, e: S.Compare, op: str, left: S.Expr, right: S.Expr, scope: Scope, th: C.TheoryDef,
-                 ctx: Ctx) -> tuple[C.Expr, Type]:
+    def _compare(
+        self, e: S.Compare, op: str, left: S.Expr, right: S.Expr, scope: Scope, th: C.TheoryDef, ctx: Ctx
+    ) -> tuple[C.Expr, Type]:
         a, ta = self.expr(left, scope, th, ctx)
         b, tb = self.expr(right, scope, th, ctx)
         if op in ("=", "!="):
@@ -528,8 +567,7 @@ class Checker:
 
     # ------------------------------------------------------------ programs
 
-    def program(self, p: S.Program, scope: Scope, th: C.TheoryDef, procs: dict[str, C.ProcDef],
-                ctx: Ctx) -> C.Prog:
+    def program(self, p: S.Program, scope: Scope, th: C.TheoryDef, procs: dict[str, C.ProcDef], ctx: Ctx) -> C.Prog:
         match p:
             case S.Nil():
                 return C.PNil(p.span)
@@ -547,13 +585,13 @@ class Checker:
                 vs = {d.name: self.new_var(d, th, what="pi variable") for d in decls}
                 return C.PPi(tuple(vs.values()), self.program(body, scope.child(vs), th, procs, ctx), p.span)
             case S.If(branches, otherwise):
-                bs = tuple((self.condition(c, scope, th, ctx), self.program(q, scope, th, procs, ctx))
-                           for c, q in branches)
+                bs = tuple(
+                    (self.condition(c, scope, th, ctx), self.program(q, scope, th, procs, ctx)) for c, q in branches
+                )
                 oth = self.program(otherwise, scope, th, procs, ctx) if otherwise is not None else None
                 return C.PIf(bs, oth, p.span)
             case S.While(cond, body):
-                return C.PWhile(self.condition(cond, scope, th, ctx), self.program(body, scope, th, procs, ctx),
-                                p.span)
+                return C.PWhile(self.condition(cond, scope, th, ctx), self.program(body, scope, th, procs, ctx), p.span)
         raise AssertionError(f"unknown program {p!r}")  # pragma: no cover
 
     def condition(self, cond: S.Expr, scope: Scope, th: C.TheoryDef, ctx: Ctx) -> C.Expr:
@@ -561,8 +599,7 @@ class Checker:
         self._want_bool(t, cond)
         if not ctx.objective_ok:
             for part in C.objective_parts(c):
-                name = part.fluent.name if isinstance(part, (C.Atom, C.FluentValue)) else \
-                    part.entry.fluent.name  # type: ignore[union-attr]
+                name = part.fluent.name if isinstance(part, (C.Atom, C.FluentValue)) else part.entry.fluent.name  # type: ignore[union-attr]
                 self.err(
                     "E400",
                     f"the agent cannot evaluate the fluent '{name}' directly: this theory is noisy or its "
@@ -573,15 +610,22 @@ class Checker:
                 )
         return c
 
-    def _call(self, p: S.Call, name: str, args: tuple[S.Expr, ...], scope: Scope, th: C.TheoryDef,
-              procs: dict[str, C.ProcDef], ctx: Ctx) -> C.Prog:
+    def _call(
+        self,
+        p: S.Call,
+        name: str,
+        args: tuple[S.Expr, ...],
+        scope: Scope,
+        th: C.TheoryDef,
+        procs: dict[str, C.ProcDef],
+        ctx: Ctx,
+    ) -> C.Prog:
         span = p.name_span or p.span
         expr_ctx = Ctx(ctx.what, fluents=True, subjective=ctx.subjective, objective_ok=ctx.objective_ok)
         if name in procs:
             proc = procs[name]
             if len(args) != len(proc.params):
-                self.err("E205", f"the procedure {name} takes {len(proc.params)} argument(s), got {len(args)}",
-                         p.span)
+                self.err("E205", f"the procedure {name} takes {len(proc.params)} argument(s), got {len(args)}", p.span)
             cs = []
             for i, a in enumerate(args):
                 c = self.condition_term(a, scope, th, expr_ctx)
@@ -596,10 +640,14 @@ class Checker:
                 hint = None
                 if len(args) == len(act.params) and act.nature_params:
                     nat = ", ".join(q.name or q.sort.name for q in act.nature_params)
-                    hint = (f"nature chooses {nat}: write {name}("
-                            f"{', '.join(q.name or q.sort.name for q in agent)})")
-                self.err("E402", f"the action {name} takes {len(agent)} argument(s) from the agent, got {len(args)}",
-                         p.span, hint=hint, notes=(f"declared as  {act.signature()}",))
+                    hint = f"nature chooses {nat}: write {name}({', '.join(q.name or q.sort.name for q in agent)})"
+                self.err(
+                    "E402",
+                    f"the action {name} takes {len(agent)} argument(s) from the agent, got {len(args)}",
+                    p.span,
+                    hint=hint,
+                    notes=(f"declared as  {act.signature()}",),
+                )
             cs = []
             for i, a in enumerate(args):
                 c, t = self.expr(a, scope, th, expr_ctx)
@@ -612,8 +660,9 @@ class Checker:
         if name in th.fluents:
             self.err("E204", f"'{name}' is a fluent, not an action: a test is written ?({name}(...))", span)
         else:
-            self.err("E401", f"unknown {what} '{name}'", span, hint=_did_you_mean(name, cands),
-                     context=(f"in {ctx.what}",))
+            self.err(
+                "E401", f"unknown {what} '{name}'", span, hint=_did_you_mean(name, cands), context=(f"in {ctx.what}",)
+            )
         return C.PNil(p.span)
 
     def condition_term(self, a: S.Expr, scope: Scope, th: C.TheoryDef, ctx: Ctx) -> C.Expr:
@@ -683,8 +732,11 @@ def _declare_sorts(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
                 for v in sort.values:
                     if isinstance(v, str):
                         if v in th.constants:
-                            ck.err("E201", f"the constant '{v}' belongs to two sorts ({th.constants[v].name} and "
-                                   f"{d.name})", d.body.span)
+                            ck.err(
+                                "E201",
+                                f"the constant '{v}' belongs to two sorts ({th.constants[v].name} and {d.name})",
+                                d.body.span,
+                            )
                         th.constants[v] = sort
 
 
@@ -787,8 +839,9 @@ def _define_bodies(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
     # A definition that calls itself (directly or not) would never finish evaluating.
     for name, d in th.defs.items():
         if d.body is not None and _calls(d.body, d, set()):
-            ck.err("E211", f"the definition of {name} calls itself", d.span,
-                   hint="rigid definitions cannot be recursive")
+            ck.err(
+                "E211", f"the definition of {name} calls itself", d.span, hint="rigid definitions cannot be recursive"
+            )
 
 
 def _calls(e: C.Expr, target: C.Definition, seen: set[int]) -> bool:
@@ -813,10 +866,17 @@ def _report_free(ck: Checker, scope: Scope, th: C.TheoryDef, what: str, left: st
     for name, v in scope.free.items():
         hint = f"bind it where it is used:  exists {name} (...)"
         near = suggest(name, set(th.constants) | {"true", "false"})
-        notes = ("free variables are quantified universally around the whole axiom, so its right-hand side "
-                 f"must hold for every value of {name}",)
-        ck.warn("W210", f"'{name}' is free on the right of {what} but not on its left ({left})", v.span,
-                hint=hint if near is None else f"did you mean '{near}'? otherwise {hint}", notes=notes)
+        notes = (
+            "free variables are quantified universally around the whole axiom, so its right-hand side "
+            f"must hold for every value of {name}",
+        )
+        ck.warn(
+            "W210",
+            f"'{name}' is free on the right of {what} but not on its left ({left})",
+            v.span,
+            hint=hint if near is None else f"did you mean '{near}'? otherwise {hint}",
+            notes=notes,
+        )
         out.append(v)
     return tuple(out)
 
@@ -829,9 +889,13 @@ def _axioms(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
                 _ssa(ck, item, th, first)
             case S.PreconditionAxiom(avar, body):
                 if "Poss" in first:
-                    ck.err("E300", "a second precondition axiom", item.span,
-                           notes=(f"the first is at {first['Poss']}",),
-                           hint="one axiom  Poss(a) <-> ...  covers all actions")
+                    ck.err(
+                        "E300",
+                        "a second precondition axiom",
+                        item.span,
+                        notes=(f"the first is at {first['Poss']}",),
+                        hint="one axiom  Poss(a) <-> ...  covers all actions",
+                    )
                     continue
                 first["Poss"] = item.span
                 av = C.VarInfo(avar, C.ACTION, item.span)
@@ -853,8 +917,12 @@ def _axioms(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
                 ck._want_bool(t, body)
                 outer = _report_free(ck, scope, th, "the likelihood axiom", f"l({avar}, {uvar})")
                 if not _mentions(b, uv):
-                    ck.err("E302", f"the likelihood axiom never says what {uvar} is", item.span,
-                           hint=f"give each case an equation  {uvar} = ...")
+                    ck.err(
+                        "E302",
+                        f"the likelihood axiom never says what {uvar} is",
+                        item.span,
+                        hint=f"give each case an equation  {uvar} = ...",
+                    )
                 b, outer = _close(ck, b, outer)
                 th.likelihood = C.ActionAxiom("likelihood", av, b, uv, outer, item.span)
             case S.LikelihoodEquation(action, value):
@@ -876,8 +944,13 @@ def _axioms(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
                 pass
     if th.likelihood is not None and th.likelihood_eqs:
         eq = next(iter(th.likelihood_eqs.values()))
-        ck.err("E300", "both a likelihood axiom l(a, u) <-> ... and equations l(A(x)) = ... are given", eq.span,
-               notes=(f"the axiom is at {th.likelihood.span}",), hint="keep one form")
+        ck.err(
+            "E300",
+            "both a likelihood axiom l(a, u) <-> ... and equations l(A(x)) = ... are given",
+            eq.span,
+            notes=(f"the axiom is at {th.likelihood.span}",),
+            hint="keep one form",
+        )
 
 
 def _close(ck: Checker, body: C.Expr, outer: tuple[C.VarInfo, ...]) -> tuple[C.Expr, tuple[C.VarInfo, ...]]:
@@ -906,8 +979,7 @@ def _ssa(ck: Checker, item: S.SuccessorStateAxiom, th: C.TheoryDef, first: dict[
     if f is None:
         hint = _did_you_mean(target.name, th.fluents)
         if target.name in th.actions:
-            ck.err("E204", f"'{target.name}' is an action; a successor state axiom is about a fluent",
-                   target.name_span)
+            ck.err("E204", f"'{target.name}' is an action; a successor state axiom is about a fluent", target.name_span)
         else:
             ck.err("E200", f"unknown fluent '{target.name}'", target.name_span, hint=hint)
         return
@@ -918,8 +990,12 @@ def _ssa(ck: Checker, item: S.SuccessorStateAxiom, th: C.TheoryDef, first: dict[
         ck.err("E301", f"{f.name} is relational: write  [{item.action_var}] {f.name}(...) <-> ...", head.span)
         return
     if f.name in first:
-        ck.err("E300", f"a second successor state axiom for {f.name}", item.span,
-               notes=(f"the first is at {first[f.name]}",))
+        ck.err(
+            "E300",
+            f"a second successor state axiom for {f.name}",
+            item.span,
+            notes=(f"the first is at {first[f.name]}",),
+        )
         return
     first[f.name] = item.span
     th.ssa_attempts.add(f.name)
@@ -929,8 +1005,7 @@ def _ssa(ck: Checker, item: S.SuccessorStateAxiom, th: C.TheoryDef, first: dict[
     names: list[str] = []
     for a in target.args:
         if not isinstance(a, S.Name) or a.id in th.constants:
-            ck.err("E301", "the arguments on the left of a successor state axiom must be distinct variables",
-                   a.span)
+            ck.err("E301", "the arguments on the left of a successor state axiom must be distinct variables", a.span)
             return
         names.append(a.id)
     if value_name is not None:
@@ -951,20 +1026,33 @@ def _ssa(ck: Checker, item: S.SuccessorStateAxiom, th: C.TheoryDef, first: dict[
     th.ssas[f.name] = C.SSA(f, av, hv, body, outer, item.span)
 
 
-def _likelihood_eq(ck: Checker, item: S.LikelihoodEquation, action: S.App, value: S.Expr, th: C.TheoryDef,
-                   first: dict[str, S.Span | None]) -> None:
+def _likelihood_eq(
+    ck: Checker,
+    item: S.LikelihoodEquation,
+    action: S.App,
+    value: S.Expr,
+    th: C.TheoryDef,
+    first: dict[str, S.Span | None],
+) -> None:
     act = th.actions.get(action.name)
     if act is None:
-        ck.err("E200", f"unknown action '{action.name}'", action.name_span, hint=_did_you_mean(action.name,
-                                                                                          th.actions))
+        ck.err("E200", f"unknown action '{action.name}'", action.name_span, hint=_did_you_mean(action.name, th.actions))
         return
     if act.name in th.likelihood_eqs:
-        ck.err("E300", f"a second likelihood equation for {act.name}", item.span,
-               notes=(f"the first is at {th.likelihood_eqs[act.name].span}",))
+        ck.err(
+            "E300",
+            f"a second likelihood equation for {act.name}",
+            item.span,
+            notes=(f"the first is at {th.likelihood_eqs[act.name].span}",),
+        )
         return
     if len(action.args) != len(act.params):
-        ck.err("E205", f"the action {act.name} takes {len(act.params)} argument(s), got {len(action.args)}",
-               action.span, notes=(f"declared as  {act.signature()}",))
+        ck.err(
+            "E205",
+            f"the action {act.name} takes {len(act.params)} argument(s), got {len(action.args)}",
+            action.span,
+            notes=(f"declared as  {act.signature()}",),
+        )
         return
     names = []
     for a in action.args:
@@ -985,12 +1073,21 @@ def _likelihood_eq(ck: Checker, item: S.LikelihoodEquation, action: S.App, value
 def _initial(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
     inits = [i for i in tree.items if isinstance(i, S.Initially)]
     if not inits:
-        ck.err("E305", "the theory says nothing about the initial state", SOURCES.end(tree.path),
-               hint="add  initially <formula>;  (for a known state) or  initially uniform { ... };")
+        ck.err(
+            "E305",
+            "the theory says nothing about the initial state",
+            SOURCES.end(tree.path),
+            hint="add  initially <formula>;  (for a known state) or  initially uniform { ... };",
+        )
         return
     for extra in inits[1:]:
-        ck.err("E300", "a second 'initially'", extra.span, notes=(f"the first is at {inits[0].span}",),
-               hint="list alternatives in one  initially uniform { ... }  or  initially { w: ..., ... }")
+        ck.err(
+            "E300",
+            "a second 'initially'",
+            extra.span,
+            notes=(f"the first is at {inits[0].span}",),
+            hint="list alternatives in one  initially uniform { ... }  or  initially { w: ..., ... }",
+        )
     init = inits[0]
     alts = []
     for alt in init.alternatives:
@@ -1024,8 +1121,9 @@ def _conjuncts(e: S.Expr) -> Iterator[S.Expr]:
         yield e
 
 
-def _closed_world_parts(path: str, formula: S.Expr, scope: Scope, th: C.TheoryDef
-                        ) -> tuple[tuple[C.Atom, ...], tuple[tuple[C.FluentSig, tuple[C.VarInfo, ...], C.Expr], ...]]:
+def _closed_world_parts(
+    path: str, formula: S.Expr, scope: Scope, th: C.TheoryDef
+) -> tuple[tuple[C.Atom, ...], tuple[tuple[C.FluentSig, tuple[C.VarInfo, ...], C.Expr], ...]]:
     """The conjuncts of an initial formula that say which atoms are true: ground atoms, and
     definitions  forall x (F(x) <-> psi).  (Errors in them were reported on the whole formula.)"""
     quiet = Checker(path)
@@ -1039,8 +1137,12 @@ def _closed_world_parts(path: str, formula: S.Expr, scope: Scope, th: C.TheoryDe
                     continue
                 f = th.fluents[head.name]
                 names = [a.id if isinstance(a, S.Name) else None for a in head.args]
-                if f.functional or len(names) != f.arity or sorted(filter(None, names)) != sorted(
-                        v.name for v in c.vars) or None in names:
+                if (
+                    f.functional
+                    or len(names) != f.arity
+                    or sorted(filter(None, names)) != sorted(v.name for v in c.vars)
+                    or None in names
+                ):
                     continue
                 vs = tuple(C.VarInfo(n, s) for n, s in zip(names, f.params))  # type: ignore[arg-type]
                 body, _ = quiet.expr(psi, scope.child({v.name: v for v in vs}), th, ctx)
@@ -1070,8 +1172,12 @@ def _lint_theory(ck: Checker, th: C.TheoryDef) -> None:
             ck.warn("W213", f"the fluent {f.name} has no successor state axiom: no action changes it", f.span)
     if th.has_nature and th.likelihood is None and not th.likelihood_eqs:
         act = next(a for a in th.actions.values() if a.nature_params)
-        ck.err("E302", f"the action {act.name} has nature's parameters but the theory gives no likelihoods",
-               act.span, hint="add  l(a, u) <-> ...  or  l(A(x, y)) = ...")
+        ck.err(
+            "E302",
+            f"the action {act.name} has nature's parameters but the theory gives no likelihoods",
+            act.span,
+            hint="add  l(a, u) <-> ...  or  l(A(x, y)) = ...",
+        )
 
 
 def oi_is_identity(th: C.TheoryDef) -> bool:
@@ -1080,8 +1186,12 @@ def oi_is_identity(th: C.TheoryDef) -> bool:
     if ax is None:
         return True
     body = ax.body
-    return (isinstance(body, C.Cmp) and body.op == "=" and not ax.outer
-            and {getattr(body.left, "var", None), getattr(body.right, "var", None)} == {ax.action_var, ax.value_var})
+    return (
+        isinstance(body, C.Cmp)
+        and body.op == "="
+        and not ax.outer
+        and {getattr(body.left, "var", None), getattr(body.right, "var", None)} == {ax.action_var, ax.value_var}
+    )
 
 
 def theory_is_deterministic(th: C.TheoryDef) -> bool:
@@ -1096,8 +1206,9 @@ def theory_is_deterministic(th: C.TheoryDef) -> bool:
 # ---------------------------------------------------------------- programs
 
 
-def check_program(tree: S.ProgramFile, th: C.TheoryDef, mapping: C.MappingDef | None = None
-                  ) -> tuple[C.ProgramDef | None, list[Diagnostic]]:
+def check_program(
+    tree: S.ProgramFile, th: C.TheoryDef, mapping: C.MappingDef | None = None
+) -> tuple[C.ProgramDef | None, list[Diagnostic]]:
     """Check a .golog file against its theory (for a high-level program: the mapping's high theory)."""
     ck = Checker(tree.path)
     deterministic = theory_is_deterministic(th)
@@ -1108,11 +1219,16 @@ def check_program(tree: S.ProgramFile, th: C.TheoryDef, mapping: C.MappingDef | 
         if proc is None or proc.body is not None:
             continue
         scope = Scope({v.name: v for v in proc.params})
-        proc.body = ck.program(pd.body, scope, th, procs, Ctx(f"the procedure {pd.name}", subjective=True,
-                                                               objective_ok=deterministic))
+        proc.body = ck.program(
+            pd.body, scope, th, procs, Ctx(f"the procedure {pd.name}", subjective=True, objective_ok=deterministic)
+        )
     if tree.main is None:
-        ck.err("E403", "the file has no main program", SOURCES.end(tree.path),
-               hint="write the program after the procedures, e.g.  sonar(); approach(2)")
+        ck.err(
+            "E403",
+            "the file has no main program",
+            SOURCES.end(tree.path),
+            hint="write the program after the procedures, e.g.  sonar(); approach(2)",
+        )
         main: C.Prog = C.PNil()
     else:
         main = ck.program(tree.main, Scope(), th, procs, ctx)
@@ -1142,14 +1258,19 @@ def _declare_procs(ck: Checker, decls: tuple[S.ProcDecl, ...], th: C.TheoryDef) 
 # ---------------------------------------------------------------- mappings
 
 
-def check_mapping(tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
-                  ) -> tuple[C.MappingDef | None, list[Diagnostic]]:
+def check_mapping(
+    tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
+) -> tuple[C.MappingDef | None, list[Diagnostic]]:
     """Check a .map file: every high-level fluent and action mapped, with matching parameters."""
     ck = Checker(tree.path)
     if not theory_is_deterministic(high):
         where = next((d.span for d in tree.directives if d.kind == "high"), _end_span(tree))
-        ck.err("E504", f"the high-level theory {high.path} must be deterministic: no nature's parameters, oi the "
-               "identity, one initial world", where)
+        ck.err(
+            "E504",
+            f"the high-level theory {high.path} must be deterministic: no nature's parameters, oi the "
+            "identity, one initial world",
+            where,
+        )
     fluents: dict[str, C.FluentMapEntry] = {}
     actions: dict[str, C.ActionMapEntry] = {}
     attempted: set[str] = set()  # mapped, but wrongly (reported already)
@@ -1158,17 +1279,23 @@ def check_mapping(tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
         hf = high.fluents.get(fm.name)
         if hf is None:
             what = "an action" if fm.name in high.actions else "not a fluent of the high-level theory"
-            ck.err("E503", f"'{fm.name}' is {what}", fm.span,
-                   hint=_did_you_mean(fm.name, high.fluents))
+            ck.err("E503", f"'{fm.name}' is {what}", fm.span, hint=_did_you_mean(fm.name, high.fluents))
             continue
         if fm.name in fluents:
-            ck.err("E201", f"the fluent {fm.name} is mapped twice", fm.span,
-                   notes=(f"first mapped at {fluents[fm.name].span}",))
+            ck.err(
+                "E201",
+                f"the fluent {fm.name} is mapped twice",
+                fm.span,
+                notes=(f"first mapped at {fluents[fm.name].span}",),
+            )
             continue
         want = hf.arity + (1 if hf.functional else 0)
         if len(fm.params) != want:
-            ck.err("E502", f"the high-level fluent {fm.name} has {want} parameter(s), the mapping gives "
-                   f"{len(fm.params)}", fm.span)
+            ck.err(
+                "E502",
+                f"the high-level fluent {fm.name} has {want} parameter(s), the mapping gives {len(fm.params)}",
+                fm.span,
+            )
             attempted.add(fm.name)
             continue
         sorts = list(hf.params) + ([hf.result] if hf.result is not None else [])
@@ -1187,27 +1314,49 @@ def check_mapping(tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
             ck.err("E503", f"'{am.name}' is {what}", am.span, hint=_did_you_mean(am.name, high.actions))
             continue
         if am.name in actions:
-            ck.err("E201", f"the action {am.name} is mapped twice", am.span,
-                   notes=(f"first mapped at {actions[am.name].span}",))
+            ck.err(
+                "E201",
+                f"the action {am.name} is mapped twice",
+                am.span,
+                notes=(f"first mapped at {actions[am.name].span}",),
+            )
             continue
         if len(am.params) != len(ha.params):
-            ck.err("E502", f"the high-level action {am.name} has {len(ha.params)} parameter(s), the mapping gives "
-                   f"{len(am.params)}", am.span, notes=(f"declared as  {ha.signature()}",))
+            ck.err(
+                "E502",
+                f"the high-level action {am.name} has {len(ha.params)} parameter(s), the mapping gives "
+                f"{len(am.params)}",
+                am.span,
+                notes=(f"declared as  {ha.signature()}",),
+            )
             attempted.add(am.name)
             continue
         params = tuple(C.VarInfo(p.name, hp.sort, p.span) for p, hp in zip(am.params, ha.params))
         scope = Scope({p.name: p for p in params})
-        prog = ck.program(am.program, scope, _merged(high, low), {}, Ctx(f"the mapping of {am.name}", subjective=True,
-                                                          objective_ok=low_det))
+        prog = ck.program(
+            am.program,
+            scope,
+            _merged(high, low),
+            {},
+            Ctx(f"the mapping of {am.name}", subjective=True, objective_ok=low_det),
+        )
         actions[am.name] = C.ActionMapEntry(ha, params, prog, am.span)
     for name, hf in high.fluents.items():
         if name not in fluents and name not in attempted:
-            ck.err("E500", f"the high-level fluent {name} is not mapped", SOURCES.end(tree.path),
-                   hint=f"add  fluent {name}({', '.join('x' + str(i + 1) for i in range(hf.arity))}) |-> <formula>;")
+            ck.err(
+                "E500",
+                f"the high-level fluent {name} is not mapped",
+                SOURCES.end(tree.path),
+                hint=f"add  fluent {name}({', '.join('x' + str(i + 1) for i in range(hf.arity))}) |-> <formula>;",
+            )
     for name in high.actions:
         if name not in actions and name not in attempted:
-            ck.err("E501", f"the high-level action {name} is not mapped", SOURCES.end(tree.path),
-                   hint=f"add  action {name}(...) |-> <program>")
+            ck.err(
+                "E501",
+                f"the high-level action {name} is not mapped",
+                SOURCES.end(tree.path),
+                hint=f"add  action {name}(...) |-> <program>",
+            )
     ck.settle_sorts(low)
     if ck.failed:
         return None, ck.diags
@@ -1232,8 +1381,9 @@ def _merged(high: C.TheoryDef, low: C.TheoryDef) -> C.TheoryDef:
 # ---------------------------------------------------------------- traces
 
 
-def check_trace(tree: S.TraceFile, th: C.TheoryDef) -> tuple[list[tuple[C.ActionSig, tuple[C.Value, ...]]],
-                                                               list[Diagnostic]]:
+def check_trace(
+    tree: S.TraceFile, th: C.TheoryDef
+) -> tuple[list[tuple[C.ActionSig, tuple[C.Value, ...]]], list[Diagnostic]]:
     """Resolve a trace's actions against a theory: names, arities (nature's arguments included) and sorts."""
     ck = Checker(tree.path)
     out: list[tuple[C.ActionSig, tuple[C.Value, ...]]] = []
@@ -1246,14 +1396,23 @@ def check_trace(tree: S.TraceFile, th: C.TheoryDef) -> tuple[list[tuple[C.Action
             hint = None
             if len(a.args) == len(act.agent_params) and act.nature_params:
                 hint = "a trace gives nature's arguments too: " + act.signature()
-            ck.err("E601", f"step {i}: {a.name} takes {len(act.params)} argument(s), got {len(a.args)}", a.span,
-                   hint=hint, notes=(f"declared as  {act.signature()}",))
+            ck.err(
+                "E601",
+                f"step {i}: {a.name} takes {len(act.params)} argument(s), got {len(a.args)}",
+                a.span,
+                hint=hint,
+                notes=(f"declared as  {act.signature()}",),
+            )
             continue
         ok = True
         for j, (v, p) in enumerate(zip(a.args, act.params)):
             if v not in p.sort:
-                ck.err("E602", f"step {i}: {C.format_value(v)} is not a value of {p.sort.describe()} "
-                       f"(argument {j + 1} of {a.name})", a.span)
+                ck.err(
+                    "E602",
+                    f"step {i}: {C.format_value(v)} is not a value of {p.sort.describe()} "
+                    f"(argument {j + 1} of {a.name})",
+                    a.span,
+                )
                 ok = False
         if ok:
             out.append((act, tuple(a.args)))

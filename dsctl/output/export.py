@@ -20,12 +20,12 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Union
 
-from .numbers import one_of
+from ..numbers import one_of
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .semantics.chain import Chain
-    from .semantics.markov import MDP
-    from .semantics.program import Config
+    from ..analysis.chain import Chain
+    from ..analysis.markov import MDP
+    from ..semantics.machine import Config
 
 Num = Union[Fraction, float, int]
 
@@ -114,8 +114,15 @@ def _from_chain(chain: Chain) -> _Model:
     choices: list[list[_Choice]] = []
     for s, ts in enumerate(chain.trans):
         if not ts:
-            what = ("terminated" if s == chain.term else "stuck" if s == chain.stuck
-                    else "unexplored" if s in chain.frontier else "absorbing")
+            what = (
+                "terminated"
+                if s == chain.term
+                else "stuck"
+                if s == chain.stuck
+                else "unexplored"
+                if s in chain.frontier
+                else "absorbing"
+            )
             choices.append([_Choice([(s, one)], 0, what)])
             continue
         out = []
@@ -129,8 +136,9 @@ def _from_chain(chain: Chain) -> _Model:
                 note = "stuck" if tr.option.action is None else f"{tr.option.describe()} (not possible)"
             else:
                 note = tr.option.describe()
-            out.append(_Choice(_merge([(t, p) for t, p, _ in tr.outcomes], f"state {s}: {note}"), 1 if acts else 0,
-                               note))
+            out.append(
+                _Choice(_merge([(t, p) for t, p, _ in tr.outcomes], f"state {s}: {note}"), 1 if acts else 0, note)
+            )
         choices.append(out)
     labels = {"terminated": {chain.term}, "stuck": {chain.stuck}, "unexplored": set(chain.frontier)}
     return _Model(choices, labels, 0, _chain_title(chain))
@@ -140,7 +148,7 @@ def _from_quotient(chain: Chain) -> _Model:
     """A program with choices as the decision process the agent faces: one state per (program
     position, belief), the true world averaged out by its weight in the belief, so that Storm's
     strategies, like the agent's, choose by what the agent believes and not by the true world."""
-    from .semantics.chain import quotient
+    from ..analysis.chain import quotient
 
     q, _, frontier = quotient(chain)
     m = _from_mdp(q, {"terminated": {chain.term}, "stuck": {chain.stuck}, "unexplored": frontier}, 0)
@@ -178,10 +186,15 @@ def _from_mdp(mdp: MDP, labels: dict[str, set[int]] | None, init: int) -> _Model
         if not chs:
             choices.append([_Choice([(s, 1)], 0, "absorbing")])
             continue
-        choices.append([_Choice(_merge(list(succ), f"state {s}, choice {k}"), r, f"choice {k}")
-                        for k, (succ, r) in enumerate(chs)])
-    return _Model(choices, {k: set(v) for k, v in (labels or {}).items()}, init,
-                  [f"a {'Markov chain' if mdp.deterministic else 'Markov decision process'} of {mdp.n} states"])
+        choices.append(
+            [_Choice(_merge(list(succ), f"state {s}, choice {k}"), r, f"choice {k}") for k, (succ, r) in enumerate(chs)]
+        )
+    return _Model(
+        choices,
+        {k: set(v) for k, v in (labels or {}).items()},
+        init,
+        [f"a {'Markov chain' if mdp.deterministic else 'Markov decision process'} of {mdp.n} states"],
+    )
 
 
 # ---------------------------------------------------------------- PRISM
@@ -277,8 +290,18 @@ def _drn(m: _Model) -> str:
     unused = [k for k, v in m.labels.items() if not v]
     if unused:
         out.append(f"// labels without states, so not in the model: {', '.join(sorted(unused))}")
-    out += [f"@type: {'DTMC' if det else 'MDP'}", "@parameters", "", "@reward_models", REWARD,
-            "@nr_states", str(m.n), "@nr_choices", str(m.n_choices), "@model"]
+    out += [
+        f"@type: {'DTMC' if det else 'MDP'}",
+        "@parameters",
+        "",
+        "@reward_models",
+        REWARD,
+        "@nr_states",
+        str(m.n),
+        "@nr_choices",
+        str(m.n_choices),
+        "@model",
+    ]
     for s, chs in enumerate(m.choices):
         labs = by_state.get(s)
         # a state reward of 0 declares the reward model even where no choice has a reward
@@ -369,12 +392,14 @@ def to_dot(chain: Chain) -> str:
     eng = chain.engine
     name = Path(eng.program.path).name if getattr(eng.program, "path", None) else "program"
     out = [f"// {line}" for line in title]
-    out += [f"digraph {_q(name)} {{",
-            '  node [shape=box, style=rounded, fontname="Helvetica", fontsize=10];',
-            '  edge [fontname="Helvetica", fontsize=9];',
-            '  s0 [label="start", shape=circle, style=filled, fillcolor=lightgrey];',
-            f'  s{chain.term} [label="terminated", shape=doublecircle, style=filled, fillcolor=palegreen];',
-            f'  s{chain.stuck} [label="stuck", shape=octagon, style=filled, fillcolor=lightpink];']
+    out += [
+        f"digraph {_q(name)} {{",
+        '  node [shape=box, style=rounded, fontname="Helvetica", fontsize=10];',
+        '  edge [fontname="Helvetica", fontsize=9];',
+        '  s0 [label="start", shape=circle, style=filled, fillcolor=lightgrey];',
+        f'  s{chain.term} [label="terminated", shape=doublecircle, style=filled, fillcolor=palegreen];',
+        f'  s{chain.stuck} [label="stuck", shape=octagon, style=filled, fillcolor=lightpink];',
+    ]
     for s in range(3, len(chain.states)):
         st = chain.states[s]
         if st is None:  # pragma: no cover - only 0, 1 and 2 have no state

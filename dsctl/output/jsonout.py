@@ -9,10 +9,10 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable, Sequence
 
-from . import core as C
-from .errors import Diagnostic
-from .numbers import to_json
-from .semantics.belief import Belief
+from .. import core as C
+from ..diagnostics import Diagnostic
+from ..numbers import to_json
+from ..semantics.belief import Belief
 
 SCHEMA_VERSION = 1
 
@@ -45,7 +45,7 @@ def diagnostics_json(diags: Sequence[Diagnostic], files: Iterable[str]) -> dict[
 
 
 def run_json(r: object) -> dict[str, object]:
-    from .semantics.sampling import Run
+    from ..analysis.sampling import Run
 
     assert isinstance(r, Run)
     steps = []
@@ -83,14 +83,19 @@ def single_run_json(r: object, seed: int | None) -> dict[str, object]:
     return {
         "schema": SCHEMA_VERSION,
         "runs": [rj],
-        "summary": {"runs": 1, "seed": seed, "terminated": int(rj["status"] == "terminated"),
-                    "stuck": int(rj["status"] == "stuck"), "limit": int(rj["status"] == "limit"),
-                    "diverged": int(rj["status"] == "diverged")},
+        "summary": {
+            "runs": 1,
+            "seed": seed,
+            "terminated": int(rj["status"] == "terminated"),
+            "stuck": int(rj["status"] == "stuck"),
+            "limit": int(rj["status"] == "limit"),
+            "diverged": int(rj["status"] == "diverged"),
+        },
     }
 
 
 def samples_json(s: object, top: int) -> dict[str, object]:
-    from .semantics.sampling import SampleSummary
+    from ..analysis.sampling import SampleSummary
 
     assert isinstance(s, SampleSummary)
     n = s.runs
@@ -108,14 +113,15 @@ def samples_json(s: object, top: int) -> dict[str, object]:
         "representation": s.representation,
     }
     if s.hl_traces:
-        summary["hl_traces"] = [{"trace": list(t), "runs": c, "frequency": c / n}
-                                for t, c in s.hl_traces.most_common(top)]
+        summary["hl_traces"] = [
+            {"trace": list(t), "runs": c, "frequency": c / n} for t, c in s.hl_traces.most_common(top)
+        ]
     runs = [{"trace": list(s.trace_ids[i]), "status": st, "probability": to_json(p)} for i, st, p in s.outcomes]
     return {"schema": SCHEMA_VERSION, "runs": runs, "summary": summary}
 
 
 def _val(v: object) -> object:
-    from .semantics.chain import Interval
+    from ..analysis.chain import Interval
 
     if isinstance(v, Interval):
         return {"min": to_json(v.min), "max": to_json(v.max)}
@@ -123,7 +129,7 @@ def _val(v: object) -> object:
 
 
 def analysis_json(an: object) -> dict[str, object]:
-    from .semantics.chain import Analysis
+    from ..analysis.chain import Analysis
 
     assert isinstance(an, Analysis)
     out: dict[str, object] = {
@@ -137,26 +143,32 @@ def analysis_json(an: object) -> dict[str, object]:
         "expected_actions": _val(an.expected_actions),
         "length_distribution": {str(k): to_json(v) for k, v in sorted(an.length_distribution.items())},
         "length_tail": to_json(an.length_tail),
-        "traces": [{"trace": [str(a) for a in t.trace], "probability": to_json(t.probability), "status": t.status}
-                   for t in an.traces],
+        "traces": [
+            {"trace": [str(a) for a in t.trace], "probability": to_json(t.probability), "status": t.status}
+            for t in an.traces
+        ],
         "bounded": an.bound_hit is not None,
         "bound": an.bound_hit,
         "unexplored_probability": _val(an.unexplored),
     }
     if an.bound_hit:
         # cut off: the values above are lower bounds; the unexplored runs may add up to this much
-        from .semantics.chain import bounds
+        from ..analysis.chain import bounds
 
         out["termination_probability_at_most"] = to_json(bounds(an.termination, an.unexplored)[1])
         out["stuck_probability_at_most"] = to_json(bounds(an.stuck, an.unexplored)[1])
     if an.hl_traces or an.hl_stats:
-        out["hl_traces"] = [{"trace": [str(a) for a in tr], "probability": to_json(p), "status": how}
-                            for tr, p, how in an.hl_traces]
+        out["hl_traces"] = [
+            {"trace": [str(a) for a in tr], "probability": to_json(p), "status": how} for tr, p, how in an.hl_traces
+        ]
         out["hl_actions"] = [
-            {"hl_action": _compact(h.action), "executions": to_json(h.executions),
-             "expected_actions": to_json(h.expected_actions),
-             "length_distribution": {str(k): to_json(v) for k, v in sorted(h.distribution.items())},
-             "length_tail": to_json(h.tail)}
+            {
+                "hl_action": _compact(h.action),
+                "executions": to_json(h.executions),
+                "expected_actions": to_json(h.expected_actions),
+                "length_distribution": {str(k): to_json(v) for k, v in sorted(h.distribution.items())},
+                "length_tail": to_json(h.tail),
+            }
             for h in an.hl_stats
         ]
     if an.notes:
@@ -175,7 +187,7 @@ def ground(a: C.GroundAction) -> str:
 
 
 def explanation_json(ex: object) -> dict[str, object]:
-    from .explain import Explanation
+    from ..analysis.explain import Explanation
 
     assert isinstance(ex, Explanation)
 
@@ -206,11 +218,14 @@ def explanation_json(ex: object) -> dict[str, object]:
         "next": ex.next_steps,
         "why": ex.why,
         "hl_trace": [str(a) for a in ex.hl_trace],
-        "segments": [{"hl_action": str(s.hl_action), "start": s.start, "end": s.end, "complete": s.complete}
-                     for s in ex.segments],
+        "segments": [
+            {"hl_action": str(s.hl_action), "start": s.start, "end": s.end, "complete": s.complete} for s in ex.segments
+        ],
         "segmentations": ex.segmentations,
-        "alternatives": [[{"hl_action": str(s.hl_action), "start": s.start, "end": s.end, "complete": s.complete}
-                          for s in alt] for alt in ex.alternatives],
+        "alternatives": [
+            [{"hl_action": str(s.hl_action), "start": s.start, "end": s.end, "complete": s.complete} for s in alt]
+            for alt in ex.alternatives
+        ],
         "failure": fail(ex.failure),
         "unexplained": fail(ex.unexplained),
         "hl_states": [w.atom_list() for w in ex.hl_states],
@@ -219,7 +234,7 @@ def explanation_json(ex: object) -> dict[str, object]:
 
 
 def verification_json(v: object) -> dict[str, object]:
-    from .verify import Verification
+    from ..analysis.verify import Verification
 
     assert isinstance(v, Verification)
     return {
@@ -234,9 +249,15 @@ def verification_json(v: object) -> dict[str, object]:
         "hl_actions": v.hl_actions,
         "ll_states": v.ll_states,
         "violations": [
-            {"kind": x.kind, "hl_trace": [str(a) for a in x.hl_trace], "ll_trace": [str(a) for a in x.ll_trace],
-             "message": x.message, "details": x.details,
-             "hl_action": str(x.hl_action) if x.hl_action is not None else None, "occurrences": x.occurrences}
+            {
+                "kind": x.kind,
+                "hl_trace": [str(a) for a in x.hl_trace],
+                "ll_trace": [str(a) for a in x.ll_trace],
+                "message": x.message,
+                "details": x.details,
+                "hl_action": str(x.hl_action) if x.hl_action is not None else None,
+                "occurrences": x.occurrences,
+            }
             for x in v.violations
         ],
         "violations_not_listed": v.truncated,
