@@ -25,8 +25,9 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import families  # noqa: E402
 
-from dsctl.analysis.chain import analyse, explore  # noqa: E402
+from dsctl.analysis.chain import explore  # noqa: E402
 from dsctl.analysis.sampling import sample_many, sample_run  # noqa: E402
+from dsctl.analysis.statistics import analyse  # noqa: E402
 from dsctl.lang.loader import Loader  # noqa: E402
 from dsctl.output.export import to_drn  # noqa: E402
 from dsctl.semantics.engine import Engine  # noqa: E402

@@ -26,16 +26,18 @@ import random
 from pathlib import Path
 
 from . import core
-from .analysis.chain import Analysis, Chain, analyse, explore
+from .analysis.chain import Chain, explore
 from .analysis.explain import Explanation, any_refinement, explain_trace
 from .analysis.sampling import Run, SampleSummary, sample_many, sample_run
+from .analysis.statistics import Analysis, analyse
 from .analysis.verify import Verification, verify_mapping
 from .core import GroundAction, MappingDef, ProgramDef, TheoryDef
 from .diagnostics import Diagnostic, DsctlError, InputError, ModelError, format_diagnostic
 from .lang.loader import Loader, check_paths, load_trace
 from .semantics.belief import Belief, View
 from .semantics.engine import Engine
-from .semantics.model import Model, World
+from .semantics.model import Model
+from .semantics.world import World
 
 __all__ = [
     "Analysis",

@@ -6,7 +6,6 @@ usage errors and unreadable files. ``--debug`` shows Python tracebacks; otherwis
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NoReturn
@@ -281,6 +280,7 @@ def run(
     import random
 
     from .output import jsonout, render
+    from .output.progress import exploring, sampling_progress
     from .semantics.engine import Engine
 
     if enum and (samples is not None or world is not None or seed is not None):
@@ -289,10 +289,11 @@ def run(
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
     out = state.out()
     if enum:
-        from .analysis.chain import analyse, explore
+        from .analysis.chain import explore
+        from .analysis.statistics import analyse
 
         bound = max_states or (200_000 if engine.rep.support_only else 20_000)
-        with _exploring(state, as_json) as tick:
+        with exploring(state.err, as_json) as tick:
             chain = explore(engine, max_states=bound, max_actions=max_actions, progress=tick)
         an = analyse(chain, top=top)
         if as_json:
@@ -314,7 +315,7 @@ def run(
         return
     from .analysis.sampling import sample_many
 
-    progress = _progress(state, samples, as_json)
+    progress = sampling_progress(state.err, samples, as_json)
     with progress as bar:
         task = bar.add_task("sampling", total=samples) if bar is not None else None
         summary = sample_many(
@@ -336,51 +337,6 @@ def _intents(engine: Any) -> dict[str, list[str]]:
     from .analysis.explain import refinement_intents
 
     return refinement_intents(engine)
-
-
-class _Exploring:
-    """A spinner with the number of states, for explorations that take a while (terminals only)."""
-
-    def __init__(self, state: State, quiet: bool):
-        self.live = None
-        if not quiet and sys.stderr.isatty():
-            from rich.progress import Progress, SpinnerColumn, TextColumn
-
-            self.live = Progress(
-                SpinnerColumn(), TextColumn("exploring: {task.completed} states"), console=state.err(), transient=True
-            )
-
-    def __enter__(self) -> Callable[[int], None] | None:
-        if self.live is None:
-            return None
-        self.live.__enter__()
-        task = self.live.add_task("explore", total=None)
-        live = self.live
-        return lambda n: live.update(task, completed=n)
-
-    def __exit__(self, *a: object) -> None:
-        if self.live is not None:
-            self.live.__exit__(None, None, None)
-
-
-def _exploring(state: State, quiet: bool) -> _Exploring:
-    return _Exploring(state, quiet)
-
-
-class _NoProgress:
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(self, *a: object) -> None:
-        return None
-
-
-def _progress(state: State, total: int, quiet: bool) -> Any:
-    if quiet or total < 2000 or not sys.stderr.isatty():
-        return _NoProgress()
-    from rich.progress import Progress
-
-    return Progress(console=state.err(), transient=True)
 
 
 # ---------------------------------------------------------------- explain

@@ -15,7 +15,8 @@ from ..numbers import one_of, prob, short, zero_of
 from ..semantics.belief import Belief, View
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config, Decision, Event, Option
-from ..semantics.model import Model, World
+from ..semantics.model import Model
+from ..semantics.world import World
 
 Num = Union[Fraction, float]
 MAX_SEGMENTATIONS = 10

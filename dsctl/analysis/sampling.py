@@ -14,7 +14,7 @@ from ..diagnostics import ModelError
 from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Event, Option
-from ..semantics.model import World
+from ..semantics.world import World
 
 Number = Union[Fraction, float]
 STRATEGIES = ("random", "first", "last")

@@ -23,7 +23,8 @@ from ..diagnostics import Diagnostic, ModelError
 from ..numbers import one_of, prob, short, zero_of
 from ..semantics.belief import Belief
 from ..semantics.engine import Engine
-from ..semantics.model import Model, World, model_error_with
+from ..semantics.model import Model, model_error_with
+from ..semantics.world import World
 from .chain import BLOCKED, Chain, explore, quotient
 from .markov import almost_surely, can_reach
 

@@ -121,7 +121,7 @@ def samples_json(s: object, top: int) -> dict[str, object]:
 
 
 def _val(v: object) -> object:
-    from ..analysis.chain import Interval
+    from ..analysis.statistics import Interval
 
     if isinstance(v, Interval):
         return {"min": to_json(v.min), "max": to_json(v.max)}
@@ -129,7 +129,7 @@ def _val(v: object) -> object:
 
 
 def analysis_json(an: object) -> dict[str, object]:
-    from ..analysis.chain import Analysis
+    from ..analysis.statistics import Analysis
 
     assert isinstance(an, Analysis)
     out: dict[str, object] = {
@@ -153,7 +153,7 @@ def analysis_json(an: object) -> dict[str, object]:
     }
     if an.bound_hit:
         # cut off: the values above are lower bounds; the unexplored runs may add up to this much
-        from ..analysis.chain import bounds
+        from ..analysis.statistics import bounds
 
         out["termination_probability_at_most"] = to_json(bounds(an.termination, an.unexplored)[1])
         out["stuck_probability_at_most"] = to_json(bounds(an.stuck, an.unexplored)[1])

@@ -14,7 +14,7 @@ from .. import core as C
 from ..diagnostics import Diagnostic, format_diagnostic
 from ..numbers import prob, short
 from ..semantics.belief import Belief
-from ..semantics.model import World, atom_str
+from ..semantics.world import World, atom_str
 
 SEVERITY_STYLE = {"error": "bold red", "warning": "yellow", "note": "cyan"}
 
@@ -412,7 +412,7 @@ def _frequent(console: Console, title: str, column: str, counts: object, n: int,
 
 
 def _value(v: object) -> str:
-    from ..analysis.chain import Interval
+    from ..analysis.statistics import Interval
 
     if isinstance(v, Interval):
         if v.min == v.max:
@@ -424,7 +424,7 @@ def _value(v: object) -> str:
 
 
 def analysis(console: Console, an: object, program: str) -> None:
-    from ..analysis.chain import Analysis, Interval, bounds
+    from ..analysis.statistics import Analysis, Interval, bounds
 
     assert isinstance(an, Analysis)
     rep = (

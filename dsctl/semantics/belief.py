@@ -12,7 +12,8 @@ from .. import core as C
 from ..diagnostics import ModelError, error
 from ..numbers import one_of, zero_of
 from .evaluate import Env
-from .model import Model, World
+from .model import Model
+from .world import World
 
 Number = Union[Fraction, float]
 

@@ -15,7 +15,8 @@ from .. import core as C
 from ..diagnostics import ModelError, error
 from .belief import Belief, View
 from .machine import Blocked, Config, Event, Machine, Option
-from .model import Model, World, model_error_with
+from .model import Model, model_error_with
+from .world import World
 
 
 @dataclass(frozen=True)

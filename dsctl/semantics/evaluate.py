@@ -12,13 +12,10 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Generator, Iterator
 from fractions import Fraction
-from typing import TYPE_CHECKING
 
 from .. import core as C
 from ..diagnostics import ModelError, error
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .model import World
+from .world import World
 
 Env = dict[C.VarInfo, C.Value]
 GroundFn = Callable[[C.ActionSig, tuple[C.Value, ...]], C.GroundAction]

@@ -19,14 +19,14 @@ from hypothesis import strategies as st
 
 stormpy = pytest.importorskip("stormpy", exc_type=ImportError)  # also a broken install (missing libraries)
 
-from dsctl.analysis.chain import Interval, analyse, explore  # noqa: E402
+from dsctl.analysis.chain import explore  # noqa: E402
 from dsctl.analysis.markov import INF, MDP, expected_reward, reach  # noqa: E402
+from dsctl.analysis.statistics import Interval, analyse  # noqa: E402
 from dsctl.lang.loader import Loader  # noqa: E402
 from dsctl.output.export import mdp_to_drn, mdp_to_prism, to_drn, to_prism  # noqa: E402
 from dsctl.semantics.engine import Engine  # noqa: E402
+from tests.conftest import ROBOT  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
-ROBOT = ROOT / "domains" / "robot"
 SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 END = '("terminated" | "stuck")'
@@ -235,7 +235,7 @@ def to_float(mdp: MDP) -> MDP:
     return MDP([[([(t, float(p)) for t, p in succ], r) for succ, r in chs] for chs in mdp.choices])
 
 
-# regressions: counterexamples to the first markov.py's Pmin and Pmax (explained in tests/test_markov.py)
+# regressions: counterexamples to the first markov.py's Pmin and Pmax (explained in tests/analysis/test_markov.py)
 HALF = Fraction(1, 2)
 PMIN_COUNTEREXAMPLE = (
     MDP(

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 from dsctl.lang.loader import check_paths
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 FILES = sorted(p for p in (ROOT / "domains").rglob("*") if p.suffix in (".bat", ".golog", ".map", ".trace"))
 TOP = [p for p in FILES if p.suffix != ".trace"]
 
@@ -51,20 +51,21 @@ def test_trace_files_parse(path: Path) -> None:
 
 
 def _lark_trace(text: str):  # type: ignore[no-untyped-def]
-    from dsctl.lang.parse import _Builder, _parser, _wrap
+    from dsctl.lang.parse.builder import Builder, wrap_file
+    from dsctl.lang.parse.grammar import lark_parser
 
-    return _wrap("trace", "t", _Builder("t").transform(_parser("trace").parse(text)))
+    return wrap_file("trace", "t", Builder("t").transform(lark_parser("trace").parse(text)))
 
 
 def test_the_fast_trace_reader_reads_as_the_grammar_does() -> None:
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    from dsctl.lang.parse import _fast_trace
+    from dsctl.lang.parse.trace import fast_trace
 
     for path in [p for p in FILES if p.suffix == ".trace"]:
         text = path.read_text(encoding="utf-8")
-        assert _fast_trace(text, "t") == _lark_trace(text)
+        assert fast_trace(text, "t") == _lark_trace(text)
 
     value = st.one_of(st.integers(-30, 30).map(str), st.sampled_from(["near", "far", ".5", "−1", "2.25"]))
     action = st.tuples(st.sampled_from(["sonar", "move", "go", "a'"]), st.lists(value, max_size=3), st.booleans()).map(
@@ -76,6 +77,6 @@ def test_the_fast_trace_reader_reads_as_the_grammar_does() -> None:
     @given(st.lists(action, max_size=6), seps, st.sampled_from([("", ""), ("<", ">"), ("⟨", "⟩"), ("z = ⟨", "⟩")]))
     def same(actions: list[str], sep: str, brackets: tuple[str, str]) -> None:
         text = brackets[0] + sep.join(actions) + brackets[1]
-        assert _fast_trace(text, "t") == _lark_trace(text)
+        assert fast_trace(text, "t") == _lark_trace(text)
 
     same()

@@ -8,17 +8,15 @@ from pathlib import Path
 
 import pytest
 
-from dsctl.analysis.chain import analyse, explore
+from dsctl.analysis.chain import explore
 from dsctl.analysis.sampling import sample_run
+from dsctl.analysis.statistics import analyse
 from dsctl.diagnostics import ModelError
 from dsctl.lang.loader import Loader
 from dsctl.semantics.belief import Belief, View
 from dsctl.semantics.engine import Engine
 from dsctl.semantics.model import Model
-
-ROOT = Path(__file__).resolve().parents[1]
-ROBOT = ROOT / "domains" / "robot"
-TEXTBOOK = ROOT / "domains" / "textbook"
+from tests.conftest import ROBOT, TEXTBOOK
 
 
 def weights(b: Belief) -> dict[str, object]:

@@ -24,9 +24,8 @@ from hypothesis import strategies as st
 from dsctl.diagnostics import Diagnostic, InputError, format_diagnostic
 from dsctl.lang.loader import Loader, check_paths, load_trace
 from dsctl.lang.parse import KIND_OF_SUFFIX, parse_text
+from tests.conftest import DOMAINS
 
-ROOT = Path(__file__).resolve().parents[1]
-DOMAINS = ROOT / "domains"
 DOMAIN_FILES = sorted(p for p in DOMAINS.rglob("*") if p.is_file() and p.suffix in KIND_OF_SUFFIX)
 TEXTS = {p: p.read_text(encoding="utf-8") for p in DOMAIN_FILES}
 KINDS = ["bat", "golog", "map", "trace"]

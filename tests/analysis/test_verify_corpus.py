@@ -27,11 +27,7 @@ import pytest
 from click.testing import CliRunner
 
 from dsctl.cli import main
-
-ROOT = Path(__file__).resolve().parents[1]
-BROKEN = ROOT / "domains" / "broken"
-DELIVERY = ROOT / "domains" / "delivery"
-ROBOT = ROOT / "domains" / "robot"
+from tests.conftest import BROKEN, DELIVERY, ROBOT
 
 KINDS = ("initial state", "isomorphism", "precondition", "effect", "non-termination", "stuck")
 # A violation of these kinds makes a mapping unsound; of these, incomplete (DESIGN.md 1.4).

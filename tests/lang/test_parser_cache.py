@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.conftest import ROOT
 
 
 class _Plant:
@@ -45,7 +45,7 @@ def _lark_temp_caches(tmp: Path, env: dict[str, str]) -> list[Path]:
     """Make lark write its own temp-folder caches for dsctl's grammars, as lark's cache=True does."""
     script = (
         "from lark import Lark\n"
-        "import dsctl.lang.parse as P\n"
+        "import dsctl.lang.parse.grammar as P\n"
         "d = P.grammar_dir()\n"
         "for kind, names in P.GRAMMAR_FILES.items():\n"
         "    text = '\\n'.join((d / f'{n}.lark').read_text(encoding='utf-8') for n in names)\n"

@@ -2,36 +2,22 @@
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dsctl.cli import main
+from tests.conftest import GOLDEN, ROOT, dsctl, dsctl_json
 
-ROOT = Path(__file__).resolve().parents[1]
-ROBOT = "domains/robot"
-GOLDEN = Path(__file__).parent / "golden"
+ROBOT = "domains/robot"  # relative: the goldens show paths as a user types them
 
 
 @pytest.fixture(autouse=True)
 def at_root(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
     monkeypatch.setenv("COLUMNS", "100")
-
-
-def dsctl(*args: str) -> tuple[int, str]:
-    res = CliRunner().invoke(main, ["--no-color", *args], catch_exceptions=False)
-    return res.exit_code, res.output
-
-
-def dsctl_json(*args: str) -> tuple[int, dict]:  # type: ignore[type-arg]
-    code, out = dsctl(*args, "--json")
-    return code, json.loads(out)
 
 
 # ---------------------------------------------------------------- exit codes and help

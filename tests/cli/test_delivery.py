@@ -12,26 +12,19 @@ from fractions import Fraction
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dsctl.cli import main
+from tests.conftest import DELIVERY, dsctl
 
-DELIVERY = Path(__file__).resolve().parents[1] / "domains" / "delivery"
 HL_PROGRAM = DELIVERY / "deliver.golog"
 LL_PROGRAM = DELIVERY / "delivery.golog"
 MAPPING = DELIVERY / "deliver.map"
 HL_TRACE = ["goto(mailroom)", "pick(letter)", "goto(office)", "drop(letter)"]
 
 
-def invoke(*args: object) -> tuple[int, str]:
-    res = CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
-    return res.exit_code, res.output
-
-
 def run_json(*args: object) -> dict:
-    code, out = invoke(*args, "--json")
+    code, out = dsctl(*args, "--json")
     assert code == 0, out
     return json.loads(out)
 
@@ -41,7 +34,7 @@ def run_json(*args: object) -> dict:
 
 def test_domain_checks_clean() -> None:
     files = [HL_PROGRAM, LL_PROGRAM, MAPPING, DELIVERY / "deliver-guarded.map"]
-    code, out = invoke("check", "--json", *files)
+    code, out = dsctl("check", "--json", *files)
     d = json.loads(out)
     assert code == 0, out
     assert (d["errors"], d["warnings"]) == (0, 0), d["diagnostics"]
@@ -52,7 +45,7 @@ def test_domain_checks_clean() -> None:
 def test_traces_check_clean() -> None:
     traces = sorted(DELIVERY.glob("*.trace"))
     assert len(traces) >= 4
-    code, out = invoke("check", "--json", *traces)
+    code, out = dsctl("check", "--json", *traces)
     assert code == 0 and json.loads(out)["errors"] == 0, out
 
 
@@ -305,13 +298,13 @@ def test_segmentation(case: Case) -> None:
 
 
 def test_render_impossible_trace() -> None:
-    code, out = invoke("explain", "trace", DELIVERY / "z_slip.trace", *HL)
+    code, out = dsctl("explain", "trace", DELIVERY / "z_slip.trace", *HL)
     assert code == 0 and "impossible at step 2" in out
 
 
 def test_long_inline_trace() -> None:
     text = ", ".join(["loc(0)"] * 40)  # 318 characters
-    code, out = invoke("explain", "trace", text, "--map", MAPPING, "--json")
+    code, out = dsctl("explain", "trace", text, "--map", MAPPING, "--json")
     assert code == 0 and json.loads(out)["status"] == "complete"
 
 

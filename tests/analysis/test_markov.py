@@ -10,7 +10,7 @@ Hand-derived cases: geometric retry (1/p attempts), a noisy toggle with a choice
 switch, gambler's ruin (fair: i/N and i(N-i) for every strategy; subfair: bold play), and a long
 gambler's-ruin chain that takes the sparse float solver.
 
-The export formats (PRISM, DRN, DOT) are checked here too, as text; tests/test_storm.py checks them
+The export formats (PRISM, DRN, DOT) are checked here too, as text; tests/analysis/test_storm.py checks them
 with Storm.
 """
 
@@ -29,9 +29,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from dsctl.analysis.markov import INF, MDP, expected_reward, reach
-
-ROOT = Path(__file__).resolve().parents[1]
-ROBOT = ROOT / "domains" / "robot"
+from tests.conftest import ROBOT
 
 SETTINGS = settings(max_examples=100, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 MAX_POLICIES = 64
@@ -545,7 +543,7 @@ def robot_exact():
 
 
 def test_robot_expected_actions(robot_exact) -> None:
-    from dsctl.analysis.chain import analyse
+    from dsctl.analysis.statistics import analyse
 
     an = analyse(robot_exact, hl=False)
     assert an.termination == 1 and an.stuck == 0

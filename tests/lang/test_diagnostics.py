@@ -18,9 +18,8 @@ from dsctl.diagnostics import Diagnostic, InputError, error, format_diagnostic, 
 from dsctl.lang.check import check_theory
 from dsctl.lang.loader import Loader, check_paths, load_trace
 from dsctl.lang.parse import parse_text
+from tests.conftest import DOMAINS
 
-ROOT = Path(__file__).resolve().parents[1]
-DOMAINS = ROOT / "domains"
 ROBOT = (DOMAINS / "robot" / "robot.bat").read_text(encoding="utf-8")
 GOTO = (DOMAINS / "robot" / "goto.bat").read_text(encoding="utf-8")
 

@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 from dsctl.lang import syntax as S
 from dsctl.lang.parse import KIND_OF_SUFFIX, parse_text
 from dsctl.lang.printer import format_expr, format_file, format_program, format_trace_actions
+from tests.conftest import DOMAINS
 
-DOMAINS = Path(__file__).parents[1] / "domains"
 DOMAIN_FILES = sorted(p for ext in KIND_OF_SUFFIX for p in DOMAINS.rglob(f"*{ext}") if p.is_file())
 PATH = "<printed>"
 

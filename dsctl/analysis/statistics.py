@@ -1,0 +1,206 @@
+"""What follows exactly from an explored chain (DESIGN.md 2): termination and stuck probabilities,
+the expected number of actions, and the distribution of run lengths."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Union
+
+from .. import core as C
+from ..numbers import zero_of
+from .chain import Chain, quotient
+from .markov import INF, MDP, Number, expected_reward, reach
+from .traces import HLStat, TraceProb, hl_statistics, hl_trace_distribution, top_traces
+
+Num = Union[Fraction, float]
+
+
+@dataclass
+class Interval:
+    """A value of a program with choices: its minimum and maximum over the agent's strategies."""
+
+    min: Num
+    max: Num
+
+
+Value = Union[Num, Interval, None]
+
+
+@dataclass
+class Analysis:
+    """The exact analysis of a program (the enumerate object of the JSON output)."""
+
+    representation: str
+    exact: bool
+    states: int
+    representation_reason: str
+    transitions: int
+    has_choices: bool
+    termination: Value
+    stuck: Value
+    unexplored: Value
+    expected_actions: Value
+    length_distribution: dict[int, Num]
+    length_tail: Num
+    traces: list[TraceProb]
+    trace_mass: Num
+    bound_hit: str | None
+    hl_traces: list[tuple[list[C.GroundAction], Num, str]] = field(default_factory=list)
+    hl_mass: Num = 0
+    hl_stats: list[HLStat] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    strategy_note: str | None = None
+
+
+def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
+    """A value computed on a cut-off chain, as the interval it is known to lie in: what the explored
+    part gives, and that plus the probability of reaching the unexplored part."""
+    lo = v.min if isinstance(v, Interval) else v
+    hi = v.max if isinstance(v, Interval) else v
+    gap = unexplored.max if isinstance(unexplored, Interval) else unexplored
+    return lo, min(hi + gap, 1)  # type: ignore[operator, return-value]
+
+
+def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = True) -> Analysis:
+    exact = chain.exact
+    det = chain.deterministic
+    notes: list[str] = []
+    if det:
+        mdp = chain.mdp()
+        frontier = set(chain.frontier)
+    else:
+        # the minimum and maximum over the agent's strategies: strategies that see only its belief
+        mdp, _, frontier = quotient(chain)
+    term, stuck = {chain.term}, {chain.stuck}
+
+    def value(targets: set[int]) -> Value:
+        if det:
+            return reach(mdp, targets, "dtmc", exact)[0]
+        lo = reach(mdp, targets, "min", exact)[0]
+        hi = reach(mdp, targets, "max", exact)[0]
+        return Interval(lo, hi)
+
+    termination = value(term)
+    stuck_v = value(stuck)
+    unexplored = value(frontier) if frontier else zero_of(exact)
+    absorbing = term | stuck | frontier
+    if frontier:
+        expected: Value = None
+        notes.append("the expected number of actions is unknown: a bound was hit before every run ended")
+    elif det:
+        expected = _finite_or_none(expected_reward(mdp, absorbing, "dtmc", exact)[0])
+    else:
+        lo = expected_reward(mdp, absorbing, "min", exact)[0]
+        hi = expected_reward(mdp, absorbing, "max", exact)[0]
+        expected = Interval(lo, hi)  # type: ignore[arg-type]
+    rnd = chain.random_policy_chain() if not det else chain.mdp()
+    dist, tail = length_distribution(chain, rnd, max_length)
+    traces, mass = top_traces(chain, top)
+    an = Analysis(
+        chain.engine.rep.name,
+        exact,
+        chain.n_states,
+        chain.engine.rep_reason,
+        chain.n_transitions,
+        not det,
+        termination,
+        stuck_v,
+        unexplored,
+        expected,
+        dist,
+        tail,
+        traces,
+        mass,
+        chain.bound_hit,
+        notes=notes,
+        strategy_note=None
+        if det
+        else "distributions and traces are for the random strategy (each option equally likely)",
+    )
+    if hl and chain.engine.mapping is not None:
+        an.hl_traces, an.hl_mass = hl_trace_distribution(chain, rnd)
+        an.hl_stats = hl_statistics(chain, rnd, max_length)
+    return an
+
+
+def _finite_or_none(v: Number) -> Num | None:
+    if isinstance(v, float) and v == INF:
+        return None
+    return v
+
+
+def length_distribution(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[int, Num], Num]:
+    """P(the run ends, terminated or stuck, after exactly n actions), for n up to ``max_length``, and
+    the probability mass left beyond it (runs that are longer, or never end). In floats the bound
+    grows until at most 1e-12 of the mass is left (up to 100 times ``max_length``)."""
+    if not chain.exact:
+        return _length_distribution_float(chain, rnd, max_length)
+    exact = chain.exact
+    zero: Num = zero_of(exact)
+    cur: dict[int, Num] = {}
+    for t, p, _ in chain.trans[0][0].outcomes:
+        cur[t] = cur.get(t, zero) + p
+    dist: dict[int, Num] = {}
+    absorbing = {chain.term, chain.stuck}
+    for n in range(max_length + 1):
+        ended = zero
+        nxt: dict[int, Num] = {}
+        for s, m in cur.items():
+            if s in chain.frontier:
+                nxt[s] = nxt.get(s, zero) + m  # never resolved: stays in the tail
+                continue
+            for succ, _r in rnd.choices[s]:
+                for t, p in succ:
+                    if t in absorbing:
+                        ended += m * p
+                    else:
+                        nxt[t] = nxt.get(t, zero) + m * p
+        if ended:
+            dist[n] = ended
+        cur = {s: m for s, m in nxt.items() if m}
+        if not cur:
+            break
+        if not exact and sum(cur.values()) < 1e-15:
+            break
+    tail = sum(cur.values(), zero)
+    return dist, tail
+
+
+def _length_distribution_float(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[int, Num], Num]:
+    import numpy as np
+    from scipy.sparse import csr_matrix
+
+    n = len(chain.states)
+    absorbing = {chain.term, chain.stuck}
+    rows, cols, vals = [], [], []
+    end = np.zeros(n)
+    for s in range(n):
+        if s in chain.frontier:
+            rows.append(s)
+            cols.append(s)
+            vals.append(1.0)  # never resolved: stays in the tail
+            continue
+        for succ, _r in rnd.choices[s]:
+            for t, p in succ:
+                if t in absorbing:
+                    end[s] += float(p)
+                else:
+                    rows.append(s)
+                    cols.append(t)
+                    vals.append(float(p))
+    step = csr_matrix((vals, (rows, cols)), shape=(n, n)).T.tocsr()  # column vector form: v' = P^T v
+    cur = np.zeros(n)
+    for t, p, _ in chain.trans[0][0].outcomes:
+        cur[t] += float(p)
+    dist: dict[int, Num] = {}
+    frontier = np.array(sorted(chain.frontier), dtype=int)
+    for k in range(100 * max_length + 1):
+        ended = float(end @ cur)
+        if ended:
+            dist[k] = ended
+        cur = step @ cur
+        live = float(cur.sum()) - (float(cur[frontier].sum()) if len(frontier) else 0.0)
+        if live < 1e-15 or (k >= max_length and live < 1e-12):
+            break
+    return dist, float(cur.sum())

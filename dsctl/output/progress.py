@@ -1,0 +1,56 @@
+"""Progress on the terminal for work that takes a while: a spinner while exploring, a bar while sampling."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from typing import Any
+
+from rich.console import Console
+
+ConsoleFn = Callable[[], Console]
+
+
+class Exploring:
+    """A spinner with the number of states, for explorations that take a while (terminals only)."""
+
+    def __init__(self, err: ConsoleFn, quiet: bool):
+        self.live = None
+        if not quiet and sys.stderr.isatty():
+            from rich.progress import Progress, SpinnerColumn, TextColumn
+
+            self.live = Progress(
+                SpinnerColumn(), TextColumn("exploring: {task.completed} states"), console=err(), transient=True
+            )
+
+    def __enter__(self) -> Callable[[int], None] | None:
+        if self.live is None:
+            return None
+        self.live.__enter__()
+        task = self.live.add_task("explore", total=None)
+        live = self.live
+        return lambda n: live.update(task, completed=n)
+
+    def __exit__(self, *a: object) -> None:
+        if self.live is not None:
+            self.live.__exit__(None, None, None)
+
+
+def exploring(err: ConsoleFn, quiet: bool) -> Exploring:
+    return Exploring(err, quiet)
+
+
+class NoProgress:
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *a: object) -> None:
+        return None
+
+
+def sampling_progress(err: ConsoleFn, total: int, quiet: bool) -> Any:
+    if quiet or total < 2000 or not sys.stderr.isatty():
+        return NoProgress()
+    from rich.progress import Progress
+
+    return Progress(console=err(), transient=True)
