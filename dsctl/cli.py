@@ -440,15 +440,72 @@ def explain_trace_cmd(
 # ---------------------------------------------------------------- verify-mapping
 
 
+def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
+    """θ as an exact number in (1/2, 1]: a decimal (0.95) or a fraction (19/20)."""
+    from fractions import Fraction
+
+    try:
+        th = Fraction(value.strip())
+    except (ValueError, ZeroDivisionError):
+        raise click.BadParameter(f"{value!r} is not a number (write 0.95 or 19/20)") from None
+    if not Fraction(1, 2) < th <= 1:
+        raise click.BadParameter(f"{value} is not in (1/2, 1]: below 1/2 a belief and its negation could both pass")
+    return th
+
+
+class _Verifying:
+    """A one-line status of verify-mapping on a terminal: pairs, depth, queue, violations, margin."""
+
+    def __init__(self, state: State, quiet: bool):
+        self.live = None
+        if not quiet and sys.stderr.isatty():
+            from rich.progress import Progress, SpinnerColumn, TextColumn
+
+            self.live = Progress(SpinnerColumn(), TextColumn("{task.description}"), console=state.err(), transient=True)
+
+    def __enter__(self) -> Callable[[Any], None] | None:
+        if self.live is None:
+            return None
+        self.live.__enter__()
+        task = self.live.add_task("verifying", total=None)
+        live = self.live
+
+        def tick(p: Any) -> None:
+            from .numbers import short
+
+            margin = f", smallest margin above θ {short(p.margin)}" if p.margin is not None else ""
+            live.update(
+                task,
+                description=f"verifying: {p.explored} pairs explored, {p.queued} queued, high-level depth "
+                f"{p.depth}, {p.violations} kinds of violation{margin}",
+            )
+
+        return tick
+
+    def __exit__(self, *a: object) -> None:
+        if self.live is not None:
+            self.live.__exit__(None, None, None)
+
+
 @main.command("verify-mapping", context_settings=CONTEXT)
 @click.argument("mapping", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--threshold",
+    "-t",
+    default="1",
+    show_default=True,
+    callback=_threshold,
+    metavar="θ",
+    help="Verify a θ-abstraction: a high-level atom that holds needs B(m(atom)) ≥ θ, one that does not "
+    "B(¬m(atom)) ≥ θ. θ in (1/2, 1]; 1 is Know (decided from the possible worlds).",
+)
 @click.option("--exact", is_flag=True, help="Exact rationals for beliefs with weights.")
 @click.option(
     "--max-pairs",
     type=click.IntRange(1),
-    default=20_000,
-    show_default=True,
-    help="Bound on the pairs of high-level state and low-level belief explored.",
+    default=None,
+    help="Bound on the pairs of high-level state and low-level belief explored "
+    "[default: 20000 with the support abstraction, 2000 for beliefs with weights].",
 )
 @click.option(
     "--max-depth", type=click.IntRange(0), default=None, help="Bound on the length of the high-level traces explored."
@@ -467,17 +524,25 @@ def explain_trace_cmd(
     show_default=True,
     help="How axioms read variables free on the right only (see explain trace --help).",
 )
+@click.option(
+    "--all",
+    "list_all",
+    is_flag=True,
+    help="List every violation found (by default one per kind and high-level action, with a count).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the verdict and violations as JSON.")
 @click.pass_obj
 @guarded
 def verify_mapping_cmd(
     state: State,
     mapping: Path,
+    threshold: Any,
     exact: bool,
-    max_pairs: int,
+    max_pairs: int | None,
     max_depth: int | None,
     max_states: int,
     free_vars: str,
+    list_all: bool,
     as_json: bool,
 ) -> None:
     """Prove or refute that MAPPING is a sound and complete abstraction of its low-level theory.
@@ -488,21 +553,56 @@ def verify_mapping_cmd(
     m-isomorphic to do(A, s_h); completeness: if Poss(A), m(A) terminates with probability 1 and
     never gets stuck, from every world the agent considers possible. Each violation comes with the
     high-level trace and a low-level witness trace to replay with 'dsctl explain trace'.
-    Exit status 0 when sound and complete, 1 when not (or when the answer is only bounded), 2 for usage
-    errors.
+
+    m-isomorphic means: every high-level atom that holds is known (mapped) and every one that does
+    not is known false; with --threshold θ < 1, believed to degree θ instead. Beside the verdict, the
+    abstraction error of each ground high-level action: the largest probability, over the pairs
+    explored, that its refinement ends where a mapped atom is in fact not as the high level says
+    (0 by construction for θ = 1). When beliefs never repeat the pairs are infinitely many: they are
+    explored most likely first, and the answer says how far it got.
+
+    \b
+    Examples:
+      dsctl verify-mapping domains/robot/goto.map
+      dsctl verify-mapping domains/gripper/pick.map --threshold 0.95
+
+    Exit status: 0 sound and complete (proved for all pairs), 1 not (a violation was found), 2 for
+    usage and input errors (a file cannot be read or has errors, or the theories break a rule of the
+    semantics), 3 when no violation was found within a bound (not proved).
     """
     from .analysis.verify import verify_mapping
     from .lang.loader import Loader
     from .output import jsonout, render
 
-    m = Loader(free_vars=free_vars).mapping(mapping)
-    v = verify_mapping(m, exact=exact, max_pairs=max_pairs, max_depth=max_depth, max_states=max_states)
+    try:
+        m = Loader(free_vars=free_vars).mapping(mapping)
+        with _Verifying(state, as_json) as tick:
+            v = verify_mapping(
+                m,
+                exact=exact,
+                threshold=threshold,
+                max_pairs=max_pairs,
+                max_depth=max_depth,
+                max_states=max_states,
+                list_all=list_all,
+                progress=tick,
+            )
+    except DsctlError as exc:
+        # input errors are not verdicts: exit 2, and with --json still a JSON object on stdout
+        if as_json:
+            click.echo(jsonout.dumps(jsonout.verification_input_error_json(str(mapping), exc.diagnostics)))
+            raise SystemExit(2) from None
+        raise InputError(exc.diagnostics) from None
     if as_json:
         click.echo(jsonout.dumps(jsonout.verification_json(v)))
     else:
         render.verification(state.out(), v)
-    if not v.ok:
+    if v.errors:
+        raise SystemExit(2)
+    if v.sound is False or v.complete is False:
         raise SystemExit(1)
+    if not v.ok:
+        raise SystemExit(3)
 
 
 # ---------------------------------------------------------------- export

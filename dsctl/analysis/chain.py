@@ -115,9 +115,12 @@ def explore(
     max_actions: int | None = None,
     progress: Callable[[int], None] | None = None,
     starts: list[tuple[Config, World, Belief, Num]] | None = None,
+    keep_weights: bool = False,
 ) -> Chain:
     """Breadth-first exploration of (configuration, true world, belief), from the initial belief (each
-    initial world with its weight as the true world) or from the given ``starts``."""
+    initial world with its weight as the true world) or from the given ``starts``. A program with
+    choices drops the weights after its last choice, unless ``keep_weights`` (the end beliefs are
+    used further)."""
     exact = engine.exact
     one: Num = one_of(exact)
     states: list[tuple[Config, World, Belief] | None] = [None, None, None]
@@ -202,13 +205,13 @@ def explore(
                 out.append(Transition(opt, [(stuck, one, None)]))
                 continue
             outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
-            keep_weights = not engine.hybrid or engine.machine.may_choose(opt.next)
+            keep = keep_weights or not engine.hybrid or engine.machine.may_choose(opt.next)
             for a, p in nat:
                 try:
                     b2 = engine.progress(b, a)
                 except ModelError as exc:
                     raise with_step(exc, depth[s], a.pretty()) from None
-                if not keep_weights and b2.weights is not None:
+                if not keep and b2.weights is not None:
                     b2 = Belief(b2.support, None)
                 t = intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1, s, a)
                 outcomes.append((t, p if exact else float(p), a))

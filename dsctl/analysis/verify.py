@@ -1,34 +1,57 @@
-"""verify-mapping: is a refinement mapping a sound and complete abstraction? (DESIGN.md 1.4)
+"""verify-mapping: is a refinement mapping a sound and complete θ-abstraction? (DESIGN.md 1.4)
 
 The pairs (high-level state s_h, low-level belief b) reachable from the two initial states by
-high-level actions and their refinements are explored breadth-first. For every pair and every
-ground high-level action A:
-  1. s_h and b are m-isomorphic: s_h |= F(n) iff Know(m(F(n))), and s_h |/= F(n) iff Know(~m(F(n)));
+high-level actions and their refinements are explored. For every pair and every ground high-level
+action A:
+  1. s_h and b are θ-isomorphic: s_h |= F(n) implies B(m(F(n))) >= θ, and s_h |/= F(n) implies
+     B(¬m(F(n))) >= θ (θ = 1: Know, decided from the support);
   2. soundness: if a run of m(A) from b terminates (for some true world in its support), Poss(A)
-     holds in s_h and every terminating run ends in a belief m-isomorphic to do(A, s_h);
+     holds in s_h and every terminating run ends in a belief θ-isomorphic to do(A, s_h);
   3. completeness: if Poss(A) holds in s_h, m(A) terminates with probability 1 and never gets stuck,
      from every true world in the support of b.
-With Know-based refinements the support abstraction makes the pairs finite and the check a proof;
-otherwise beliefs with weights are explored up to a bound, and the answer says it is bounded.
+Beside the verdict, the abstraction error of A: the largest probability, over the pairs explored,
+that a run of m(A) ends in a true world where a mapped atom disagrees with do(A, s_h).
+
+With Know-based refinements and θ = 1 the support abstraction makes the pairs finite and the check a
+proof (explored breadth-first). Otherwise beliefs with weights are explored best-first (the most
+likely pairs first) up to a bound, and the answer says how far it got.
 """
 
 from __future__ import annotations
 
+import heapq
 import itertools
-from collections import deque
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Union
 
 from .. import core as C
-from ..diagnostics import Diagnostic, ModelError
+from ..diagnostics import Diagnostic, ModelError, error
 from ..numbers import one_of, prob, short, zero_of
 from ..semantics.belief import Belief
 from ..semantics.engine import Engine
 from ..semantics.model import Model, model_error_with
 from ..semantics.world import World
 from .chain import BLOCKED, Chain, explore, quotient
-from .markov import almost_surely, can_reach
+from .markov import almost_surely, can_reach, reach
+
+Num = Union[Fraction, float]
 
 KINDS = ("initial state", "isomorphism", "precondition", "effect", "non-termination", "stuck")
+
+
+@dataclass(frozen=True)
+class Mismatch:
+    """One ground high-level atom on which a pair is not θ-isomorphic (structured, for tools)."""
+
+    atom: str  # "At(near)"
+    high: bool  # its truth value at the high level
+    belief: Num | None  # B(m(atom)); None where only the support is kept
+    holds_in: int  # possible worlds where m(atom) holds
+    worlds: int  # possible worlds
+    against: tuple[World, ...]  # the possible worlds that disagree with the high level
 
 
 @dataclass
@@ -39,7 +62,20 @@ class Violation:
     message: str
     details: list[str] = field(default_factory=list)
     hl_action: C.GroundAction | None = None
-    occurrences: int = 1  # pairs where the same violation was found (the first, shortest, is shown)
+    occurrences: int = 1  # violations of this kind and high-level action (the shortest one is shown)
+    mismatches: list[Mismatch] = field(default_factory=list)
+
+
+@dataclass
+class ActionError:
+    """The abstraction error of one ground high-level action (see the module docstring)."""
+
+    action: C.GroundAction
+    error: Num | None  # None: not computed (beliefs kept as their support, and an effect violation)
+    hl_trace: list[C.GroundAction]  # the pair where the largest error was seen
+    by_construction: bool  # θ = 1 and no effect violation: 0 because known atoms are true
+    unexplored: Num | None = None  # probability of runs cut off by --max-states at that pair
+    note: str | None = None  # why there is no number
 
 
 @dataclass
@@ -54,8 +90,15 @@ class Verification:
     ll_states: int
     violations: list[Violation]
     bound_reason: str | None = None
-    truncated: int = 0  # violations not listed
+    truncated: int = 0  # groups of violations not listed
     errors: list[Diagnostic] = field(default_factory=list)  # the theories broke a rule while exploring
+    threshold: Num = 1.0
+    depth: int = 0  # the largest high-level depth of a pair explored (all its actions checked)
+    margin: Num | None = None  # smallest B(m(F)) - θ (or B(¬m(F)) - θ) seen where it was >= 0
+    action_errors: list[ActionError] = field(default_factory=list)
+    all_violations: list[Violation] | None = None  # every violation (with --all)
+    queued: int = 0  # pairs found but not explored when a bound was hit
+    expanded: int = 0  # pairs whose actions were all checked
 
     @property
     def ok(self) -> bool:
@@ -69,6 +112,19 @@ class _Pair:
     hl_trace: list[C.GroundAction]
     witness: dict[World, list[C.GroundAction]]  # a low-level trace reaching b with each true world
     depth: int
+    prob: float  # probability of its witness run: the priority of best-first exploration
+
+
+@dataclass
+class Progress:
+    """What the exploration has done so far, for a progress display."""
+
+    pairs: int
+    explored: int
+    queued: int
+    depth: int
+    violations: int
+    margin: Num | None
 
 
 def _ground_hl_atoms(hl: C.TheoryDef) -> list[tuple[C.FluentSig, tuple[C.Value, ...]]]:
@@ -80,8 +136,8 @@ def _ground_hl_atoms(hl: C.TheoryDef) -> list[tuple[C.FluentSig, tuple[C.Value, 
     return out
 
 
-def _ground_hl_actions(model: Model) -> list[C.GroundAction]:
-    return model.all_ground_actions()
+def _atom_str(f: C.FluentSig, args: tuple[C.Value, ...]) -> str:
+    return f"{f.name}({', '.join(C.format_value(a) for a in args)})" if args else f.name
 
 
 class Verifier:
@@ -90,21 +146,29 @@ class Verifier:
         mapping: C.MappingDef,
         *,
         exact: bool = False,
-        max_pairs: int = 20_000,
+        threshold: Num = Fraction(1),
+        max_pairs: int | None = None,
         max_depth: int | None = None,
         max_states: int = 200_000,
         max_violations: int = 50,
+        list_all: bool = False,
+        progress: Callable[[Progress], None] | None = None,
     ):
+        if not Fraction(1, 2) < threshold <= 1:
+            raise ValueError("the threshold must be in (1/2, 1]")
         self.mapping = mapping
         self.low = Model(mapping.low)
         self.high = Model(mapping.high)
         self.exact = exact
-        self.max_pairs = max_pairs
+        self.threshold: Num = Fraction(threshold) if exact else float(threshold)
+        self.know = threshold == 1
         self.max_depth = max_depth
         self.max_states = max_states
         self.max_violations = max_violations
+        self.list_all = list_all
+        self.progress = progress
         self.atoms = _ground_hl_atoms(mapping.high)
-        self.actions = _ground_hl_actions(self.high)
+        self.actions = self.high.all_ground_actions()
         self.engines: dict[C.GroundAction, Engine] = {}
         decidable = True
         for g in self.actions:
@@ -112,20 +176,26 @@ class Verifier:
             self.engines[g] = eng
             decidable = decidable and eng.machine.support_decidable and not eng.machine.has_choices
         # beliefs are kept as their support when that is exact: Know-based refinements without choices
-        # (the agent makes its choices by its whole belief)
-        self.support = decidable
+        # (the agent makes its choices by its whole belief), and θ = 1 (θ-isomorphism needs weights)
+        self.support = decidable and self.know
+        # supports are few and cheap; beliefs with weights may never repeat
+        self.max_pairs = max_pairs if max_pairs is not None else (20_000 if self.support else 2_000)
         self.violations: list[Violation] = []
-        self._seen: dict[object, Violation] = {}
+        self.every: list[Violation] = []
+        self._groups: dict[object, Violation] = {}
         self._mapped: dict[tuple[str, tuple[C.Value, ...], World], bool] = {}
         self.truncated = 0
         self.ll_states = 0
+        self.margin: Num | None = None
+        self._errors: dict[C.GroundAction, ActionError] = {}
+        self._effect_broken: set[C.GroundAction] = set()
 
     def _program_for(self, g: C.GroundAction) -> C.ProgramDef:
         act = self.mapping.high.actions[g.name]
         main = C.PAction(act, tuple(C.Const(v) for v in g.args))
         return C.ProgramDef(f"m({g.pretty()})", self.mapping.high, {}, main, self.mapping)
 
-    # ------------------------------------------------------------ m-isomorphism
+    # ------------------------------------------------------------ θ-isomorphism
 
     def mapped_holds(self, f: C.FluentSig, args: tuple[C.Value, ...], w: World) -> bool:
         key = (f.name, args, w)
@@ -136,75 +206,143 @@ class Verifier:
             self._mapped[key] = got
         return got
 
-    def isomorphism_problems(self, s_h: World, b: Belief) -> list[str]:
+    def mismatches(self, s_h: World, b: Belief) -> list[Mismatch]:
+        """The atoms on which ``s_h`` and ``b`` are not θ-isomorphic (none: they are)."""
         out = []
+        ws = b.worlds()
         for f, args in self.atoms:
-            atom = f"{f.name}({', '.join(C.format_value(a) for a in args)})" if args else f.name
             true_h = args in s_h.ext(f.name)
-            values = {w: self.mapped_holds(f, args, w) for w in b.worlds()}
-            if true_h and not all(values.values()):
-                bad = [w for w, v in values.items() if not v]
-                out.append(
-                    f"{atom} holds at the high level, but the agent does not know m({atom}): "
-                    f"{self._degree(b, values, True)}; it is false in {self._worlds(b, bad)}"
-                )
-            if not true_h and any(values.values()):
-                bad = [w for w, v in values.items() if v]
-                out.append(
-                    f"{atom} is false at the high level, but the agent does not know ¬m({atom}): "
-                    f"{self._degree(b, values, True)}; m({atom}) is true in {self._worlds(b, bad)}"
-                )
+            values = {w: self.mapped_holds(f, args, w) for w in ws}
+            n_true = sum(1 for v in values.values() if v)
+            degree: Num | None = None
+            if b.weights is not None:
+                degree = sum((b.weights[w] for w, v in values.items() if v), zero_of(b.exact))
+            against = tuple(w for w, v in values.items() if v != true_h)
+            if self.know:
+                # Know, decided from the support exactly
+                broken = bool(against)
+            else:
+                assert degree is not None
+                agree = degree if true_h else 1 - degree
+                margin = agree - self.threshold
+                broken = margin < 0
+                if not broken and (self.margin is None or margin < self.margin):
+                    self.margin = margin
+            if broken:
+                out.append(Mismatch(_atom_str(f, args), true_h, degree, n_true, len(ws), against))
         return out
 
-    def _degree(self, b: Belief, values: dict[World, bool], want: bool) -> str:
-        if b.weights is None:
-            n = sum(1 for v in values.values() if v == want)
-            return f"it holds in {n} of the {len(values)} possible worlds"
-        total = sum((b.weights[w] for w, v in values.items() if v), zero_of(b.exact))
-        return f"B(m(…)) = {short(total)}"
+    def mismatch_text(self, mm: Mismatch, b: Belief) -> str:
+        atom = mm.atom
+        if mm.belief is None:
+            degree = f"it holds in {mm.holds_in} of the {mm.worlds} possible worlds"
+        else:
+            degree = f"B(m({atom})) = {short(mm.belief)}"
+        worlds = self._worlds(b, list(mm.against))
+        if self.know:
+            if mm.high:
+                return (
+                    f"{atom} holds at the high level, but the agent does not know m({atom}): "
+                    f"{degree}; it is false in {worlds}"
+                )
+            return (
+                f"{atom} is false at the high level, but the agent does not know ¬m({atom}): "
+                f"{degree}; m({atom}) is true in {worlds}"
+            )
+        th = short(self.threshold)
+        if mm.high:
+            return f"{atom} holds at the high level, but B(m({atom})) < {th}: {degree}; it is false in {worlds}"
+        return f"{atom} is false at the high level, but B(¬m({atom})) < {th}: {degree}; m({atom}) is true in {worlds}"
+
+    def isomorphism_problems(self, s_h: World, b: Belief) -> list[str]:
+        return [self.mismatch_text(mm, b) for mm in self.mismatches(s_h, b)]
 
     def _worlds(self, b: Belief, ws: list[World]) -> str:
         parts = []
         for w in ws[:4]:
             label = ", ".join(w.atom_list()) or "{}"
+            label = "{" + label + "}" if label != "{}" else label
             parts.append(f"{label} ({prob(b.weights[w])})" if b.weights is not None else label)
         return ", ".join(parts) + (" …" if len(ws) > 4 else "")
 
-    # ------------------------------------------------------------ the exploration
+    def _iso_violation(
+        self,
+        kind: str,
+        hl: list[C.GroundAction],
+        ll: list[C.GroundAction],
+        s_h: World,
+        b: Belief,
+        g: C.GroundAction | None,
+    ) -> bool:
+        """Record that the pair (s_h, b) is not θ-isomorphic, if it is not: one violation naming the
+        first atom, the others in its details."""
+        mms = self.mismatches(s_h, b)
+        if mms:
+            texts = [self.mismatch_text(mm, b) for mm in mms]
+            self._add(Violation(kind, hl, ll, texts[0], texts[1:], hl_action=g, mismatches=mms))
+        return bool(mms)
+
+    # ------------------------------------------------------------ violations, grouped
 
     def _add(self, v: Violation) -> None:
-        """Record a violation once per kind, high-level action and reason; breadth-first order makes the
-        first witness the shortest; later ones only count."""
-        key = (v.kind, v.hl_action, _without_world(v.message))
-        seen = self._seen.get(key)
-        if seen is not None:
-            seen.occurrences += 1
-        elif len(self.violations) < self.max_violations:
-            self._seen[key] = v
+        """Group violations by kind and high-level action: the group shows the shortest witness and how
+        many violations it stands for. With ``list_all`` every violation is kept as well."""
+        if self.list_all:
+            self.every.append(v)
+        key = (v.kind, v.hl_action)
+        group = self._groups.get(key)
+        if group is None:
+            if len(self.violations) >= self.max_violations:
+                self.truncated += 1
+                self._groups[key] = v  # counted once, not listed
+                return
+            self._groups[key] = v
             self.violations.append(v)
+            return
+        if (len(v.hl_trace), len(v.ll_trace)) < (len(group.hl_trace), len(group.ll_trace)):
+            # a shorter witness (best-first exploration does not find the shortest first)
+            v.occurrences = group.occurrences + 1
+            self._groups[key] = v
+            for i, x in enumerate(self.violations):
+                if x is group:
+                    self.violations[i] = v
         else:
-            self.truncated += 1
+            group.occurrences += 1
+
+    # ------------------------------------------------------------ the exploration
 
     def run(self) -> Verification:
         s_h0 = self._hl_initial()
         b0 = Belief.initial(self.low, exact=self.exact, support_only=self.support)
         init_w: dict[World, list[C.GroundAction]] = {w: [] for w in b0.support}
-        probs = self.isomorphism_problems(s_h0, b0)
-        for p in probs:
-            self._add(Violation("initial state", [], [], p))
-        start = _Pair(s_h0, b0, [], init_w, 0)  # type: ignore[arg-type]
+        iso_broken = self._iso_violation("initial state", [], [], s_h0, b0, None)
+        start = _Pair(s_h0, b0, [], init_w, 0, 1.0)
         seen = {(s_h0, b0.key())}
-        queue: deque[_Pair] = deque([start])
+        counter = itertools.count()
+        # breadth-first for supports (a proof: every pair is explored); best-first for beliefs with
+        # weights: the pair whose witness run is most likely first, ties by depth
+        heap: list[tuple[float, int, int, _Pair]] = []
+
+        def push(p: _Pair) -> None:
+            prio = float(p.depth) if self.support else -p.prob
+            heapq.heappush(heap, (prio, p.depth, next(counter), p))
+
+        push(start)
+        beyond: set[object] = set()  # pairs found beyond --max-pairs
         pairs = 1
+        explored = 0
+        depth = 0
         bounded_reason = None
         sound_broken = complete_broken = False
-        iso_broken = bool(probs)
         errors: list[Diagnostic] = []
-        while queue and not errors:
-            pair = queue.popleft()
+        last = time.monotonic()
+        while heap and not errors:
+            pair = heapq.heappop(heap)[3]
             if self.max_depth is not None and pair.depth >= self.max_depth:
                 bounded_reason = bounded_reason or f"--max-depth {self.max_depth}"
                 continue
+            explored += 1
+            depth = max(depth, pair.depth)
             for g in self.actions:
                 try:
                     res = self._step(pair, g)
@@ -215,22 +353,27 @@ class Verifier:
                 complete_broken |= res.complete_broken
                 if res.bound:
                     bounded_reason = bounded_reason or res.bound
-                for s_h2, b2, witness in res.successors:
+                for s_h2, b2, witness, p2 in res.successors:
                     key = (s_h2, b2.key())
                     if key in seen:
                         continue
                     if pairs >= self.max_pairs:
                         bounded_reason = bounded_reason or f"--max-pairs {self.max_pairs}"
+                        beyond.add(key)
                         continue
                     seen.add(key)
                     pairs += 1
-                    probs = self.isomorphism_problems(s_h2, b2)
-                    if probs:
+                    w0 = next(iter(witness.values()))
+                    if self._iso_violation("isomorphism", pair.hl_trace + [g], w0, s_h2, b2, g):
+                        # what follows a pair that is not θ-isomorphic would only repeat this violation's
+                        # consequences (a high-level action whose refinement cannot work there): the
+                        # pair is reported, not explored
                         iso_broken = True
-                        w0 = next(iter(witness.values()))
-                        for p in probs:
-                            self._add(Violation("isomorphism", pair.hl_trace + [g], w0, p, hl_action=g))
-                    queue.append(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1))
+                        continue
+                    push(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1, pair.prob * p2))
+            if self.progress is not None and time.monotonic() - last > 0.2:
+                last = time.monotonic()
+                self.progress(Progress(pairs, explored, len(heap), depth, len(self._groups), self.margin))
         if errors:
             bounded_reason = "the exploration stopped at an error of the theories"
         bounded = bounded_reason is not None
@@ -249,12 +392,55 @@ class Verifier:
             bounded_reason,
             self.truncated,
             errors,
+            threshold=self.threshold,
+            depth=depth,
+            margin=self.margin,
+            action_errors=self._action_errors(),
+            all_violations=self.every if self.list_all else None,
+            queued=len(heap) + len(beyond),
+            expanded=explored,
         )
 
+    def _action_errors(self) -> list[ActionError]:
+        out = []
+        for g in self.actions:
+            got = self._errors.get(g)
+            if got is not None:
+                got.by_construction = self.know and g not in self._effect_broken
+                out.append(got)
+            elif self.support and g not in self._effect_broken:
+                # θ = 1 and every end belief knows the mapped atoms: they are true in the true world,
+                # which the belief never excludes
+                out.append(ActionError(g, zero_of(self.exact), [], True))
+            elif self.support:
+                out.append(ActionError(g, None, [], False, note="not computed: the beliefs are kept as their support"))
+            else:
+                out.append(ActionError(g, None, [], False, note=f"Poss({g.pretty()}) holds in no pair explored"))
+        return out
+
     def _hl_initial(self) -> World:
-        s = next(iter(self.engines.values())).hl_initial()
-        assert s is not None
-        return s
+        """The high-level initial state, a world of ``self.high`` (worlds of another Model of the same
+        theory are other objects: the initial pair would not be recognised when it recurs)."""
+        b0 = self.high.initial_belief()
+        if len(b0) != 1:
+            next(iter(self.engines.values())).hl_initial()  # raises E741, with the place
+        return b0[0][0]
+
+    def _hl_deterministic(self, g: C.GroundAction, s_h: World) -> None:
+        """The high-level theory must be deterministic (DESIGN.md 1.4), as `check` demands: a possible
+        action has likelihood 1."""
+        p = self.high.likelihood(g, s_h)
+        if p != 1:
+            ax = self.mapping.high.likelihood
+            raise ModelError(
+                error(
+                    "E744",
+                    f"the high-level theory must be deterministic, but the likelihood of {g.pretty()} is "
+                    f"{short(p)}, not 1, in the high-level state {self._hl_str(s_h)}",
+                    ax.span if ax is not None else None,
+                    hint="a high-level theory has no noise: make the likelihood of every possible action 1",
+                )
+            )
 
     def _step(self, pair: _Pair, g: C.GroundAction) -> _StepResult:
         eng = self.engines[g]
@@ -263,7 +449,8 @@ class Verifier:
         one = one_of(self.exact)
         starts = [(cfg0, w, pair.b, one) for w in worlds]
         try:
-            chain = explore(eng, max_states=self.max_states, starts=starts)
+            # the weights are kept to the end (a later refinement may choose, or θ < 1 may need them)
+            chain = explore(eng, max_states=self.max_states, starts=starts, keep_weights=not self.support)
         except ModelError as exc:
             hl = ", ".join(a.pretty() for a in pair.hl_trace)
             raise model_error_with(exc, f"in m({g.pretty()}) after the high-level trace ⟨{hl}⟩") from None
@@ -272,6 +459,8 @@ class Verifier:
         if chain.frontier:
             res.bound = f"--max-states {self.max_states}"
         poss = self.high.poss(g, pair.s_h)
+        if poss:
+            self._hl_deterministic(g, pair.s_h)
         s_h2 = self.high.do(g, pair.s_h) if poss else None
         # the states where a run of m(A) terminates (a program that cannot go on is stuck, not terminated)
         finals = [
@@ -299,119 +488,194 @@ class Verifier:
                     hl_action=g,
                 )
             )
-        succ: dict[object, tuple[Belief, dict[World, list[C.GroundAction]]]] = {}
+        succ: dict[object, tuple[Belief, dict[World, list[C.GroundAction]], float]] = {}
         effect_reported = False
         for s in finals:
             st = chain.states[s]
             assert st is not None
             _, w, b = st
             if poss and s_h2 is not None:
-                probs = self.isomorphism_problems(s_h2, b)
-                if probs and not effect_reported:
+                mms = self.mismatches(s_h2, b)
+                if mms:
                     res.sound_broken = True
-                    effect_reported = True
-                    self._add(
-                        Violation(
-                            "effect",
-                            hl_t,
-                            witness(s),
-                            f"m({g.pretty()}) ends in a belief that is not m-isomorphic to the high-level "
-                            f"state after it, {self._hl_str(s_h2)}",
-                            probs,
-                            hl_action=g,
+                    self._effect_broken.add(g)
+                    if not effect_reported:
+                        effect_reported = True
+                        self._add(
+                            Violation(
+                                "effect",
+                                hl_t,
+                                witness(s),
+                                f"m({g.pretty()}) ends in a belief that is not θ-isomorphic to the high-level "
+                                f"state after it, {self._hl_str(s_h2)}"
+                                if not self.know
+                                else f"m({g.pretty()}) ends in a belief that is not m-isomorphic to the "
+                                f"high-level state after it, {self._hl_str(s_h2)}",
+                                [self.mismatch_text(mm, b) for mm in mms],
+                                hl_action=g,
+                                mismatches=mms,
+                            )
                         )
-                    )
                 key = b.key()
-                entry = succ.setdefault(key, (b, {}))
-                entry[1].setdefault(w, witness(s))
-        if poss:
-            for b, wit in succ.values():
-                res.successors.append((s_h2, b, wit))  # type: ignore[arg-type]
+                entry = succ.get(key)
+                p = self._path_prob(chain, s, pair.b, worlds)
+                if entry is None:
+                    succ[key] = (b, {w: witness(s)}, p)
+                else:
+                    entry[1].setdefault(w, witness(s))
+                    succ[key] = (entry[0], entry[1], max(entry[2], p))
+        if poss and s_h2 is not None:
+            for b, wit, p in succ.values():
+                res.successors.append((s_h2, b, wit, p))
+            if not self.support:
+                self._record_error(g, pair, chain, finals, s_h2, worlds)
             # completeness: from every world the agent considers possible, m(A) terminates with probability
             # 1 and never gets stuck (for a refinement with choices: under the agent's best strategy)
-            mdp = chain.mdp()
-            if not chain.frontier:
-                starts_idx = [t for t, _, _ in chain.trans[0][0].outcomes]
-                if chain.deterministic:
-                    sure = almost_surely(mdp, {chain.term}, "dtmc")
-                    bad = [k for k, t in enumerate(starts_idx) if t not in sure]
-                else:
-                    # some strategy of the agent, choosing by what it believes (not by the true world),
-                    # terminates from every world it considers possible
-                    q, group, _ = quotient(chain)
-                    qsure = almost_surely(q, {chain.term}, "max")
-                    bad = [] if group[starts_idx[0]] in qsure else list(range(len(starts_idx)))
-                if bad:
-                    res.complete_broken = True
-                    live = set(range(3, len(chain.states)))
-                    stuck_states = sorted(
-                        (s for s in live if any(t == chain.stuck for tr in chain.trans[s] for t, _, _ in tr.outcomes)),
-                        key=lambda x: chain.depth[x],
-                    )
-                    # a program that loops without acting is a state that only goes back to itself
-                    silent = sorted(
-                        (
-                            s
-                            for s in live
-                            if chain.trans[s]
-                            and chain.trans[s][0].option is BLOCKED
-                            and chain.trans[s][0].outcomes[0][0] == s
-                        ),
-                        key=lambda x: chain.depth[x],
-                    )
-                    real_stuck = stuck_states
-                    if real_stuck:
-                        s = real_stuck[0]
-                        self._add(
-                            Violation(
-                                "stuck",
-                                hl_t,
-                                witness(s),
-                                f"m({g.pretty()}) gets stuck: {chain.stuck_reasons.get(s, 'it cannot continue')}",
-                                hl_action=g,
-                            )
-                        )
-                    # runs that go on for ever: states from which no run ends, terminated or stuck
-                    ends = can_reach(mdp, {chain.term, chain.stuck})
-                    forever = sorted((s for s in live if s not in ends), key=lambda x: chain.depth[x])
-                    if silent:
-                        s = silent[0]
-                        self._add(
-                            Violation(
-                                "non-termination",
-                                hl_t,
-                                witness(s),
-                                f"m({g.pretty()}) can run forever: {chain.stuck_reasons[s]}",
-                                hl_action=g,
-                            )
-                        )
-                    elif forever:
-                        s = forever[0]
-                        cyc = _cycle_hint(chain, s)
-                        self._add(
-                            Violation(
-                                "non-termination",
-                                hl_t,
-                                witness(s),
-                                f"m({g.pretty()}) can run forever: after this trace it can never terminate "
-                                f"(true world {', '.join(chain.states[s][1].atom_list())})",  # type: ignore[index]
-                                [cyc] if cyc else [],
-                                hl_action=g,
-                            )
-                        )
-                    elif not real_stuck:
-                        w = worlds[bad[0]]
-                        self._add(
-                            Violation(
-                                "non-termination",
-                                hl_t,
-                                pair.witness.get(w, []),
-                                f"m({g.pretty()}) does not terminate with probability 1 from the true "
-                                f"world {', '.join(w.atom_list())}",
-                                hl_action=g,
-                            )
-                        )
+            self._completeness(pair, g, chain, worlds, witness, res)
         return res
+
+    def _path_prob(self, chain: Chain, s: int, b: Belief, worlds: list[World]) -> float:
+        """The probability of the breadth-first witness run to ``s``, the true world's weight included."""
+        p = 1.0
+        cur = s
+        while True:
+            prev, _ = chain.parents[cur]
+            if prev == 0:
+                k = [t for t, _, _ in chain.trans[0][0].outcomes].index(cur)
+                wgt = b.weights[worlds[k]] if b.weights is not None else 1
+                return p * float(wgt)
+            step = next(
+                (float(q) for tr in chain.trans[prev] for t, q, _ in tr.outcomes if t == cur),
+                1.0,
+            )
+            p *= step
+            cur = prev
+
+    def _record_error(
+        self, g: C.GroundAction, pair: _Pair, chain: Chain, finals: list[int], s_h2: World, worlds: list[World]
+    ) -> None:
+        """The probability that m(A) from this pair ends in a true world where a mapped atom disagrees with
+        do(A, s_h): the true world drawn from the belief, then nature's choices. For a refinement with
+        choices, the largest over the agent's strategies."""
+        b = pair.b
+        assert b.weights is not None
+        wrong = set()
+        for s in finals:
+            st = chain.states[s]
+            assert st is not None
+            w = st[1]
+            if any(self.mapped_holds(f, args, w) != (args in s_h2.ext(f.name)) for f, args in self.atoms):
+                wrong.add(s)
+        zero = zero_of(self.exact)
+        starts = [t for t, _, _ in chain.trans[0][0].outcomes]
+        mdp = chain.mdp()
+        mode = "dtmc" if chain.deterministic else "max"
+        value: Num = zero
+        if wrong:
+            r = reach(mdp, wrong, mode, self.exact)
+            value = sum((b.weights[w] * r[t] for w, t in zip(worlds, starts)), zero)
+        gap: Num | None = None
+        if chain.frontier:
+            r = reach(mdp, set(chain.frontier), mode, self.exact)
+            gap = sum((b.weights[w] * r[t] for w, t in zip(worlds, starts)), zero)
+        got = self._errors.get(g)
+        if got is None or got.error is None or value > got.error:
+            self._errors[g] = ActionError(g, value, pair.hl_trace, False, gap)
+
+    def _completeness(
+        self,
+        pair: _Pair,
+        g: C.GroundAction,
+        chain: Chain,
+        worlds: list[World],
+        witness: Callable[[int], list[C.GroundAction]],
+        res: _StepResult,
+    ) -> None:
+        if chain.frontier:
+            return
+        hl_t = pair.hl_trace + [g]
+        mdp = chain.mdp()
+        starts_idx = [t for t, _, _ in chain.trans[0][0].outcomes]
+        if chain.deterministic:
+            sure = almost_surely(mdp, {chain.term}, "dtmc")
+            bad = [k for k, t in enumerate(starts_idx) if t not in sure]
+        else:
+            # some strategy of the agent, choosing by what it believes (not by the true world),
+            # terminates from every world it considers possible. Every start counts: where the
+            # refinement does not choose at its first step, the starts are states of their own.
+            q, group, _ = quotient(chain)
+            qsure = almost_surely(q, {chain.term}, "max")
+            bad = [k for k, t in enumerate(starts_idx) if group[t] not in qsure]
+        if not bad:
+            return
+        res.complete_broken = True
+        live = set(range(3, len(chain.states)))
+        stuck_states = sorted(
+            (s for s in live if any(t == chain.stuck for tr in chain.trans[s] for t, _, _ in tr.outcomes)),
+            key=lambda x: chain.depth[x],
+        )
+        # a program that loops without acting is a state that only goes back to itself
+        silent = sorted(
+            (
+                s
+                for s in live
+                if chain.trans[s] and chain.trans[s][0].option is BLOCKED and chain.trans[s][0].outcomes[0][0] == s
+            ),
+            key=lambda x: chain.depth[x],
+        )
+        if stuck_states:
+            s = stuck_states[0]
+            self._add(
+                Violation(
+                    "stuck",
+                    hl_t,
+                    witness(s),
+                    f"m({g.pretty()}) gets stuck: {chain.stuck_reasons.get(s, 'it cannot continue')}",
+                    hl_action=g,
+                )
+            )
+        # runs that go on for ever: states from which no run ends, terminated or stuck
+        ends = can_reach(mdp, {chain.term, chain.stuck})
+        forever = sorted((s for s in live if s not in ends), key=lambda x: chain.depth[x])
+        if silent:
+            s = silent[0]
+            self._add(
+                Violation(
+                    "non-termination",
+                    hl_t,
+                    witness(s),
+                    f"m({g.pretty()}) can run forever: {chain.stuck_reasons[s]}",
+                    hl_action=g,
+                )
+            )
+        elif forever:
+            s = forever[0]
+            cyc = _cycle_hint(chain, s)
+            st = chain.states[s]
+            assert st is not None
+            self._add(
+                Violation(
+                    "non-termination",
+                    hl_t,
+                    witness(s),
+                    f"m({g.pretty()}) can run forever: after this trace it can never terminate "
+                    f"(true world {', '.join(st[1].atom_list())})",
+                    [cyc] if cyc else [],
+                    hl_action=g,
+                )
+            )
+        elif not stuck_states:
+            w = worlds[bad[0]]
+            self._add(
+                Violation(
+                    "non-termination",
+                    hl_t,
+                    pair.witness.get(w, []),
+                    f"m({g.pretty()}) does not terminate with probability 1 from the true "
+                    f"world {', '.join(w.atom_list())}",
+                    hl_action=g,
+                )
+            )
 
     def _hl_str(self, s: World) -> str:
         return ", ".join(s.atom_list()) or "the state where no atom is true"
@@ -419,7 +683,7 @@ class Verifier:
 
 @dataclass
 class _StepResult:
-    successors: list[tuple[World, Belief, dict[World, list[C.GroundAction]]]] = field(default_factory=list)
+    successors: list[tuple[World, Belief, dict[World, list[C.GroundAction]], float]] = field(default_factory=list)
     sound_broken: bool = False
     complete_broken: bool = False
     bound: str | None = None
@@ -442,13 +706,6 @@ def _cycle_hint(chain: Chain, s: int) -> str | None:
         seen.add(t)
         cur = t
     return "it can go on: " + ", ".join(path) + ", …"
-
-
-def _without_world(message: str) -> str:
-    """A violation's reason without the true world it names, to tell repetitions apart."""
-    import re
-
-    return re.sub(r"\(true world [^)]*\)|in the true world \{[^}]*\}", "", message)
 
 
 def verify_mapping(mapping: C.MappingDef, **kw: object) -> Verification:
