@@ -568,7 +568,8 @@ def verify_mapping_cmd(
 
     Exit status: 0 sound and complete (proved for all pairs), 1 not (a violation was found), 2 for
     usage and input errors (a file cannot be read or has errors, or the theories break a rule of the
-    semantics), 3 when no violation was found within a bound (not proved).
+    semantics, and no violation was found before), 3 when no violation was found within a bound (not
+    proved).
     """
     from .analysis.verify import verify_mapping
     from .lang.loader import Loader
@@ -597,10 +598,10 @@ def verify_mapping_cmd(
         click.echo(jsonout.dumps(jsonout.verification_json(v)))
     else:
         render.verification(state.out(), v)
+    if v.sound is False or v.complete is False:
+        raise SystemExit(1)  # a violation is a finding, even when the exploration stopped at an error
     if v.errors:
         raise SystemExit(2)
-    if v.sound is False or v.complete is False:
-        raise SystemExit(1)
     if not v.ok:
         raise SystemExit(3)
 

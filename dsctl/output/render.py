@@ -663,7 +663,8 @@ def verification(console: Console, v: object) -> None:
         )
     elif v.margin is not None:
         console.print(f"the smallest belief margin above θ seen is {short(v.margin)}")
-    _action_errors(console, v)
+    if not v.errors:
+        _action_errors(console, v)
     listed = v.all_violations if v.all_violations is not None else v.violations
     if not listed:
         return
