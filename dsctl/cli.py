@@ -473,11 +473,11 @@ class _Verifying:
         def tick(p: Any) -> None:
             from .numbers import short
 
-            margin = f", smallest margin above θ {short(p.margin)}" if p.margin is not None else ""
+            margin = f", margin {short(p.margin)}" if p.margin is not None else ""
             live.update(
                 task,
-                description=f"verifying: {p.explored} pairs explored, {p.queued} queued, high-level depth "
-                f"{p.depth}, {p.violations} kinds of violation{margin}",
+                description=f"verifying: {p.explored} pairs, {p.queued} queued, depth {p.depth}, "
+                f"{p.ll_states} states, {p.violations} violations{margin}",
             )
 
         return tick

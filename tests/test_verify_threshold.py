@@ -149,9 +149,12 @@ def test_gripper_pick_error_derived_independently() -> None:
     assert lo <= F(1, 41) <= lo + gap and gap < F(1, 10**6)
 
 
-def test_gripper_error_over_all_pairs_is_at_least_the_first_picks() -> None:
+def test_gripper_error_over_all_pairs_is_at_least_the_first_picks_and_within_what_theta_implies() -> None:
+    """Where every end belief passes θ, the agent's belief is the posterior of the true world, so the
+    chance that the one atom Holding is wrong at the end is at most 1 - θ (DESIGN.md 1.4)."""
     code, d = verify_json(str(GRIPPER / "pick.map"), "-t", "0.95", "--max-pairs", "100")
-    assert error_of(d, "pick()")["error"] >= 1 / 41 - 1e-12
+    assert d["violations"] == []
+    assert 1 / 41 - 1e-12 <= error_of(d, "pick()")["error"] <= 1 - 0.95
 
 
 def test_error_is_zero_by_construction_under_know() -> None:
@@ -255,3 +258,15 @@ def test_input_error_json_on_stdout_and_exit_2(tmp_path: Path) -> None:
     code, out = dsctl("verify-mapping", str(tmp_path / "m.map"))
     assert code == 2 and "error" in out
     assert verify_json(str(ROOT / "domains" / "broken" / "robot-sonar-only.map"))[0] == 1
+
+
+def test_progress_is_reported_while_exploring() -> None:
+    """Exploration reports where it is (a terminal shows it): at once, then at most every 0.2 s."""
+    from dsctl.analysis.verify import Progress, verify_mapping
+    from dsctl.lang.loader import Loader
+
+    seen: list[Progress] = []
+    v = verify_mapping(Loader().mapping(GRIPPER / "pick.map"), threshold=F(95, 100), max_pairs=50, progress=seen.append)
+    assert seen and seen[0].pairs >= 1
+    assert all(p.margin is None or 0 <= p.margin for p in seen)
+    assert [p.explored for p in seen] == sorted(p.explored for p in seen) and seen[-1].explored <= v.expanded

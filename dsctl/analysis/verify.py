@@ -125,6 +125,7 @@ class Progress:
     depth: int
     violations: int
     margin: Num | None
+    ll_states: int
 
 
 def _ground_hl_atoms(hl: C.TheoryDef) -> list[tuple[C.FluentSig, tuple[C.Value, ...]]]:
@@ -189,6 +190,8 @@ class Verifier:
         self.margin: Num | None = None
         self._errors: dict[C.GroundAction, ActionError] = {}
         self._effect_broken: set[C.GroundAction] = set()
+        self._last = 0.0  # when progress was last reported: at once, then at most every 0.2 s
+        self._status = (1, 0, 0, 1)  # pairs found, pairs explored, depth, pairs queued
 
     def _program_for(self, g: C.GroundAction) -> C.ProgramDef:
         act = self.mapping.high.actions[g.name]
@@ -335,7 +338,6 @@ class Verifier:
         bounded_reason = None
         sound_broken = complete_broken = False
         errors: list[Diagnostic] = []
-        last = time.monotonic()
         while heap and not errors:
             pair = heapq.heappop(heap)[3]
             if self.max_depth is not None and pair.depth >= self.max_depth:
@@ -371,9 +373,8 @@ class Verifier:
                         iso_broken = True
                         continue
                     push(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1, pair.prob * p2))
-            if self.progress is not None and time.monotonic() - last > 0.2:
-                last = time.monotonic()
-                self.progress(Progress(pairs, explored, len(heap), depth, len(self._groups), self.margin))
+            self._status = (pairs, explored, depth, len(heap))
+            self._report(0)
         if errors:
             bounded_reason = "the exploration stopped at an error of the theories"
         bounded = bounded_reason is not None
@@ -400,6 +401,15 @@ class Verifier:
             queued=len(heap) + len(beyond),
             expanded=explored,
         )
+
+    def _report(self, ll_now: int) -> None:
+        """Tell the progress display where the exploration is (``ll_now``: states of the refinement
+        being explored)."""
+        if self.progress is None or time.monotonic() - self._last < 0.2:
+            return
+        self._last = time.monotonic()
+        pairs, explored, depth, queued = self._status
+        self.progress(Progress(pairs, explored, queued, depth, len(self._groups), self.margin, self.ll_states + ll_now))
 
     def _action_errors(self) -> list[ActionError]:
         out = []
@@ -450,7 +460,13 @@ class Verifier:
         starts = [(cfg0, w, pair.b, one) for w in worlds]
         try:
             # the weights are kept to the end (a later refinement may choose, or θ < 1 may need them)
-            chain = explore(eng, max_states=self.max_states, starts=starts, keep_weights=not self.support)
+            chain = explore(
+                eng,
+                max_states=self.max_states,
+                starts=starts,
+                keep_weights=not self.support,
+                progress=(lambda n: self._report(n)) if self.progress is not None else None,
+            )
         except ModelError as exc:
             hl = ", ".join(a.pretty() for a in pair.hl_trace)
             raise model_error_with(exc, f"in m({g.pretty()}) after the high-level trace ⟨{hl}⟩") from None
@@ -556,7 +572,7 @@ class Verifier:
     ) -> None:
         """The probability that m(A) from this pair ends in a true world where a mapped atom disagrees with
         do(A, s_h): the true world drawn from the belief, then nature's choices. For a refinement with
-        choices, the largest over the agent's strategies."""
+        choices, an upper bound: the largest over all strategies, even those that see the true world."""
         b = pair.b
         assert b.weights is not None
         wrong = set()

@@ -625,7 +625,7 @@ def verification(console: Console, v: object) -> None:
 
     def word(x: bool | None) -> Text:
         if x is None:
-            return Text("bounded (no violation in the pairs explored)", style="yellow")
+            return Text("no violation (bounded)", style="yellow")
         return Text("yes", style="bold green") if x else Text("no", style="bold red")
 
     console.print(Text.assemble(("verify-mapping ", "bold"), v.mapping))
@@ -635,8 +635,8 @@ def verification(console: Console, v: object) -> None:
     else:
         th = short(v.threshold)
         console.print(
-            f"θ-isomorphism with θ = {th}: every high-level atom that holds believed (mapped) to at least {th}, "
-            f"every one that does not believed false to at least {th}"
+            f"θ-isomorphism, θ = {th}: each high-level atom believed (through m) to at least {th} to be as the "
+            "high level says"
         )
     rep = (
         "support abstraction (exact: the refinements' conditions are Know-based)"
@@ -719,7 +719,12 @@ def _action_errors(console: Console, v: object) -> None:
         val = short(e.error)
         if e.unexplored:
             val += f" (+ ≤ {short(e.unexplored)} unexplored)"
-        where = "0 by construction" if e.by_construction else f"⟨{trace_str(e.hl_trace)}⟩"
+        if e.by_construction:
+            where = "0 by construction"
+        elif e.error == 0:
+            where = ""
+        else:
+            where = f"⟨{trace_str(e.hl_trace)}⟩"
         table.add_row(e.action.pretty(), val, where)
     console.print(
         "abstraction error: the probability that the refinement ends where a mapped atom is in fact not as the "
