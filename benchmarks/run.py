@@ -159,6 +159,25 @@ def verify_places(sizes: list[int]) -> None:
             )
 
 
+def verify_gripper(bounds: list[int]) -> None:
+    print("verify-mapping: the noisy gripper at θ = 0.95 (infinitely many pairs, explored best-first)")
+    for n in bounds:
+        t, out = whole(
+            ["verify-mapping", "domains/gripper/pick.map", "--threshold", "0.95", "--max-pairs", str(n), "--json"],
+            repeat=1,
+        )
+        v = json.loads(out)
+        pick = next(a for a in v["actions"] if a["action"] == "pick()")
+        row(
+            "verify-mapping pick.map -t 0.95 (whole process)",
+            f"{n} pairs",
+            v["ll_states"],
+            t,
+            f"{v['pairs_expanded'] / t:,.0f} pairs/s; depth {v['depth']}, margin {v['margin']:.4f}, "
+            f"error of pick {pick['error']:.4f}",
+        )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes")
@@ -169,6 +188,7 @@ def main() -> None:
     family("grid", [3, 4] if args.quick else [3, 4, 5, 6, 8], families.grid)
     explain_long(args.quick)
     verify_places([2, 3] if args.quick else [2, 3, 4, 6, 8])
+    verify_gripper([200] if args.quick else [200, 2000])
     print()
     print("| benchmark | size | states | seconds | figure |")
     print("| --- | --- | --- | --- | --- |")

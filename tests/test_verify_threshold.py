@@ -157,6 +157,19 @@ def test_gripper_error_over_all_pairs_is_at_least_the_first_picks_and_within_wha
     assert 1 / 41 - 1e-12 <= error_of(d, "pick()")["error"] <= 1 - 0.95
 
 
+def test_lower_threshold_is_weaker_with_the_margin_shifted_by_the_difference() -> None:
+    """θ-isomorphism is monotone in θ: the pairs explored are the same (their order does not depend on
+    θ), so the smallest margin above θ grows by exactly what θ is lowered; above the smallest belief
+    seen (0.95 + margin) the mapping fails."""
+    args = (str(GRIPPER / "pick.map"), "--max-pairs", "150")
+    _, at95 = verify_json(*args, "-t", "0.95")
+    _, at90 = verify_json(*args, "-t", "0.9")
+    assert at95["violations"] == at90["violations"] == [] and at95["pairs"] == at90["pairs"]
+    assert at90["margin"] == pytest.approx(at95["margin"] + 0.05, abs=1e-12)
+    code, above = verify_json(*args, "-t", str(0.95 + at95["margin"] + 1e-6))
+    assert code == 1 and {v["kind"] for v in above["violations"]} >= {"effect", "isomorphism"}
+
+
 def test_error_is_zero_by_construction_under_know() -> None:
     code, d = verify_json(str(ROOT / "domains" / "robot" / "goto.map"))
     assert code == 0
@@ -232,8 +245,8 @@ def test_nondeterministic_high_level_theory_is_rejected(tmp_path: Path) -> None:
     code, d = verify_json(str(tmp_path / "m.map"))
     assert code == 2
     assert d["sound"] is None and d["complete"] is None
-    assert d["errors"] and d["errors"][0]["code"] in ("E744", "E715")
-    assert "deterministic" in d["errors"][0]["message"] or "sum to 0.5" in d["errors"][0]["message"]
+    assert d["errors"] and d["errors"][0]["code"] == "E744"
+    assert "must be deterministic" in d["errors"][0]["message"] and "1/2, not 1" in d["errors"][0]["message"]
 
 
 def test_initial_pair_not_counted_again_when_it_recurs(tmp_path: Path) -> None:

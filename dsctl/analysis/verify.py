@@ -446,7 +446,7 @@ class Verifier:
                 error(
                     "E744",
                     f"the high-level theory must be deterministic, but the likelihood of {g.pretty()} is "
-                    f"{short(p)}, not 1, in the high-level state {self._hl_str(s_h)}",
+                    f"{short(p)}, not 1, in the high-level state {{{', '.join(s_h.atom_list())}}}",
                     ax.span if ax is not None else None,
                     hint="a high-level theory has no noise: make the likelihood of every possible action 1",
                 )

@@ -624,6 +624,8 @@ def verification(console: Console, v: object) -> None:
     assert isinstance(v, Verification)
 
     def word(x: bool | None) -> Text:
+        if x is None and v.errors:
+            return Text("unknown (the exploration stopped at an error)", style="yellow")
         if x is None:
             return Text("no violation (bounded)", style="yellow")
         return Text("yes", style="bold green") if x else Text("no", style="bold red")
