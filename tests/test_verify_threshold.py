@@ -205,7 +205,7 @@ def test_all_lists_every_violation() -> None:
     code, grouped = verify_json(str(GRIPPER / "pick.map"))
     code2, d = verify_json(str(GRIPPER / "pick.map"), "--all")
     assert code == code2 == 1
-    assert len(d["all_violations"]) == sum(v["occurrences"] for v in grouped["violations"])
+    assert len(d["all_violations"]) == sum(v["occurrences"] for v in grouped["violations"]) == d["violations_found"]
     code, out = dsctl("verify-mapping", str(GRIPPER / "pick.map"))
     assert out.count("\n[") == len(grouped["violations"]) and "--all lists every one" in out
     code, out = dsctl("verify-mapping", str(GRIPPER / "pick.map"), "--all")

@@ -99,6 +99,7 @@ class Verification:
     all_violations: list[Violation] | None = None  # every violation (with --all)
     queued: int = 0  # pairs found but not explored when a bound was hit
     expanded: int = 0  # pairs whose actions were all checked
+    found: int = 0  # violations found (each group counts its occurrences)
 
     @property
     def ok(self) -> bool:
@@ -186,6 +187,7 @@ class Verifier:
         self._groups: dict[object, Violation] = {}
         self._mapped: dict[tuple[str, tuple[C.Value, ...], World], bool] = {}
         self.truncated = 0
+        self.found = 0  # violations found, in all groups
         self.ll_states = 0
         self.margin: Num | None = None
         self._errors: dict[C.GroundAction, ActionError] = {}
@@ -290,6 +292,7 @@ class Verifier:
     def _add(self, v: Violation) -> None:
         """Group violations by kind and high-level action: the group shows the shortest witness and how
         many violations it stands for. With ``list_all`` every violation is kept as well."""
+        self.found += 1
         if self.list_all:
             self.every.append(v)
         key = (v.kind, v.hl_action)
@@ -400,6 +403,7 @@ class Verifier:
             all_violations=self.every if self.list_all else None,
             queued=len(heap) + len(beyond),
             expanded=explored,
+            found=self.found,
         )
 
     def _report(self, ll_now: int) -> None:

@@ -291,6 +291,7 @@ def verification_json(v: object) -> dict[str, object]:
         ],
         "violations": [_violation_json(x) for x in v.violations],
         "violations_not_listed": v.truncated,
+        "violations_found": v.found,
         "errors": [d.to_json() for d in v.errors],
     }
     if v.all_violations is not None:

@@ -670,7 +670,7 @@ def verification(console: Console, v: object) -> None:
     listed = v.all_violations if v.all_violations is not None else v.violations
     if not listed:
         return
-    n = sum(x.occurrences for x in v.violations) + v.truncated
+    n = v.found
     groups = len(v.violations) + v.truncated
     head = f"{n} violation{'s' if n != 1 else ''}"
     if v.all_violations is None and n != groups:
