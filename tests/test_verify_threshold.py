@@ -176,7 +176,7 @@ def test_error_is_zero_by_construction_under_know() -> None:
     assert all(a["error"] == 0 and a["error_by_construction"] for a in d["actions"])
 
 
-@pytest.mark.parametrize("theta", ["0.5", "0", "1.01", "x"])
+@pytest.mark.parametrize("theta", ["0.5", "0", "1.01", "x", "1/0", "inf", "nan", "1e-999999999", "9" * 100])
 def test_threshold_outside_half_to_one_is_a_usage_error(theta: str) -> None:
     code, out = dsctl("verify-mapping", str(GRIPPER / "pick.map"), "--threshold", theta)
     assert code == 2 and "threshold" in out.lower()

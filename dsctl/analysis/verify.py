@@ -162,7 +162,8 @@ class Verifier:
         self.low = Model(mapping.low)
         self.high = Model(mapping.high)
         self.exact = exact
-        self.threshold: Num = Fraction(threshold) if exact else float(threshold)
+        self.threshold: Num = Fraction(threshold) if exact else float(threshold)  # as shown
+        self._theta = Fraction(threshold)  # as compared: exactly, with float beliefs too
         self.know = threshold == 1
         self.max_depth = max_depth
         self.max_states = max_states
@@ -221,16 +222,17 @@ class Verifier:
             n_true = sum(1 for v in values.values() if v)
             degree: Num | None = None
             if b.weights is not None:
-                degree = sum((b.weights[w] for w, v in values.items() if v), zero_of(b.exact))
+                degree = _degree(b, values, True)
             against = tuple(w for w, v in values.items() if v != true_h)
             if self.know:
                 # Know, decided from the support exactly
                 broken = bool(against)
             else:
                 assert degree is not None
-                agree = degree if true_h else 1 - degree
-                margin = agree - self.threshold
-                broken = margin < 0
+                # B(m(F)) or B(¬m(F)), summed as a program's condition B(...) sums it
+                agree = degree if true_h else _degree(b, values, False)
+                broken = agree < self._theta  # (a float compares with a Fraction exactly)
+                margin = agree - self._theta if isinstance(agree, Fraction) else agree - float(self._theta)
                 if not broken and (self.margin is None or margin < self.margin):
                     self.margin = margin
             if broken:
@@ -707,6 +709,21 @@ class _StepResult:
     sound_broken: bool = False
     complete_broken: bool = False
     bound: str | None = None
+
+
+def _degree(b: Belief, values: dict[World, bool], want: bool) -> Num:
+    """B of the worlds where ``values`` is ``want``, exactly as a condition B(...) computes it (see
+    View.degree): 1 or 0 from the support, otherwise the weights summed in the belief's fixed order."""
+    assert b.weights is not None
+    sat = [w for w in b.ordered() if values[w] == want]
+    if len(sat) == len(b.support):
+        return one_of(b.exact)
+    if not sat:
+        return zero_of(b.exact)
+    total: Num = zero_of(b.exact)
+    for w in sat:
+        total += b.weights[w]
+    return total
 
 
 def _cycle_hint(chain: Chain, s: int) -> str | None:
