@@ -458,40 +458,6 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     return th
 
 
-class _Verifying:
-    """A one-line status of verify-mapping on a terminal: pairs, depth, queue, violations, margin."""
-
-    def __init__(self, state: State, quiet: bool):
-        self.live = None
-        if not quiet and sys.stderr.isatty():
-            from rich.progress import Progress, SpinnerColumn, TextColumn
-
-            self.live = Progress(SpinnerColumn(), TextColumn("{task.description}"), console=state.err(), transient=True)
-
-    def __enter__(self) -> Callable[[Any], None] | None:
-        if self.live is None:
-            return None
-        self.live.__enter__()
-        task = self.live.add_task("verifying", total=None)
-        live = self.live
-
-        def tick(p: Any) -> None:
-            from .numbers import short
-
-            margin = f", margin {short(p.margin)}" if p.margin is not None else ""
-            live.update(
-                task,
-                description=f"verifying: {p.explored} pairs, {p.queued} queued, depth {p.depth}, "
-                f"{p.ll_states} states, {p.violations} violations{margin}",
-            )
-
-        return tick
-
-    def __exit__(self, *a: object) -> None:
-        if self.live is not None:
-            self.live.__exit__(None, None, None)
-
-
 @main.command("verify-mapping", context_settings=CONTEXT)
 @click.argument("mapping", type=click.Path(dir_okay=False, path_type=Path))
 @click.option(
@@ -579,10 +545,11 @@ def verify_mapping_cmd(
     from .analysis.verify import verify_mapping
     from .lang.loader import Loader
     from .output import jsonout, render
+    from .output.progress import verifying
 
     try:
         m = Loader(free_vars=free_vars).mapping(mapping)
-        with _Verifying(state, as_json) as tick:
+        with verifying(state.err, as_json) as tick:
             v = verify_mapping(
                 m,
                 exact=exact,

@@ -40,6 +40,45 @@ def exploring(err: ConsoleFn, quiet: bool) -> Exploring:
     return Exploring(err, quiet)
 
 
+class Verifying:
+    """A one-line status of verify-mapping on a terminal: pairs explored and queued, depth, low-level
+    states, violations, and the smallest belief margin above θ."""
+
+    def __init__(self, err: ConsoleFn, quiet: bool):
+        self.live = None
+        if not quiet and sys.stderr.isatty():
+            from rich.progress import Progress, SpinnerColumn, TextColumn
+
+            self.live = Progress(SpinnerColumn(), TextColumn("{task.description}"), console=err(), transient=True)
+
+    def __enter__(self) -> Callable[[Any], None] | None:
+        if self.live is None:
+            return None
+        self.live.__enter__()
+        task = self.live.add_task("verifying", total=None)
+        live = self.live
+
+        def tick(p: Any) -> None:
+            from ..numbers import short
+
+            margin = f", margin {short(p.margin)}" if p.margin is not None else ""
+            live.update(
+                task,
+                description=f"verifying: {p.explored} pairs, {p.queued} queued, depth {p.depth}, "
+                f"{p.ll_states} states, {p.violations} violations{margin}",
+            )
+
+        return tick
+
+    def __exit__(self, *a: object) -> None:
+        if self.live is not None:
+            self.live.__exit__(None, None, None)
+
+
+def verifying(err: ConsoleFn, quiet: bool) -> Verifying:
+    return Verifying(err, quiet)
+
+
 class NoProgress:
     def __enter__(self) -> None:
         return None

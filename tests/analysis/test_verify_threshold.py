@@ -13,17 +13,10 @@ from fractions import Fraction as F
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
 
-from dsctl.cli import main
+from tests.conftest import BROKEN, DOMAINS, ROBOT, dsctl, write
 
-ROOT = Path(__file__).resolve().parents[1]
-GRIPPER = ROOT / "domains" / "gripper"
-
-
-def dsctl(*args: str) -> tuple[int, str]:
-    res = CliRunner().invoke(main, list(args), catch_exceptions=False)
-    return res.exit_code, res.output
+GRIPPER = DOMAINS / "gripper"
 
 
 def verify_json(*args: str) -> tuple[int, dict]:
@@ -33,11 +26,6 @@ def verify_json(*args: str) -> tuple[int, dict]:
 
 def error_of(data: dict, action: str) -> dict:
     return next(a for a in data["actions"] if a["action"] == action)
-
-
-def write(tmp_path: Path, files: dict[str, str]) -> None:
-    for name, text in files.items():
-        (tmp_path / name).write_text(text, encoding="utf-8")
 
 
 # A low-level theory with an uncertain P (.7 / .3) that no action changes, and Q set by x() and y().
@@ -171,7 +159,7 @@ def test_lower_threshold_is_weaker_with_the_margin_shifted_by_the_difference() -
 
 
 def test_error_is_zero_by_construction_under_know() -> None:
-    code, d = verify_json(str(ROOT / "domains" / "robot" / "goto.map"))
+    code, d = verify_json(str(ROBOT / "goto.map"))
     assert code == 0
     assert all(a["error"] == 0 and a["error_by_construction"] for a in d["actions"])
 
@@ -270,7 +258,7 @@ def test_input_error_json_on_stdout_and_exit_2(tmp_path: Path) -> None:
     assert code == 2 and d["errors"][0]["code"] == "E002"
     code, out = dsctl("verify-mapping", str(tmp_path / "m.map"))
     assert code == 2 and "error" in out
-    assert verify_json(str(ROOT / "domains" / "broken" / "robot-sonar-only.map"))[0] == 1
+    assert verify_json(str(BROKEN / "robot-sonar-only.map"))[0] == 1
 
 
 def test_progress_is_reported_while_exploring() -> None:
