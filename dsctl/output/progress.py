@@ -64,8 +64,8 @@ class Verifying:
             margin = f", margin {short(p.margin)}" if p.margin is not None else ""
             live.update(
                 task,
-                description=f"verifying: {p.explored} pairs, {p.queued} queued, depth {p.depth}, "
-                f"{p.ll_states} states, {p.violations} violations{margin}",
+                description=f"{p.explored} pairs ({p.queued} queued), depth {p.depth}, {p.ll_states} states, "
+                f"{p.violations} violations{margin}",
             )
 
         return tick
