@@ -252,6 +252,7 @@ def _violation_json(x: object) -> dict[str, object]:
                 "belief": to_json(mm.belief),
                 "holds_in": mm.holds_in,
                 "worlds": mm.worlds,
+                "against": [w.atom_list() for w in mm.against[:20]],
             }
             for mm in x.mismatches
         ],

@@ -69,6 +69,7 @@ def test_gripper_is_no_abstraction_under_know() -> None:
     iso = next(v for v in d["violations"] if v["kind"] == "isomorphism")
     assert iso["atoms"][0]["atom"] == "Holding" and iso["atoms"][0]["high"] is True
     assert 0.95 < iso["atoms"][0]["belief"] < 1
+    assert iso["atoms"][0]["against"] == [[]]  # the world where the gripper is empty
 
 
 def test_gripper_verifies_bounded_at_095() -> None:
