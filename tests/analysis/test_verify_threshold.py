@@ -138,6 +138,25 @@ def test_gripper_pick_error_derived_independently() -> None:
     assert lo <= F(1, 41) <= lo + gap and gap < F(1, 10**6)
 
 
+def test_gripper_smallest_margin_derived_by_hand() -> None:
+    """The smallest margin comes from a second pick: after grasp(ok), sense(yes) the agent believes
+    Holding to 36/37; grasping again gives 184/185, and a 'no' then leaves 184/193 ≥ 0.95, which ends
+    the loop just above the threshold: 184/193 - 19/20 = 13/3860. (That a smaller one never turns up
+    in the pairs explored is what dsctl reports, not derived here.)"""
+
+    def bayes(p: F, yes: bool) -> F:
+        q = p + (1 - p) * F(4, 5)
+        h, e = (F(9, 10), F(1, 10)) if yes else (F(1, 10), F(9, 10))
+        return q * h / (q * h + (1 - q) * e)
+
+    first = bayes(F(0), True)
+    second = bayes(first, False)
+    assert (first, second) == (F(36, 37), F(184, 193)) and second >= F(19, 20)
+    assert second - F(19, 20) == F(13, 3860)
+    code, d = verify_json(str(GRIPPER / "pick.map"), "-t", "0.95", "--max-pairs", "50")
+    assert d["margin"] == pytest.approx(float(F(13, 3860)), rel=1e-9)
+
+
 def test_gripper_error_over_all_pairs_is_at_least_the_first_picks_and_within_what_theta_implies() -> None:
     """Where every end belief passes θ, the agent's belief is the posterior of the true world, so the
     chance that the one atom Holding is wrong at the end is at most 1 - θ (DESIGN.md 1.4)."""
