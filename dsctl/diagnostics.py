@@ -4,19 +4,21 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Literal
 
 from .lang.syntax import Span
 
-ERROR = "error"
-WARNING = "warning"
-NOTE = "note"
+Severity = Literal["error", "warning", "note"]
+ERROR: Severity = "error"
+WARNING: Severity = "warning"
+NOTE: Severity = "note"
 
 
 @dataclass(frozen=True)
 class Diagnostic:
     """One finding about an input file, with a stable code such as ``E203``."""
 
-    severity: str
+    severity: Severity
     code: str
     message: str
     span: Span | None = None

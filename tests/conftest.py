@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -35,3 +36,9 @@ def write(folder: Path, files: dict[str, str]) -> None:
     """Write ``files`` (name to text) into ``folder``."""
     for name, text in files.items():
         (folder / name).write_text(text, encoding="utf-8")
+
+
+def num(v: object) -> Fraction | float:
+    """A number of a result (an exact or a float value), for arithmetic in assertions."""
+    assert isinstance(v, (Fraction, float, int)) and not isinstance(v, bool), v
+    return v

@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Union
+from typing import Literal, Union, assert_never
 
 from .. import core as C
 from ..diagnostics import SOURCES, ModelError
@@ -43,17 +43,21 @@ class Segment:
     intent: list[str] = field(default_factory=list)
 
 
+FailureKind = Literal["program", "belief", "likelihood", "refinement"]
+ExplanationStatus = Literal["complete", "incomplete", "impossible"]
+
+
 @dataclass
 class Failure:
     index: int
     reason: str
-    kind: str  # "program" | "belief" | "likelihood" | "refinement"
+    kind: FailureKind
     details: list[str] = field(default_factory=list)
 
 
 @dataclass
 class Explanation:
-    status: str  # "complete" | "incomplete" | "impossible"
+    status: ExplanationStatus
     trace: list[C.GroundAction]
     initial_belief: Belief
     steps: list[ExplainStep]
@@ -129,6 +133,10 @@ def _intents(p: C.Prog, env: dict[C.VarInfo, C.Value], model: Model, out: list[s
             out.append(_until(cond))
         case C.PStar(body) | C.PPi(_, body):
             _intents(body, env, model, out)
+        case C.PNil() | C.PTest() | C.PAction() | C.PCall() | C.PChoice():
+            pass  # no intent of their own
+        case _:
+            assert_never(p)
 
 
 def _until(cond: C.Expr) -> str:

@@ -27,10 +27,6 @@ class MDP:
     def n(self) -> int:
         return len(self.choices)
 
-    def add_state(self) -> int:
-        self.choices.append([])
-        return len(self.choices) - 1
-
     @property
     def deterministic(self) -> bool:
         """A Markov chain: at most one choice everywhere."""

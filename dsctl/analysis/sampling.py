@@ -7,7 +7,7 @@ from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Union
+from typing import Literal, Union
 
 from .. import core as C
 from ..diagnostics import ModelError
@@ -36,6 +36,9 @@ class Step:
     hl_state: World | None = None
 
 
+RunStatus = Literal["terminated", "stuck", "diverged", "limit"]
+
+
 @dataclass
 class Run:
     """A sampled run: its trace, status and probability. Status: terminated; stuck (no instance of
@@ -45,7 +48,7 @@ class Run:
     initial_world: World
     initial_belief: Belief
     steps: list[Step]
-    status: str
+    status: RunStatus
     probability: Number
     reason: str | None = None
     final_events: tuple[Event, ...] = ()
@@ -107,7 +110,7 @@ def sample_run(
     s_h = engine.hl_initial()
     hl0 = s_h
     w = world
-    status = "limit"
+    status: RunStatus = "limit"
     reason = None
     final_events: tuple[Event, ...] = ()
     notes: list[str] = []

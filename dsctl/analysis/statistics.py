@@ -93,7 +93,7 @@ def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = Tru
     else:
         lo = expected_reward(mdp, absorbing, "min", exact)[0]
         hi = expected_reward(mdp, absorbing, "max", exact)[0]
-        expected = Interval(lo, hi)  # type: ignore[arg-type]
+        expected = Interval(lo, hi)
     rnd = chain.random_policy_chain() if not det else chain.mdp()
     dist, tail = length_distribution(chain, rnd, max_length)
     traces, mass = top_traces(chain, top)
@@ -160,8 +160,6 @@ def length_distribution(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[i
             dist[n] = ended
         cur = {s: m for s, m in nxt.items() if m}
         if not cur:
-            break
-        if not exact and sum(cur.values()) < 1e-15:
             break
     tail = sum(cur.values(), zero)
     return dist, tail

@@ -9,7 +9,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Union
+from typing import Literal, Union
 
 from .. import core as C
 from ..numbers import zero_of
@@ -24,7 +24,7 @@ Num = Union[Fraction, float]
 class TraceProb:
     trace: list[C.GroundAction]
     probability: Num
-    status: str  # "terminated" | "stuck"
+    status: Literal["terminated", "stuck"]
 
 
 @dataclass
@@ -178,7 +178,7 @@ def _visits(
             for t, p, _ in tr.outcomes:
                 if t in rows:
                     rows[t][s] = rows[t].get(s, zero) + p * share
-    visits = _solve(rows, {s: m for s, m in entry.items() if s in can_leave}, exact)  # type: ignore[arg-type]
+    visits = _solve(rows, {s: m for s, m in entry.items() if s in can_leave}, exact)
     for s in can_leave:
         for tr, share in _shares(chain, s):
             if inner(s, tr):

@@ -25,7 +25,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Union
+from typing import Literal, Union, get_args
 
 from .. import core as C
 from ..diagnostics import Diagnostic, ModelError, error
@@ -39,7 +39,8 @@ from .markov import almost_surely, can_reach, reach
 
 Num = Union[Fraction, float]
 
-KINDS = ("initial state", "isomorphism", "precondition", "effect", "non-termination", "stuck")
+ViolationKind = Literal["initial state", "isomorphism", "precondition", "effect", "non-termination", "stuck"]
+KINDS: tuple[ViolationKind, ...] = get_args(ViolationKind)
 
 
 @dataclass(frozen=True)
@@ -56,7 +57,7 @@ class Mismatch:
 
 @dataclass
 class Violation:
-    kind: str
+    kind: ViolationKind
     hl_trace: list[C.GroundAction]
     ll_trace: list[C.GroundAction]
     message: str
@@ -274,7 +275,7 @@ class Verifier:
 
     def _iso_violation(
         self,
-        kind: str,
+        kind: ViolationKind,
         hl: list[C.GroundAction],
         ll: list[C.GroundAction],
         s_h: World,

@@ -10,7 +10,7 @@ from .expr import Expr, core
 from .symbols import ActionSig, VarInfo
 
 if TYPE_CHECKING:
-    from .defs import ActionMapEntry, ProcDef
+    from .defs import ProcDef
 
 
 @core
@@ -36,16 +36,6 @@ class PAction:
 @core
 class PCall:
     proc: ProcDef
-    args: tuple[Expr, ...]
-    span: Span | None = field(default=None, repr=False)
-
-
-@core
-class PRefine:
-    """A high-level action in a refined program: run its mapping's low-level program."""
-
-    entry: ActionMapEntry
-    hl_action: ActionSig
     args: tuple[Expr, ...]
     span: Span | None = field(default=None, repr=False)
 
@@ -89,4 +79,4 @@ class PWhile:
     span: Span | None = field(default=None, repr=False)
 
 
-Prog = Union[PNil, PTest, PAction, PCall, PRefine, PSeq, PChoice, PStar, PPi, PIf, PWhile]
+Prog = Union[PNil, PTest, PAction, PCall, PSeq, PChoice, PStar, PPi, PIf, PWhile]

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Union
+from typing import Literal, Union
 
 Value = Union[int, Fraction, float, str, bool, "GroundAction"]
+SortKind = Literal[
+    "enum", "int", "real", "action", "bool", "unknown"
+]  # unknown: a reference to an undeclared sort, already reported
 
 
 # ---------------------------------------------------------------- sorts
@@ -16,9 +19,9 @@ class Sort:
 
     __slots__ = ("name", "kind", "values", "_members", "lo", "hi")
 
-    def __init__(self, name: str, kind: str, values: tuple[Value, ...] = (), lo: int = 0, hi: int = -1):
+    def __init__(self, name: str, kind: SortKind, values: tuple[Value, ...] = (), lo: int = 0, hi: int = -1):
         self.name = name
-        self.kind = kind  # "enum" | "int" | "real" | "action" | "bool"
+        self.kind = kind
         self.values = values
         self._members = frozenset(values)
         self.lo = lo

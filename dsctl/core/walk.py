@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+from typing import assert_never
 
 from .expr import (
     ActionTerm,
@@ -27,7 +28,6 @@ from .expr import (
     OrF,
     Var,
 )
-from .prog import PChoice, PIf, PPi, Prog, PSeq, PStar, PWhile
 from .symbols import VarInfo
 
 
@@ -56,6 +56,10 @@ def children(e: Expr) -> Iterator[Expr]:
             yield otherwise
         case Exists(_, body):
             yield body
+        case Const() | Var():
+            return
+        case _:
+            assert_never(e)
 
 
 def map_children(e: Expr, fn: Callable[[Expr], Expr]) -> Expr:
@@ -97,7 +101,9 @@ def map_children(e: Expr, fn: Callable[[Expr], Expr]) -> Expr:
             return Mapped(entry, tuple(fn(a) for a in args), e.span)
         case IfTerm(branches, otherwise):
             return IfTerm(tuple((fn(c), fn(t)) for c, t in branches), fn(otherwise), e.span)
-    return e
+        case Const() | Var():
+            return e
+    assert_never(e)
 
 
 def free_vars(e: Expr) -> frozenset[VarInfo]:
@@ -168,18 +174,3 @@ def objective_parts(e: Expr) -> Iterator[Expr]:
         return
     for c in children(e):
         yield from objective_parts(c)
-
-
-def walk_programs(p: Prog) -> Iterator[Prog]:
-    yield p
-    match p:
-        case PSeq(parts) | PChoice(parts):
-            for q in parts:
-                yield from walk_programs(q)
-        case PStar(body) | PPi(_, body) | PWhile(_, body):
-            yield from walk_programs(body)
-        case PIf(branches, otherwise):
-            for _, q in branches:
-                yield from walk_programs(q)
-            if otherwise is not None:
-                yield from walk_programs(otherwise)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from fractions import Fraction
+from typing import assert_never
 
 from . import syntax as S
 
@@ -135,7 +136,7 @@ def _expr_bare(e: S.Expr) -> str:
             out.append(f"{'if' if i == 0 else 'elif'} {_expr(cond, _IFF)} then {_expr(then, _IFF)}")
         out.append(f"else {_expr(e.otherwise, _COND)}")
         return " ".join(out)
-    raise TypeError(f"not an expression: {e!r}")
+    assert_never(e)
 
 
 def format_expr(e: S.Expr) -> str:
@@ -223,7 +224,7 @@ def _prog(p: S.Program, ctx: int, ind: str) -> str:
         if p.otherwise is not None:
             out.append(f"else\n{inner}{_block(p.otherwise, inner)}\n{ind}")
         return "".join(out) + "fi"
-    raise TypeError(f"not a program: {p!r}")
+    assert_never(p)
 
 
 def _prog_inline(p: S.Program, ind: str) -> str | None:
@@ -264,7 +265,7 @@ def _sort_body(b: S.SortBody) -> str:
         return "{" + ", ".join(_sort_value(v) for v in b.values) + "}"
     if isinstance(b, S.AliasSort):
         return b.target
-    raise TypeError(f"not a sort: {b!r}")
+    assert_never(b)
 
 
 def _param(p: S.Param) -> str:
@@ -329,7 +330,7 @@ def _theory_item(item: S.TheoryItem) -> str:
         return _initially(item)
     if isinstance(item, S.BadAxiom):
         return format_expr(item.expr) + ";"
-    raise TypeError(f"not a theory item: {item!r}")
+    assert_never(item)
 
 
 # Consecutive declarations of one kind stay together; anything else is set apart by a blank line.
@@ -424,5 +425,5 @@ def format_file(tree: S.SourceFile) -> str:
     elif isinstance(tree, S.TraceFile):
         text = _trace_file(tree)
     else:
-        raise TypeError(f"not a source file: {tree!r}")
+        assert_never(tree)
     return text + "\n" if text else text

@@ -333,7 +333,7 @@ def _q(s: str) -> str:
 
 
 def _world(w: object) -> str:
-    atoms = w.atom_list() if hasattr(w, "atom_list") else [str(w)]  # type: ignore[attr-defined]
+    atoms = w.atom_list() if hasattr(w, "atom_list") else [str(w)]
     if not atoms:
         return "∅"
     return atoms[0] if len(atoms) == 1 else "(" + ", ".join(atoms) + ")"

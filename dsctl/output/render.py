@@ -110,18 +110,6 @@ def belief_inline(b: Belief, limit: int = 3, labels: dict[World, str] | None = N
     return "  ".join(parts)
 
 
-def belief_table(b: Belief, title: str | None = None) -> Table:
-    t = Table(title=title, show_header=True, header_style="bold", box=None, pad_edge=False)
-    t.add_column("world")
-    t.add_column("belief", justify="right")
-    t.add_column("")
-    labels = world_labels(b.worlds())
-    for w in b.worlds():
-        p = b.weights[w] if b.weights is not None else None
-        t.add_row(labels[w], short(p) if p is not None else "possible", bar(float(p), 20) if p is not None else "")
-    return t
-
-
 def bar(x: float, width: int) -> str:
     """A horizontal bar of ``x`` (0..1) in eighths of a character."""
     x = max(0.0, min(1.0, x))

@@ -6,7 +6,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable
 from fractions import Fraction
-from typing import Union, cast
+from typing import Union, assert_never, cast
 
 from .. import core as C
 from ..diagnostics import ModelError, error
@@ -163,7 +163,7 @@ class View:
                 error(
                     "E722",
                     "a condition reads the state directly, but the agent is not sure which world it is in",
-                    e.span,  # type: ignore[arg-type]
+                    e.span,
                     hint="wrap it in Know(...)",
                 )
             )
@@ -198,15 +198,18 @@ class View:
                         "B(...) and E(...) cannot stand inside a definition call or conditional term here",
                         e.span,
                     )
-                )  # type: ignore[arg-type]
-        raise AssertionError(f"cannot evaluate {e!r} against a belief")  # pragma: no cover
+                )
+            case C.Const() | C.Var() | C.ActionTerm() | C.FluentValue() | C.Atom() | C.Mapped():  # pragma: no cover
+                # subjective only through an argument, which the checker does not allow
+                raise AssertionError(f"cannot evaluate {e!r} against a belief")
+        assert_never(e)
 
     def _num(self, e: C.Expr, env: Env) -> object:
         v = self.value(e, env)
         if v is _BETWEEN:
             raise ModelError(
                 error("E724", "this condition needs the degree of belief, but only the support is known", e.span)
-            )  # type: ignore[arg-type]
+            )
         return v
 
     def know(self, f: C.Expr, env: Env) -> bool:
@@ -233,12 +236,12 @@ class View:
     def expect(self, t: C.Expr, env: Env) -> object:
         b = self.belief
         if b.weights is None:
-            raise ModelError(error("E724", "E(...) needs the weights of the belief", t.span))  # type: ignore[arg-type]
+            raise ModelError(error("E724", "E(...) needs the weights of the belief", t.span))
         total: Number = 0
         for w in b.ordered():
             v = self.model.ev.ev(t, env, w)
             if isinstance(v, bool) or not isinstance(v, (int, Fraction, float)):
-                raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}", t.span))  # type: ignore[arg-type]
+                raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}", t.span))
             total += b.weights[w] * (v if isinstance(b.weights[w], Fraction) else float(v))
         return total
 
@@ -247,7 +250,7 @@ def _assignments(vs: tuple[C.VarInfo, ...], env: Env) -> Iterable[Env]:
     doms = []
     for v in vs:
         if v.sort is None or not v.sort.finite:
-            raise ModelError(error("E717", f"cannot try every value of {v.name}", v.span))  # type: ignore[arg-type]
+            raise ModelError(error("E717", f"cannot try every value of {v.name}", v.span))
         doms.append(v.sort.values)
     for combo in itertools.product(*doms):
         e = dict(env)
@@ -261,7 +264,7 @@ def _compare(op: str, x: object, y: object, e: C.Expr) -> bool:
         if isinstance(other, bool) or other not in (0, 1):
             raise ModelError(
                 error("E724", "this condition needs the degree of belief, but only the support is known", e.span)
-            )  # type: ignore[arg-type]
+            )
         # Against 0 or 1, any degree strictly between them compares alike: take 1/2.
         half = Fraction(1, 2)
         x, y = (half if x is _BETWEEN else x), (half if y is _BETWEEN else y)

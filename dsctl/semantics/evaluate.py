@@ -12,6 +12,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Generator, Iterator
 from fractions import Fraction
+from typing import assert_never
 
 from .. import core as C
 from ..diagnostics import ModelError, error
@@ -102,7 +103,7 @@ class Evaluator:
                     return abs(vals[0])  # type: ignore[return-value]
                 best: int | Fraction | float = vals[0]
                 for x in vals[1:]:
-                    if (x < best) if name == "min" else (x > best):  # type: ignore[operator]
+                    if (x < best) if name == "min" else (x > best):
                         best = x
                 return best
             case C.DefCall(defn, args):
@@ -124,7 +125,7 @@ class Evaluator:
                 return self.ev(entry.formula, inner, w)
             case C.Know() | C.Bel() | C.Expect():
                 raise _fail("Know, B and E need the agent's belief, not a single world", e.span)
-        raise AssertionError(f"cannot evaluate {e!r}")  # pragma: no cover
+        assert_never(e)
 
     def holds(self, f: C.Expr, env: Env, w: World) -> bool:
         return bool(self.ev(f, env, w))

@@ -12,7 +12,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol, cast
+from typing import Literal, Protocol, assert_never, cast
 
 from .. import core as C
 from ..diagnostics import ModelError, error
@@ -23,6 +23,8 @@ UNSET = object()
 
 Frame = tuple[int, int, tuple[object, ...]]
 Config = tuple[Frame, ...]
+UnitKind = Literal["main", "proc", "refine"]
+EventKind = Literal["begin", "end"]
 
 
 # ---------------------------------------------------------------- instructions
@@ -100,7 +102,7 @@ class Unit:
     high-level action)."""
 
     name: str
-    kind: str  # "main" | "proc" | "refine"
+    kind: UnitKind
     params: tuple[C.VarInfo, ...]
     slots: list[C.VarInfo] = field(default_factory=list)
     code: list[Instr] = field(default_factory=list)
@@ -121,7 +123,7 @@ class Unit:
 class Event:
     """A high-level action began or ended during the silent steps before an option."""
 
-    kind: str  # "begin" | "end"
+    kind: EventKind
     hl: C.GroundAction
 
 
@@ -230,6 +232,10 @@ class Machine:
                             nxt = [may[callee][0], may[ui][n]]
                         case Choose():
                             nxt = [True]
+                        case Ret():
+                            nxt = []
+                        case _:
+                            assert_never(ins)
                     if any(nxt):
                         may[ui][pc] = True
                         changed = True
@@ -254,7 +260,7 @@ class Machine:
         abstraction is exact)."""
         return all(C.support_decidable(c) for c in self.conditions)
 
-    def _new_unit(self, name: str, kind: str, params: tuple[C.VarInfo, ...]) -> int:
+    def _new_unit(self, name: str, kind: UnitKind, params: tuple[C.VarInfo, ...]) -> int:
         u = Unit(name, kind, params)
         for p in params:
             u.slot(p)
@@ -318,9 +324,7 @@ class Machine:
                 start = self._prog(unit, body, head, lifted)
                 unit.code[head] = Branch(self._cond(cond, lifted), start, k, "while", p.span)
                 return head
-            case C.PRefine():  # pragma: no cover - refinement is introduced here, not by the checker
-                raise AssertionError("unexpected refinement node")
-        raise AssertionError(f"cannot compile {p!r}")  # pragma: no cover
+        assert_never(p)
 
     # ------------------------------------------------------------ configurations
 
@@ -469,6 +473,8 @@ class Machine:
                     if unit.kind == "refine":
                         events = events + (Event("end", self._hl(unit, config[-1])),)
                     config = config[:-1]
+                case _:
+                    assert_never(ins)
 
 
 def _check_sorts(values: Sequence[object], sorts: list[C.Sort | None], what: str, span: Span | None) -> None:

@@ -43,10 +43,6 @@ class Model:
             self._worlds[key] = w
         return w
 
-    @property
-    def worlds_seen(self) -> int:
-        return len(self._worlds)
-
     def ground(self, act: C.ActionSig, args: tuple[C.Value, ...]) -> C.GroundAction:
         key = (act.name, args)
         g = self._ground.get(key)
@@ -87,9 +83,6 @@ class Model:
     def agent_args(self, a: C.GroundAction) -> tuple[C.Value, ...]:
         act = self.theory.actions[a.name]
         return tuple(v for v, p in zip(a.args, act.params) if not p.nature)
-
-    def agent_action_str(self, a: C.GroundAction) -> str:
-        return f"{a.name}({', '.join(C.format_value(v) for v in self.agent_args(a))})"
 
     # ------------------------------------------------------------ axioms
 
@@ -184,7 +177,7 @@ class Model:
                 if a not in out:
                     raise ModelError(
                         error("E716", f"the oi axiom says {a.pretty()} is distinguishable from itself", ax.span)
-                    )  # type: ignore[arg-type]
+                    )
                 got = tuple(out)
             self._oi[a] = got
         return got
@@ -217,7 +210,7 @@ class Model:
                                 "E713",
                                 f"after {a.pretty()} in world {w}, {atom} would hold, but {C.format_value(v)} is not "
                                 f"in {s.describe()}",
-                                ssa.span,  # type: ignore[arg-type]
+                                ssa.span,
                                 hint="widen the sort, or make the action impossible there in the precondition axiom",
                             )
                         )
@@ -240,12 +233,12 @@ class Model:
                         f"{C.format_value(seen[k])} and {C.format_value(t[-1])}",
                         ssa.span,
                     )
-                )  # type: ignore[arg-type]
+                )
             seen[k] = t[-1]
         for combo in itertools.product(*[s.values for s in f.params]):
             if combo not in seen:
                 what = f"{f.name}({', '.join(C.format_value(c) for c in combo)})" if combo else f.name
-                raise ModelError(error("E714", f"after {a.pretty()} in world {w}, {what} has no value", ssa.span))  # type: ignore[arg-type]
+                raise ModelError(error("E714", f"after {a.pretty()} in world {w}, {what} has no value", ssa.span))
 
     def _closed_ssa(self, ssa: C.SSA, a: C.GroundAction, w: World) -> set[tuple[C.Value, ...]]:
         env: Env = {ssa.action_var: a}
@@ -353,7 +346,7 @@ class Model:
                         "E715",
                         f"the likelihoods of the possible instances of {agent} sum to {C.format_value(total)} in world "
                         f"{w}, not 1",
-                        self.theory.likelihood.span if self.theory.likelihood else act.span,  # type: ignore[arg-type]
+                        self.theory.likelihood.span if self.theory.likelihood else act.span,
                         notes=(shown,),
                         hint="widen the sort of nature's parameter, or fix the likelihood axiom",
                     )
@@ -381,7 +374,7 @@ class Model:
                         error(
                             "E307", f"an initial weight must be a number >= 0, got {C.format_value(weight)}", alt.span
                         )
-                    )  # type: ignore[arg-type]
+                    )
                 acc[w] = acc.get(w, Fraction(0)) + Fraction(weight)
         total = sum(acc.values(), Fraction(0))
         if total == 0:
@@ -391,7 +384,7 @@ class Model:
                     "the initial belief has no world of positive weight",
                     th.initial[0].span if th.initial else None,
                 )
-            )  # type: ignore[arg-type]
+            )
         return sorted(((w, p / total) for w, p in acc.items() if p > 0), key=lambda x: x[0].sort_key())
 
     def _initial_world(self, alt: C.InitialAlternative, env: Env) -> World:
@@ -413,7 +406,7 @@ class Model:
                             f"initially {atom_str((name, args))}, but {C.format_value(v)} is not in {s.describe()}",
                             alt.span,
                         )
-                    )  # type: ignore[arg-type]
+                    )
         w = self.world(atoms)
         if not self.ev.holds(alt.formula, dict(env), w):
             gen = ", ".join(f"{v.name} = {C.format_value(x)}" for v, x in env.items())
@@ -421,7 +414,7 @@ class Model:
                 error(
                     "E306",
                     f"the initial state is not true in its closed-world reading {w}" + (f" (for {gen})" if gen else ""),
-                    alt.span,  # type: ignore[arg-type]
+                    alt.span,
                     hint="state the true atoms as a conjunction of atoms or of  forall x (F(x) <-> ...);  "
                     "for several possible worlds write  initially uniform { ... }",
                     notes=("every atom the formula does not make true is false",),

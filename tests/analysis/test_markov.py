@@ -28,7 +28,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from dsctl.analysis.markov import INF, MDP, expected_reward, reach
+from dsctl.analysis.markov import INF, MDP, Number, expected_reward, reach
 from tests.conftest import ROBOT
 
 SETTINGS = settings(max_examples=100, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
@@ -45,7 +45,7 @@ def mdps(draw: st.DrawFn, *, targets_absorbing: bool = True, max_states: int = 8
     at most MAX_POLICIES memoryless policies; and a set of targets (absorbing ones if asked)."""
     n = draw(st.integers(2, max_states))
     targets = draw(st.sets(st.integers(0, n - 1), max_size=3))
-    choices: list[list[tuple[list[tuple[int, Fraction]], int]]] = []
+    choices: list[list[tuple[list[tuple[int, Number]], int]]] = []
     policies = 1
     for s in range(n):
         if targets_absorbing and s in targets:
@@ -54,7 +54,7 @@ def mdps(draw: st.DrawFn, *, targets_absorbing: bool = True, max_states: int = 8
         top = max(k for k in (1, 2, 3) if policies * k <= MAX_POLICIES)
         k = draw(st.integers(0, top))
         policies *= max(k, 1)
-        chs = []
+        chs: list[tuple[list[tuple[int, Number]], int]] = []
         for _ in range(k):
             m = draw(st.integers(1, 3))
             ws = [draw(st.integers(1, 4))] + [draw(st.integers(0, 4)) for _ in range(m - 1)]
@@ -98,6 +98,7 @@ def policy_rows(mdp: MDP, pol: tuple[int, ...]) -> list[dict[int, Fraction]]:
         row: dict[int, Fraction] = {}
         if chs:
             for t, p in chs[pol[s]][0]:
+                assert isinstance(p, Fraction)  # the brute force is exact
                 if p:
                     row[t] = row.get(t, Fraction(0)) + p
         rows.append(row)
@@ -174,7 +175,8 @@ def optimum(vectors: list[list], mode: str) -> list:
     return [pick(v[s] for v in vectors) for s in range(len(vectors[0]))]
 
 
-def close(a: float, b: float, tol: float = 1e-9) -> bool:
+def close(a: float | Fraction, b: float | Fraction, tol: float = 1e-9) -> bool:
+    a, b = float(a), float(b)
     if math.isinf(a) or math.isinf(b):
         return a == b
     return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
@@ -403,7 +405,7 @@ def test_noisy_toggle(p: Fraction) -> None:
     assert reach(m, {2}, "min", exact=True)[0] == 1
     assert expected_reward(m, {2}, "min", exact=True)[0] == min(2, 1 / p)
     assert expected_reward(m, {2}, "max", exact=True)[0] == max(2, 1 / p)
-    assert close(expected_reward(to_float(m), {2}, "min")[0], float(min(2, 1 / p)))
+    assert close(expected_reward(to_float(m), {2}, "min")[0], float(min(Fraction(2), 1 / p)))
     # the random strategy of dsctl: halves of each
     half = Fraction(1, 2)
     rnd = MDP(
@@ -447,7 +449,7 @@ def gamblers_ruin(n: int, p: Fraction, *, stakes: bool = False) -> MDP:
     """Capital 0..n, absorbing at 0 and n; win a stake with probability p. With ``stakes`` the gambler
     chooses any stake from 1 to min(i, n - i), else always 1."""
     q = 1 - p
-    chs: list[list[tuple[list[tuple[int, Fraction]], int]]] = [[]]
+    chs: list[list[tuple[list[tuple[int, Number]], int]]] = [[]]
     for i in range(1, n):
         top = min(i, n - i) if stakes else 1
         chs.append([([(i + k, p), (i - k, q)], 1) for k in range(1, top + 1)])

@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 stormpy = pytest.importorskip("stormpy", exc_type=ImportError)  # also a broken install (missing libraries)
 
 from dsctl.analysis.chain import explore  # noqa: E402
-from dsctl.analysis.markov import INF, MDP, expected_reward, reach  # noqa: E402
+from dsctl.analysis.markov import INF, MDP, Number, expected_reward, reach  # noqa: E402
 from dsctl.analysis.statistics import Interval, analyse  # noqa: E402
 from dsctl.lang.loader import Loader  # noqa: E402
 from dsctl.output.export import mdp_to_drn, mdp_to_prism, to_drn, to_prism  # noqa: E402
@@ -218,10 +218,10 @@ def mdps(draw: st.DrawFn) -> tuple[MDP, set[int]]:
     rewards 0 or 1; a non-empty set of absorbing targets."""
     n = draw(st.integers(2, 8))
     targets = draw(st.sets(st.integers(0, n - 1), min_size=1, max_size=3))
-    choices = []
+    choices: list[list[tuple[list[tuple[int, Number]], int]]] = []
     for s in range(n):
         k = 0 if s in targets else draw(st.integers(0, 3))
-        chs = []
+        chs: list[tuple[list[tuple[int, Number]], int]] = []
         for _ in range(k):
             m = draw(st.integers(1, 3))
             ws = [draw(st.integers(1, 4)) for _ in range(m)]

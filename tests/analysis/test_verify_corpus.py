@@ -26,10 +26,11 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from dsctl.analysis.verify import KINDS as VIOLATION_KINDS
 from dsctl.cli import main
 from tests.conftest import BROKEN, DELIVERY, ROBOT
 
-KINDS = ("initial state", "isomorphism", "precondition", "effect", "non-termination", "stuck")
+KINDS = VIOLATION_KINDS
 # A violation of these kinds makes a mapping unsound; of these, incomplete (DESIGN.md 1.4).
 UNSOUND = {"initial state", "isomorphism", "precondition", "effect"}
 INCOMPLETE = {"initial state", "isomorphism", "non-termination", "stuck"}

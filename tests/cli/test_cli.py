@@ -62,7 +62,7 @@ def test_show_reparses(tmp_path: Path) -> None:
         original = parse_file(ROOT / ROBOT / name).tree
         again = parse_text(out, name.rsplit(".", 1)[1], str(tmp_path / name)).tree
         assert again is not None and original is not None
-        assert again.items == original.items if hasattr(original, "items") else True  # type: ignore[attr-defined]
+        assert getattr(again, "items", None) == getattr(original, "items", None)
 
 
 # ---------------------------------------------------------------- run

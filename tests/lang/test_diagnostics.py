@@ -18,10 +18,17 @@ from dsctl.diagnostics import Diagnostic, InputError, error, format_diagnostic, 
 from dsctl.lang.check import check_theory
 from dsctl.lang.loader import Loader, check_paths, load_trace
 from dsctl.lang.parse import parse_text
+from dsctl.lang.syntax import Span
 from tests.conftest import DOMAINS
 
 ROBOT = (DOMAINS / "robot" / "robot.bat").read_text(encoding="utf-8")
 GOTO = (DOMAINS / "robot" / "goto.bat").read_text(encoding="utf-8")
+
+
+def span_of(d: Diagnostic) -> Span:
+    """The span of a diagnostic that has one."""
+    assert d.span is not None, d
+    return d.span
 
 
 def sub(text: str, old: str, new: str) -> str:
@@ -55,8 +62,8 @@ initially Loc(3);
 
 # NOISY with the successor state axiom as printed in the paper: l is free on the right.
 PAPER_SSA = "[a] Loc(x) <-> exists y, z (a = move(y, z) & Loc(l) & x = l + z) | ~exists y, z (a = move(y, z)) & Loc(x);"
-PAPER = NOISY.splitlines(keepends=True)
-PAPER = "".join(PAPER[:4] + [PAPER_SSA + "\n"] + PAPER[5:])
+_NOISY_LINES = NOISY.splitlines(keepends=True)
+PAPER = "".join(_NOISY_LINES[:4] + [PAPER_SSA + "\n"] + _NOISY_LINES[5:])
 
 # A program on the real robot theory (noisy, so conditions must be inside Know).
 PROG = """\
@@ -723,7 +730,7 @@ def test_table_is_large_enough() -> None:
 def test_diagnostic(case: Case, tmp_path: Path) -> None:
     diags = run_case(case, tmp_path)
     d = first_with_code(case, diags)
-    assert (d.span.line, d.span.column) == (case.line, case.column), format_diagnostic(d)
+    assert (span_of(d).line, span_of(d).column) == (case.line, case.column), format_diagnostic(d)
     if case.text is not None:
         assert case.text in _words(d), format_diagnostic(d)
     if case.absent is not None:
@@ -753,7 +760,7 @@ def test_domain_file_checks(path: Path) -> None:
         # sonar case of the likelihood axiom, and the inconsistency the free l causes.
         codes = [d.code for d in diags]
         assert "W101" in codes and codes.count("W210") >= 2 and "E710" in codes, codes
-        where = {(d.code, Path(d.span.path).name, d.span.line, d.span.column) for d in diags if d.span}
+        where = {(d.code, Path(span_of(d).path).name, span_of(d).line, span_of(d).column) for d in diags if d.span}
         assert ("W101", "robot-as-printed.bat", 15, 20) in where
         assert ("W210", "robot-as-printed.bat", 15, 44) in where  # Loc(l): l is free
         assert ("W210", "robot-as-printed.bat", 20, 35) in where  # Loc(x) in the sonar case: x is free
@@ -767,7 +774,7 @@ def test_the_as_printed_theory_is_among_the_domains() -> None:
 @pytest.mark.parametrize("path", sorted((DOMAINS / "robot").glob("*.trace")), ids=lambda p: p.name)
 def test_domain_trace_loads_against_robot(path: Path) -> None:
     theory = Loader().theory(DOMAINS / "robot" / "robot.bat")
-    steps = load_trace(str(path), theory)  # type: ignore[arg-type]
+    steps = load_trace(str(path), theory)
     assert len(steps) >= 17
     assert [a.name for a, _ in steps[:2]] == ["sonar", "move"]
 
@@ -783,15 +790,15 @@ def assert_formatted(d: Diagnostic, source_line: str) -> None:
     out = format_diagnostic(d).splitlines()
     m = HEAD.match(out[0])
     assert m, out[0]
-    assert (m["path"], int(m["line"]), int(m["col"])) == (d.span.path, d.span.line, d.span.column)
+    assert (m["path"], int(m["line"]), int(m["col"])) == (span_of(d).path, span_of(d).line, span_of(d).column)
     assert (m["sev"], m["code"], m["msg"]) == (d.severity, d.code, d.message)
     gutter, sep, src = out[1].partition(" | ")
-    assert sep and gutter.strip() == str(d.span.line), out[1]
+    assert sep and gutter.strip() == str(span_of(d).line), out[1]
     assert src == visible(source_line), (src, source_line)
     caret = out[2]
     assert caret.startswith(" " * (len(gutter) + 1) + "| "), caret
     col = caret.index("^") - (len(gutter) + len(sep))
-    assert col == d.span.column - 1, (out[1], caret)
+    assert col == span_of(d).column - 1, (out[1], caret)
     assert set(caret[caret.index("^") + 1 :]) <= {"~"}
 
 
@@ -801,8 +808,9 @@ FORMAT_CASES = [c for c in CASES if not c.xfail and c.trace is None]
 @pytest.mark.parametrize("case", FORMAT_CASES, ids=lambda c: c.id)
 def test_format_diagnostic_shape(case: Case, tmp_path: Path) -> None:
     d = first_with_code(case, run_case(case, tmp_path))
+    assert case.in_file is not None
     text = case.files[case.in_file]
-    assert_formatted(d, text.split("\n")[d.span.line - 1])
+    assert_formatted(d, text.split("\n")[span_of(d).line - 1])
 
 
 def test_format_diagnostic_shape_trace_and_hint() -> None:
@@ -821,11 +829,11 @@ def test_format_diagnostic_with_tab_and_unicode() -> None:
     assert res.tree is not None
     _, diags = check_theory(res.tree)  # type: ignore[arg-type]
     d = next(x for x in diags if x.code == "E202")
-    assert (d.span.line, d.span.column) == (2, 11)
+    assert (span_of(d).line, span_of(d).column) == (2, 11)
     assert_formatted(d, text.split("\n")[1])
     text = "sort P = {a};\nfluent F(P) ≡ ¬;\n"
     d = parse_text(text, "bat", "<uni>.bat").diagnostics[0]
-    assert d.code == "E100" and (d.span.line, d.span.column) == (2, 13)
+    assert d.code == "E100" and (span_of(d).line, span_of(d).column) == (2, 13)
     assert_formatted(d, text.split("\n")[1])
 
 
@@ -844,7 +852,7 @@ def test_format_diagnostic_quotes_the_right_line(sep: str) -> None:
     assert res.tree is not None, res.diagnostics
     _, diags = check_theory(res.tree)  # type: ignore[arg-type]
     d = next(x for x in diags if x.code == "E202")
-    assert_formatted(d, text.split("\n")[d.span.line - 1])
+    assert_formatted(d, text.split("\n")[span_of(d).line - 1])
 
 
 def test_every_syntax_error_of_a_theory_is_reported(tmp_path: Path) -> None:
@@ -854,5 +862,9 @@ def test_every_syntax_error_of_a_theory_is_reported(tmp_path: Path) -> None:
         "[a] F(x) <-> a = go(x) | F(x);\nPoss(a) <-> true &;\ninitially F(a) F(b);\n"
     )
     _, diags = check_paths([str(tmp_path / "t.bat")])
-    assert [(d.code, d.span.line, d.span.column) for d in diags] == [("E100", 2, 12), ("E100", 5, 19), ("E100", 6, 16)]
+    assert [(d.code, span_of(d).line, span_of(d).column) for d in diags] == [
+        ("E100", 2, 12),
+        ("E100", 5, 19),
+        ("E100", 6, 16),
+    ]
     assert "expected a formula or a term" in diags[1].message

@@ -37,7 +37,7 @@ def test_as_printed_theory_reports_the_defects_check_can_see() -> None:
     _, diags = check_paths([str(ROOT / "domains" / "robot" / "robot-as-printed.bat")])
     codes = sorted(d.code for d in diags)
     assert codes == ["E710", "E710", "W101", "W210", "W210"]
-    free = sorted((d.span.line, d.span.column) for d in diags if d.code == "W210")
+    free = sorted((d.span.line, d.span.column) for d in diags if d.code == "W210" and d.span is not None)
     assert free == [(15, 44), (20, 35)]  # l in the Loc axiom, x in the likelihood axiom
 
 
@@ -50,7 +50,7 @@ def test_trace_files_parse(path: Path) -> None:
     assert res.tree.actions  # type: ignore[union-attr]
 
 
-def _lark_trace(text: str):  # type: ignore[no-untyped-def]
+def _lark_trace(text: str):
     from dsctl.lang.parse.builder import Builder, wrap_file
     from dsctl.lang.parse.grammar import lark_parser
 

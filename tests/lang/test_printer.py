@@ -269,6 +269,7 @@ DECIMALS = [(".8", Fraction(4, 5)), ("0.5", Fraction(1, 2)), ("1.0", Fraction(1)
 
 @st.composite
 def numbers(draw: st.DrawFn) -> S.Num:
+    value: int | Fraction
     if draw(st.booleans()):
         n = draw(INT)
         text, value = str(n), n

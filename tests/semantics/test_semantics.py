@@ -5,6 +5,7 @@ from __future__ import annotations
 import random
 from fractions import Fraction as F
 from pathlib import Path
+from typing import Any, cast
 
 import pytest
 
@@ -16,7 +17,7 @@ from dsctl.lang.loader import Loader
 from dsctl.semantics.belief import Belief, View
 from dsctl.semantics.engine import Engine
 from dsctl.semantics.model import Model
-from tests.conftest import ROBOT, TEXTBOOK
+from tests.conftest import ROBOT, TEXTBOOK, num
 
 
 def weights(b: Belief) -> dict[str, object]:
@@ -82,7 +83,7 @@ def test_know_is_decided_from_the_support_not_the_weights() -> None:
     w1 = next(w for w in b.support if w.atom_list() == ["Dist(1)"])
     assert b.weights is not None and b.weights[w1] == 0.0  # underflowed
     assert len(b.support) == 3
-    know = prog.main.parts[1].cond.arg.parts[1]  # Know(Dist(2)) in  ¬(Know(Dist(1)) ∨ Know(Dist(2)) ∨ ...)
+    know = cast(Any, prog.main).parts[1].cond.arg.parts[1]  # Know(Dist(2)) in  ¬(Know(Dist(1)) ∨ Know(Dist(2)) ∨ ...)
     assert View(m, b).holds(know, {}) is False
 
 
@@ -104,7 +105,7 @@ def test_robot_program_exact_and_float_agree() -> None:
     flt = analyse(explore(Engine(prog, exact=False)), top=3)
     assert exact.termination == 1 and exact.stuck == 0
     assert exact.expected_actions == F(84551781961, 4723367936)
-    assert abs(float(exact.expected_actions) - flt.expected_actions) < 1e-9  # type: ignore[arg-type]
+    assert abs(float(num(exact.expected_actions)) - num(flt.expected_actions)) < 1e-9
     for n, p in flt.length_distribution.items():
         assert abs(float(exact.length_distribution[n]) - p) < 1e-12
     # equally likely traces may come in another order: compare the probabilities, and the most likely
@@ -121,11 +122,11 @@ def test_support_abstraction_agrees_with_exact_beliefs() -> None:
     depth = 13
     bel = analyse(explore(Engine(prog, representation="beliefs"), max_actions=depth), max_length=depth + 2)
     assert bel.representation == "beliefs" and bel.bound_hit == f"--max-actions {depth}"
-    gap = bel.unexplored  # runs that reach the depth and would act again
+    gap = num(bel.unexplored)  # runs that reach the depth and would act again
     assert 0 < gap <= 1 - sum(p for n, p in sup.length_distribution.items() if n <= depth) + 1e-12
-    assert bel.termination <= sup.termination <= bel.termination + gap + 1e-12
+    assert num(bel.termination) <= num(sup.termination) <= num(bel.termination) + gap + 1e-12
     for n in range(0, depth + 1):
-        assert abs(sup.length_distribution.get(n, 0) - bel.length_distribution.get(n, 0)) < 1e-12
+        assert abs(float(sup.length_distribution.get(n, 0)) - float(bel.length_distribution.get(n, 0))) < 1e-12
     toggle = Loader().program(TEXTBOOK / "toggle.golog")
     a = analyse(explore(Engine(toggle, exact=True, representation="support")))
     b = analyse(explore(Engine(toggle, exact=True, representation="beliefs")))
@@ -140,8 +141,9 @@ def test_sampled_frequencies_agree_with_exact_probabilities() -> None:
     n = 3000
     lengths = [len(sample_run(engine, rng, keep_beliefs=False).steps) for _ in range(n)]
     mean = sum(lengths) / n
-    var = sum((x - an.expected_actions) ** 2 for x in lengths) / n  # type: ignore[operator]
-    assert abs(mean - an.expected_actions) < 5 * (var / n) ** 0.5  # type: ignore[operator]
+    expected = num(an.expected_actions)
+    var = sum((x - expected) ** 2 for x in lengths) / n
+    assert abs(mean - expected) < 5 * (var / n) ** 0.5
     for length, p in an.length_distribution.items():
         if p > 0.05:
             freq = lengths.count(length) / n
@@ -157,7 +159,7 @@ def test_refined_program_statistics_add_up() -> None:
     stats = {h.action: h for h in an.hl_stats}
     assert set(stats) == {"goto(near)", "goto(far)"}
     assert all(h.executions == 1 for h in stats.values())
-    assert stats["goto(near)"].expected_actions + stats["goto(far)"].expected_actions == an.expected_actions
+    assert num(stats["goto(near)"].expected_actions) + num(stats["goto(far)"].expected_actions) == an.expected_actions
     # goto(near) from 3 metres: sonar, then one move and a reading at least
     assert min(stats["goto(near)"].distribution) == 3
 
@@ -249,6 +251,6 @@ def test_expected_value_and_degree_of_belief_conditions() -> None:
     run = sample_run(engine, random.Random(4))
     assert run.status == "terminated"
     last = run.steps[-1].belief
-    e = sum(p * int(w.atom_list()[0][4:]) for w, p in last.rows())
-    beyond = sum(p for w, p in last.rows() if int(w.atom_list()[0][4:]) > 5)
+    e = sum(num(p) * int(w.atom_list()[0][4:]) for w, p in last.rows())
+    beyond = sum(num(p) for w, p in last.rows() if int(w.atom_list()[0][4:]) > 5)
     assert e >= 6 and beyond >= F(95, 100)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import assert_never
+
 from ... import core as C
 from .. import syntax as S
 from .resolve import Resolver
@@ -38,7 +40,7 @@ class Checker(Resolver):
                 return C.PIf(bs, oth, p.span)
             case S.While(cond, body):
                 return C.PWhile(self.condition(cond, scope, th, ctx), self.program(body, scope, th, procs, ctx), p.span)
-        raise AssertionError(f"unknown program {p!r}")  # pragma: no cover
+        assert_never(p)
 
     def condition(self, cond: S.Expr, scope: Scope, th: C.TheoryDef, ctx: Ctx) -> C.Expr:
         c, t = self.expr(cond, scope, th, ctx)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import assert_never
+
 from ... import core as C
 from .. import syntax as S
 from .checker import Checker
@@ -52,8 +54,8 @@ def sort_body(ck: Checker, name: str, body: S.SortBody, th: C.TheoryDef) -> C.So
             if len(set(values)) != len(values):
                 ck.err("E201", f"the sort {name} lists a value twice", body.span)
             if all(isinstance(v, int) for v in values):
-                ints = tuple(sorted(set(values)))  # type: ignore[type-var]
-                return C.Sort(name, "int", ints, min(ints), max(ints))  # type: ignore[type-var,arg-type]
+                ints = tuple(sorted(set(values)))
+                return C.Sort(name, "int", ints, min(ints), max(ints))  # type: ignore[arg-type]
             if any(not isinstance(v, str) for v in values):
                 ck.err("E203", f"the sort {name} mixes names and numbers", body.span)
                 return None
@@ -66,7 +68,7 @@ def sort_body(ck: Checker, name: str, body: S.SortBody, th: C.TheoryDef) -> C.So
                 return th.sorts[target]
             ck.err("E202", f"unknown sort '{target}'", body.span, hint=did_you_mean(target, th.sorts))
             return None
-    return None  # pragma: no cover
+    assert_never(body)
 
 
 def _sort_ref(ck: Checker, name: str, span: S.Span | None, th: C.TheoryDef) -> C.Sort:

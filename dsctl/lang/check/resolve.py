@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fractions import Fraction
+from typing import assert_never
 
 from ... import core as C
 from .. import syntax as S
@@ -103,7 +104,7 @@ class Resolver(SortChecker):
                 oc, ot = self.expr(otherwise, scope, th, ctx)
                 types.append(ot)
                 return C.IfTerm(tuple(bs), oc, e.span), common_type(types)
-        raise AssertionError(f"unknown expression {e!r}")  # pragma: no cover
+        assert_never(e)
 
     def _want_bool(self, t: Type, e: S.Expr) -> None:
         if t in (BOOL, ANY):

@@ -190,10 +190,6 @@ class SortChecker:
             if m.sort is None:
                 m.sort = sort
 
-    def _constrain(self, t: Type, want: object, span: S.Span | None) -> None:
-        if isinstance(t, VarT):
-            self._cons.use(t.var, want, span)
-
 
 def want_of(t: Type) -> object:
     if isinstance(t, EnumT):

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from lark.exceptions import UnexpectedInput, VisitError
 
-from ...diagnostics import SOURCES, DsctlError, InputError, error
+from ...diagnostics import SOURCES, InputError, error
 from .. import syntax as S
 from .builder import Builder, wrap_file
 from .errors import more_syntax_errors, syntax_diagnostic
@@ -84,14 +84,6 @@ def parse_file(path: str | Path, kind: str | None = None) -> ParseResult:
             error("E003", f"{path}: unknown kind of file", hint="dsctl reads .bat, .golog, .map and .trace files")
         )
     return parse_text(read_source(path), kind, str(path))
-
-
-def parse_or_raise(path: str | Path, kind: str | None = None) -> S.SourceFile:
-    res = parse_file(path, kind)
-    if not res.ok:
-        raise DsctlError(res.diagnostics)
-    assert res.tree is not None
-    return res.tree
 
 
 ParseFn = Callable[[str, str, str], ParseResult]

@@ -42,7 +42,7 @@ def _minus(tok: Any) -> bool:
 # ---------------------------------------------------------------- the transformer
 
 
-class Builder(Transformer):  # type: ignore[misc]
+class Builder(Transformer):
     """Builds syntax nodes bottom-up; ``diagnostics`` collects the warnings that parsing can see."""
 
     def __init__(self, path: str):
