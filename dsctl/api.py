@@ -76,20 +76,24 @@ __all__ = [
 ]
 
 
-_SHARED: dict[str, Loader] = {}
+_SHARED: dict[str, Loader] = {}  # one per reading of free variables, replaced when a file it read changes
 
 
 def _loader(loader: Loader | None, free_vars: str) -> Loader:
     if loader is not None:
         return loader
-    return _SHARED.setdefault(free_vars, Loader(free_vars))
+    shared = _SHARED.get(free_vars)
+    if shared is None or not shared.current():
+        shared = _SHARED[free_vars] = Loader(free_vars)
+    return shared
 
 
 def load_program(path: str | Path, free_vars: str = "forall", loader: Loader | None = None) -> ProgramDef:
     """A checked .golog file, with the theory (and mapping) it names.
 
-    Files are read once per loader (by default one shared loader), so that a program and a mapping
-    loaded one after the other share their theories; pass ``loader=Loader()`` to read files afresh."""
+    Files are read once per loader (by default one shared loader, replaced as soon as a file it read
+    has changed), so that a program and a mapping loaded one after the other share their theories;
+    pass ``loader=Loader()`` to read files afresh."""
     return _loader(loader, free_vars).program(path)
 
 

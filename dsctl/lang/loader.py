@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,6 +32,11 @@ class Loader:
         self.free_vars = free_vars
         self.files: dict[str, Loaded] = {}
         self.order: list[str] = []
+        self.stamps: dict[str, bytes | None] = {}  # a digest of each file as it was read
+
+    def current(self) -> bool:
+        """Whether every file read is still as it was read (if not, a new Loader reads the new text)."""
+        return all(_stamp(k) == s for k, s in self.stamps.items())
 
     def _key(self, path: str | Path) -> str:
         return str(Path(path).resolve())
@@ -51,6 +57,7 @@ class Loader:
             raise InputError(
                 error("E003", f"{path}: unknown kind of file", hint="dsctl reads .bat, .golog, .map and .trace files")
             )
+        self.stamps[key] = _stamp(key)  # before reading: a change while it is read shows next time
         res = parse_file(path, kind)
         loaded = Loaded(str(path), kind, res.tree, None, list(res.diagnostics))
         self.files[key] = loaded
@@ -183,6 +190,13 @@ class Loader:
 
     def theory(self, path: str | Path) -> C.TheoryDef:
         return self.require(path, "bat")  # type: ignore[return-value]
+
+
+def _stamp(path: str) -> bytes | None:
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).digest()
+    except OSError:
+        return None
 
 
 def load_trace(source: str, theory: C.TheoryDef) -> list[tuple[C.ActionSig, tuple[C.Value, ...]]]:
