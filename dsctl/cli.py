@@ -14,6 +14,7 @@ import click
 
 from . import __version__
 from .diagnostics import DsctlError, InputError, ModelError, error
+from .sources import SourceMap
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -23,6 +24,7 @@ class State:
         self.debug = debug
         self.color = color
         self.width = width
+        self.sources = SourceMap()  # every text this command reads, for the diagnostics that quote it
 
     def out(self) -> Any:
         from .output.render import make_console
@@ -38,7 +40,7 @@ class State:
 def _fail(state: State, exc: DsctlError) -> NoReturn:
     from .output import render
 
-    render.diagnostics(state.err(), exc.diagnostics)
+    render.diagnostics(state.err(), exc.diagnostics, state.sources)
     raise SystemExit(exc.exit_code)
 
 
@@ -129,13 +131,13 @@ def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -
     for f in files:
         if not f.exists():
             raise InputError(error("E002", f"no such file: {f}"))
-    loader, diags = check_paths([str(f) for f in files], deep=not shallow)
+    loader, diags = check_paths([str(f) for f in files], deep=not shallow, sources=state.sources)
     names = [loader.files[k].path for k in loader.order]
     if as_json:
         click.echo(jsonout.dumps(jsonout.diagnostics_json(diags, names)))
     else:
         out = state.out()
-        render.diagnostics(out, diags)
+        render.diagnostics(out, diags, state.sources)
         line = render.summary_line(diags, len(names))
         if not diags:
             line += ": ok"
@@ -160,9 +162,9 @@ def show(state: State, file: Path) -> None:
     from .lang.printer import format_file
     from .output import render
 
-    res = parse_file(file)
+    res = parse_file(file, sources=state.sources)
     if res.tree is None:
-        render.diagnostics(state.err(), res.diagnostics)
+        render.diagnostics(state.err(), res.diagnostics, state.sources)
         raise SystemExit(1)
     click.echo(format_file(res.tree), nl=False)
 
@@ -170,10 +172,10 @@ def show(state: State, file: Path) -> None:
 # ---------------------------------------------------------------- run
 
 
-def _load_program(program: Path, mapping: Path | None) -> Any:
+def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
     from .lang.loader import Loader
 
-    loader = Loader()
+    loader = Loader(sources=state.sources)
     prog = loader.program(program)
     if mapping is not None:
         m = loader.mapping(mapping)
@@ -285,7 +287,7 @@ def run(
 
     if enum and (samples is not None or world is not None or seed is not None):
         raise InputError(error("E010", "--enumerate analyses every run: it takes no --samples, --world or --seed"))
-    prog, _ = _load_program(program, mapping)
+    prog, _ = _load_program(state, program, mapping)
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
     out = state.out()
     if enum:
@@ -301,7 +303,7 @@ def run(
         else:
             render.analysis(out, an, str(program))
         return
-    w = engine.parse_world(world) if world is not None else None
+    w = engine.parse_world(world, state.sources) if world is not None else None
     limit = max_actions if max_actions is not None else 1000
     if samples is None:
         from .analysis.sampling import sample_run
@@ -394,7 +396,7 @@ def explain_trace_cmd(
 
     if program is None and mapping is None:
         raise InputError(error("E011", "explain trace needs --program, --map, or both"))
-    loader = Loader(free_vars=free_vars)
+    loader = Loader(free_vars=free_vars, sources=state.sources)
     prog = loader.program(program) if program is not None else None
     m = loader.mapping(mapping) if mapping is not None else (prog.mapping if prog is not None else None)
     engine = segmenter = None
@@ -424,7 +426,7 @@ def explain_trace_cmd(
             segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)
     else:
         segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)  # type: ignore[arg-type]
-    steps = load_trace(trace, low)
+    steps = load_trace(trace, low, state.sources)
     ground = [model.ground(act, args) for act, args in steps]
     ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model)
     try:
@@ -548,7 +550,7 @@ def verify_mapping_cmd(
     from .output.progress import verifying
 
     try:
-        m = Loader(free_vars=free_vars).mapping(mapping)
+        m = Loader(free_vars=free_vars, sources=state.sources).mapping(mapping)
         with verifying(state.err, as_json) as tick:
             v = verify_mapping(
                 m,
@@ -635,7 +637,7 @@ def export(
     from .output.export import export as do_export
     from .semantics.engine import Engine
 
-    prog, _ = _load_program(program, mapping)
+    prog, _ = _load_program(state, program, mapping)
     engine = Engine(prog, exact=exact, representation=representation)
     chain = explore(engine, max_states=max_states)
     text = do_export(chain, fmt)

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from .lang.syntax import Span
+from .sources import SourceMap
 
 Severity = Literal["error", "warning", "note"]
 ERROR: Severity = "error"
@@ -96,45 +97,6 @@ def warning(
     return Diagnostic(WARNING, code, message, span, tuple(notes), hint, tuple(context))
 
 
-class Sources:
-    """The text of every file read, so that diagnostics can quote their source line."""
-
-    def __init__(self) -> None:
-        self._texts: dict[str, str] = {}
-
-    def add(self, path: str, text: str) -> None:
-        self._texts[path] = text
-
-    def text(self, span: Span | None) -> str | None:
-        """The source text a span covers, blanks folded."""
-        if span is None:
-            return None
-        text = self._texts.get(span.path)
-        if text is None or span.end <= span.start:
-            return None
-        return " ".join(text[span.start : span.end].split())
-
-    def line(self, path: str, line: int) -> str | None:
-        text = self._texts.get(path)
-        if text is None:
-            return None
-        lines = text.split("\n")  # the parser counts lines by '\n' alone
-        if 1 <= line <= len(lines):
-            return lines[line - 1].rstrip("\r")
-        return None
-
-    def end(self, path: str) -> Span:
-        """A span just after the last thing in a file (where something missing would go)."""
-        text = self._texts.get(path, "")
-        stripped = text.rstrip()
-        line = stripped.count("\n") + 1
-        col = len(stripped) - (stripped.rfind("\n") + 1) + 1
-        return Span(path, line, col, line, col + 1, len(stripped), len(stripped) + 1)
-
-
-SOURCES = Sources()
-
-
 _INVISIBLE = dict.fromkeys(map(ord, "\t\r\f\v\x1c\x1d\x1e\x85\u2028\u2029"), " ")
 
 
@@ -144,13 +106,14 @@ def visible(line: str) -> str:
     return line.translate(_INVISIBLE)
 
 
-def format_diagnostic(d: Diagnostic, display_path: str | None = None) -> str:
-    """``path:line:col: severity[CODE]: message``, the source line, a caret, hint and notes."""
+def format_diagnostic(d: Diagnostic, display_path: str | None = None, sources: SourceMap | None = None) -> str:
+    """``path:line:col: severity[CODE]: message``, the source line (when ``sources`` has the file), a
+    caret, hint and notes."""
     out: list[str] = []
     if d.span is not None:
         path = display_path or d.span.path
         out.append(f"{path}:{d.span.line}:{d.span.column}: {d.severity}[{d.code}]: {d.message}")
-        src = SOURCES.line(d.span.path, d.span.line)
+        src = sources.line(d.span.path, d.span.line) if sources is not None else None
         if src is not None:
             src = visible(src)
             gutter = f"{d.span.line:>4} | "

@@ -10,13 +10,14 @@ from fractions import Fraction
 from typing import Literal, Union, assert_never
 
 from .. import core as C
-from ..diagnostics import SOURCES, ModelError
+from ..diagnostics import ModelError
 from ..numbers import one_of, prob, short, zero_of
 from ..semantics.belief import Belief, View
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config, Decision, Event, Option
 from ..semantics.model import Model
 from ..semantics.world import World
+from ..sources import SourceMap
 
 Num = Union[Fraction, float]
 MAX_SEGMENTATIONS = 10
@@ -88,7 +89,9 @@ def any_refinement(mapping: C.MappingDef) -> C.ProgramDef:
         call: C.Prog = C.PAction(act, tuple(C.Var(v) for v in vs))
         alts.append(C.PPi(vs, call) if vs else call)
     body: C.Prog = alts[0] if len(alts) == 1 else C.PChoice(tuple(alts))
-    return C.ProgramDef("(any sequence of refinements)", mapping.high, {}, C.PStar(body), mapping)
+    return C.ProgramDef(
+        "(any sequence of refinements)", mapping.high, {}, C.PStar(body), mapping, sources=mapping.sources
+    )
 
 
 def refinement_intents(engine: Engine) -> dict[str, list[str]]:
@@ -106,62 +109,62 @@ def refinement_intents(engine: Engine) -> dict[str, list[str]]:
             env = dict(zip(entry.params, combo))
             hl = C.GroundAction(entry.action.name, tuple(combo))
             texts: list[str] = []
-            _intents(entry.program, env, engine.model, texts)
+            _intents(entry.program, env, engine.model, texts, mapping.sources)
             out[hl.pretty()] = texts
     return out
 
 
-def _intents(p: C.Prog, env: dict[C.VarInfo, C.Value], model: Model, out: list[str]) -> None:
+def _intents(p: C.Prog, env: dict[C.VarInfo, C.Value], model: Model, out: list[str], sources: SourceMap | None) -> None:
     match p:
         case C.PSeq(parts):
             for q in parts:
-                _intents(q, env, model, out)
+                _intents(q, env, model, out, sources)
         case C.PIf(branches, otherwise):
             for cond, q in branches:
                 if C.is_subjective(cond) or C.mentions_fluents(cond):
-                    _intents(q, env, model, out)
+                    _intents(q, env, model, out, sources)
                     continue
                 try:
                     if model.ev.holds(cond, env, model.empty_world):
-                        _intents(q, env, model, out)
+                        _intents(q, env, model, out, sources)
                         return
                 except ModelError:
                     return
             if otherwise is not None:
-                _intents(otherwise, env, model, out)
+                _intents(otherwise, env, model, out, sources)
         case C.PWhile(cond, body):
-            out.append(_until(cond))
+            out.append(_until(cond, sources))
         case C.PStar(body) | C.PPi(_, body):
-            _intents(body, env, model, out)
+            _intents(body, env, model, out, sources)
         case C.PNil() | C.PTest() | C.PAction() | C.PCall() | C.PChoice():
             pass  # no intent of their own
         case _:
             assert_never(p)
 
 
-def _until(cond: C.Expr) -> str:
+def _until(cond: C.Expr, sources: SourceMap | None) -> str:
     if isinstance(cond, C.NotF):
-        return "until " + (cond_text(cond.arg))
-    return "while " + cond_text(cond)
+        return "until " + (cond_text(cond.arg, sources))
+    return "while " + cond_text(cond, sources)
 
 
-def cond_text(e: C.Expr) -> str:
-    """A condition as its author wrote it (from the source), or a short description."""
-    t = SOURCES.text(e.span)
+def cond_text(e: C.Expr, sources: SourceMap | None = None) -> str:
+    """A condition as its author wrote it (from ``sources``), or a short description."""
+    t = sources.text(e.span) if sources is not None else None
     if t:
         return t
     if isinstance(e, C.Know):
-        return f"Know({cond_text(e.arg)})"
+        return f"Know({cond_text(e.arg, sources)})"
     if isinstance(e, C.NotF):
-        return f"¬{cond_text(e.arg)}"
+        return f"¬{cond_text(e.arg, sources)}"
     if isinstance(e, C.Mapped):
         return f"m({e.entry.fluent.name}(…))"
     return "a condition"
 
 
-def describe_decision(d: Decision, view: View) -> str:
+def describe_decision(d: Decision, view: View, sources: SourceMap | None = None) -> str:
     """A condition with its value, and for Know(phi) the degree of belief and the worlds where phi fails."""
-    out = f"{cond_text(d.cond)} is {'true' if d.value else 'false'}"
+    out = f"{cond_text(d.cond, sources)} is {'true' if d.value else 'false'}"
     knows = list(_knows(d.cond))
     parts = []
     for k in knows[:2]:
@@ -174,10 +177,10 @@ def describe_decision(d: Decision, view: View) -> str:
         else:
             deg = "possible worlds only"
         if kv:
-            parts.append(f"Know({cond_text(k.arg)}) holds ({deg})")
+            parts.append(f"Know({cond_text(k.arg, sources)}) holds ({deg})")
         else:
             shown = ", ".join(_world_weight(view.belief, w) for w in failing[:4]) + (" …" if len(failing) > 4 else "")
-            parts.append(f"Know({cond_text(k.arg)}) fails ({deg}): it is false in {shown}")
+            parts.append(f"Know({cond_text(k.arg, sources)}) fails ({deg}): it is false in {shown}")
     if parts:
         out += ": " + "; ".join(parts)
     return out
@@ -245,7 +248,7 @@ def _decisions(engine: Engine, layer: Iterable[Config], b: Belief) -> list[str]:
         log: list[Decision] = []
         engine.machine.options(cfg, view, log)
         for d in log:
-            text = describe_decision(d, view)
+            text = describe_decision(d, view, engine.sources)
             if text not in out:
                 out.append(text)
     return out

@@ -34,6 +34,7 @@ from ..semantics.belief import Belief
 from ..semantics.engine import Engine
 from ..semantics.model import Model, model_error_with
 from ..semantics.world import World
+from ..sources import SourceMap
 from .chain import BLOCKED, Chain, explore, quotient
 from .markov import almost_surely, can_reach, reach
 
@@ -101,6 +102,7 @@ class Verification:
     queued: int = 0  # pairs found but not explored when a bound was hit
     expanded: int = 0  # pairs whose actions were all checked
     found: int = 0  # violations found (each group counts its occurrences)
+    sources: SourceMap | None = None  # the texts the mapping was read from, for quoting the errors
 
     @property
     def ok(self) -> bool:
@@ -200,7 +202,7 @@ class Verifier:
     def _program_for(self, g: C.GroundAction) -> C.ProgramDef:
         act = self.mapping.high.actions[g.name]
         main = C.PAction(act, tuple(C.Const(v) for v in g.args))
-        return C.ProgramDef(f"m({g.pretty()})", self.mapping.high, {}, main, self.mapping)
+        return C.ProgramDef(f"m({g.pretty()})", self.mapping.high, {}, main, self.mapping, sources=self.mapping.sources)
 
     # ------------------------------------------------------------ θ-isomorphism
 
@@ -407,6 +409,7 @@ class Verifier:
             queued=len(heap) + len(beyond),
             expanded=explored,
             found=self.found,
+            sources=self.mapping.sources,
         )
 
     def _report(self, ll_now: int) -> None:

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..lang.syntax import Span
 from .expr import Atom, Expr
 from .prog import Prog
 from .symbols import ActionSig, Definition, FluentSig, VarInfo
 from .values import Sort, Value
+
+if TYPE_CHECKING:
+    from ..sources import SourceMap
 
 # ---------------------------------------------------------------- theories
 
@@ -109,6 +113,7 @@ class ProgramDef:
     main: Prog
     mapping: MappingDef | None = None
     source: object = None  # the syntax tree, for printing
+    sources: SourceMap | None = None  # the texts it was read from, for quoting its conditions
 
 
 # ---------------------------------------------------------------- mappings
@@ -137,3 +142,4 @@ class MappingDef:
     low: TheoryDef
     fluents: dict[str, FluentMapEntry]
     actions: dict[str, ActionMapEntry]
+    sources: SourceMap | None = None  # the texts it was read from, for quoting its conditions

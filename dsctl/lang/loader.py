@@ -9,6 +9,7 @@ from pathlib import Path
 
 from .. import core as C
 from ..diagnostics import Diagnostic, DsctlError, InputError, error
+from ..sources import SourceMap
 from . import syntax as S
 from .check import check_mapping, check_program, check_theory, check_trace
 from .parse import kind_of, parse_file, parse_text
@@ -28,8 +29,9 @@ class Loaded:
 class Loader:
     """Reads files by path, relative paths resolved from the file that names them; remembers them."""
 
-    def __init__(self, free_vars: str = "forall") -> None:
+    def __init__(self, free_vars: str = "forall", sources: SourceMap | None = None) -> None:
         self.free_vars = free_vars
+        self.sources = sources if sources is not None else SourceMap()  # the text of every file read
         self.files: dict[str, Loaded] = {}
         self.order: list[str] = []
         self.stamps: dict[str, bytes | None] = {}  # a digest of each file as it was read
@@ -58,7 +60,7 @@ class Loader:
                 error("E003", f"{path}: unknown kind of file", hint="dsctl reads .bat, .golog, .map and .trace files")
             )
         self.stamps[key] = _stamp(key)  # before reading: a change while it is read shows next time
-        res = parse_file(path, kind)
+        res = parse_file(path, kind, self.sources)
         loaded = Loaded(str(path), kind, res.tree, None, list(res.diagnostics))
         self.files[key] = loaded
         if res.tree is None:
@@ -66,7 +68,7 @@ class Loader:
             return loaded
         if kind == "bat":
             assert isinstance(res.tree, S.TheoryFile)
-            th, diags = check_theory(res.tree, self.free_vars)
+            th, diags = check_theory(res.tree, self.free_vars, self.sources)
             loaded.diagnostics.extend(diags)
             if not any(d.is_error for d in loaded.diagnostics):
                 loaded.definition = th
@@ -121,7 +123,7 @@ class Loader:
         low = self._named(loaded, dirs["low"], "bat") if "low" in dirs else None
         if high is None or low is None or high.definition is None or low.definition is None:
             return
-        m, diags = check_mapping(tree, high.definition, low.definition)  # type: ignore[arg-type]
+        m, diags = check_mapping(tree, high.definition, low.definition, self.sources)  # type: ignore[arg-type]
         loaded.diagnostics.extend(diags)
         if m is not None and not any(x.is_error for x in loaded.diagnostics):
             loaded.definition = m
@@ -169,7 +171,7 @@ class Loader:
             )
         if theory is None or failed:
             return
-        prog, diags = check_program(tree, theory, mapping)
+        prog, diags = check_program(tree, theory, mapping, self.sources)
         loaded.diagnostics.extend(diags)
         if prog is not None and not any(x.is_error for x in loaded.diagnostics):
             loaded.definition = prog
@@ -199,17 +201,19 @@ def _stamp(path: str) -> bytes | None:
         return None
 
 
-def load_trace(source: str, theory: C.TheoryDef) -> list[tuple[C.ActionSig, tuple[C.Value, ...]]]:
-    """A trace from a file path, or given inline (``"sonar(3), move(-1,0)"``)."""
+def load_trace(
+    source: str, theory: C.TheoryDef, sources: SourceMap | None = None
+) -> list[tuple[C.ActionSig, tuple[C.Value, ...]]]:
+    """A trace from a file path, or given inline (``"sonar(3), move(-1,0)"``); its text goes into ``sources``."""
     p = Path(source)
     try:
         is_file = p.is_file()
     except OSError:  # text too long to be a file name: it is the trace itself
         is_file = False
     if is_file:
-        res = parse_file(p, "trace")
+        res = parse_file(p, "trace", sources)
     else:
-        res = parse_text(source, "trace", "<trace>")
+        res = parse_text(source, "trace", "<trace>", sources)
     if res.tree is None:
         raise InputError(res.diagnostics)
     assert isinstance(res.tree, S.TraceFile)
@@ -267,9 +271,11 @@ def model_checks(theory: C.TheoryDef, max_instances: int = 5000) -> list[Diagnos
     return out
 
 
-def check_paths(paths: list[str], *, deep: bool = True, free_vars: str = "forall") -> tuple[Loader, list[Diagnostic]]:
+def check_paths(
+    paths: list[str], *, deep: bool = True, free_vars: str = "forall", sources: SourceMap | None = None
+) -> tuple[Loader, list[Diagnostic]]:
     """``dsctl check``: every diagnostic of the files and of the files they name."""
-    loader = Loader(free_vars)
+    loader = Loader(free_vars, sources)
     for p in paths:
         loader.load(p)
     diags = loader.diagnostics()

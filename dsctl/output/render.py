@@ -15,6 +15,7 @@ from ..diagnostics import Diagnostic, format_diagnostic
 from ..numbers import prob, short
 from ..semantics.belief import Belief
 from ..semantics.world import World, atom_str
+from ..sources import SourceMap
 
 SEVERITY_STYLE = {"error": "bold red", "warning": "yellow", "note": "cyan"}
 
@@ -40,9 +41,9 @@ def make_console(color: bool | None, width: int | None, stderr: bool = False) ->
 # ---------------------------------------------------------------- diagnostics
 
 
-def diagnostics(console: Console, diags: Iterable[Diagnostic]) -> None:
+def diagnostics(console: Console, diags: Iterable[Diagnostic], sources: SourceMap | None = None) -> None:
     for d in diags:
-        text = format_diagnostic(d)
+        text = format_diagnostic(d, sources=sources)
         first, _, rest = text.partition("\n")
         line = Text(first)
         tag = f"{d.severity}[{d.code}]"
@@ -640,7 +641,7 @@ def verification(console: Console, v: object) -> None:
     )
     if v.errors:
         console.print("[bold red]the exploration stopped: the theories break a rule of the semantics[/]")
-        diagnostics(console, v.errors)
+        diagnostics(console, v.errors, v.sources)
     elif v.bounded:
         margin = f"; the smallest belief margin above θ seen is {short(v.margin)}" if v.margin is not None else ""
         console.print(

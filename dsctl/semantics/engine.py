@@ -13,6 +13,7 @@ from fractions import Fraction
 
 from .. import core as C
 from ..diagnostics import ModelError, error
+from ..sources import SourceMap
 from .belief import Belief, View
 from .machine import Blocked, Config, Event, Machine, Option
 from .model import Model, model_error_with
@@ -45,6 +46,7 @@ class Engine:
         model: Model | None = None,
     ):
         self.program = program
+        self.sources = program.sources  # the texts the program was read from, for quoting its conditions
         self.machine = Machine(program, refine=refine, max_depth=max_depth)
         if model is not None and model.theory is not self.machine.theory:
             raise ValueError("the model is of another theory")
@@ -158,12 +160,13 @@ class Engine:
         assert self.hl_model is not None
         return self.hl_model.poss(self.hl_model.ground_named(hl.name, hl.args), s)
 
-    def parse_world(self, text: str) -> World:
-        """A world given by the user as its true atoms: ``Loc(4)`` or ``Loc(4), Door(open)``."""
+    def parse_world(self, text: str, sources: SourceMap | None = None) -> World:
+        """A world given by the user as its true atoms: ``Loc(4)`` or ``Loc(4), Door(open)``; its text
+        goes into ``sources``."""
         from ..lang import syntax as S
         from ..lang.parse import parse_text
 
-        res = parse_text(text, "trace", "<world>")
+        res = parse_text(text, "trace", "<world>", sources)
         if res.tree is None or not isinstance(res.tree, S.TraceFile):
             raise ModelError(res.diagnostics or [error("E742", f"cannot read the world {text!r}")])
         atoms = []

@@ -19,6 +19,7 @@ from dsctl.lang.check import check_theory
 from dsctl.lang.loader import Loader, check_paths, load_trace
 from dsctl.lang.parse import parse_text
 from dsctl.lang.syntax import Span
+from dsctl.sources import SourceMap
 from tests.conftest import DOMAINS
 
 ROBOT = (DOMAINS / "robot" / "robot.bat").read_text(encoding="utf-8")
@@ -698,15 +699,15 @@ def _param(case: Case) -> object:
     return pytest.param(case, id=case.id, marks=marks)
 
 
-def run_case(case: Case, folder: Path) -> list[Diagnostic]:
+def run_case(case: Case, folder: Path, sources: SourceMap | None = None) -> list[Diagnostic]:
     for name, text in case.files.items():
         (folder / name).write_text(text, encoding="utf-8")
     if case.trace is not None:
-        theory = Loader().theory(folder / case.top)
+        theory = Loader(sources=sources).theory(folder / case.top)
         with pytest.raises(InputError) as info:
-            load_trace(case.trace, theory)
+            load_trace(case.trace, theory, sources)
         return info.value.diagnostics
-    _, diags = check_paths([str(folder / case.top)])
+    _, diags = check_paths([str(folder / case.top)], sources=sources)
     return diags
 
 
@@ -786,8 +787,8 @@ HEAD = re.compile(
 )
 
 
-def assert_formatted(d: Diagnostic, source_line: str) -> None:
-    out = format_diagnostic(d).splitlines()
+def assert_formatted(d: Diagnostic, source_line: str, sources: SourceMap) -> None:
+    out = format_diagnostic(d, sources=sources).splitlines()
     m = HEAD.match(out[0])
     assert m, out[0]
     assert (m["path"], int(m["line"]), int(m["col"])) == (span_of(d).path, span_of(d).line, span_of(d).column)
@@ -807,34 +808,37 @@ FORMAT_CASES = [c for c in CASES if not c.xfail and c.trace is None]
 
 @pytest.mark.parametrize("case", FORMAT_CASES, ids=lambda c: c.id)
 def test_format_diagnostic_shape(case: Case, tmp_path: Path) -> None:
-    d = first_with_code(case, run_case(case, tmp_path))
+    sources = SourceMap()
+    d = first_with_code(case, run_case(case, tmp_path, sources))
     assert case.in_file is not None
     text = case.files[case.in_file]
-    assert_formatted(d, text.split("\n")[span_of(d).line - 1])
+    assert_formatted(d, text.split("\n")[span_of(d).line - 1], sources)
 
 
 def test_format_diagnostic_shape_trace_and_hint() -> None:
     case = next(c for c in CASES if c.id == "trace-unknown-action")
     theory = Loader().theory(DOMAINS / "robot" / "robot.bat")
+    sources = SourceMap()
     with pytest.raises(InputError) as info:
-        load_trace(case.trace, theory)  # type: ignore[arg-type]
+        load_trace(case.trace, theory, sources)  # type: ignore[arg-type]
     d = info.value.diagnostics[0]
-    assert_formatted(d, case.trace)  # type: ignore[arg-type]
-    assert format_diagnostic(d).splitlines()[-1] == "     = hint: did you mean 'move'?"
+    assert_formatted(d, case.trace, sources)  # type: ignore[arg-type]
+    assert format_diagnostic(d, sources=sources).splitlines()[-1] == "     = hint: did you mean 'move'?"
 
 
 def test_format_diagnostic_with_tab_and_unicode() -> None:
+    sources = SourceMap()
     text = "sort P = {a};\n\tfluent F(Q);   // ∃ ≡ ¬\n"
-    res = parse_text(text, "bat", "<tab>.bat")
+    res = parse_text(text, "bat", "<tab>.bat", sources)
     assert res.tree is not None
     _, diags = check_theory(res.tree)  # type: ignore[arg-type]
     d = next(x for x in diags if x.code == "E202")
     assert (span_of(d).line, span_of(d).column) == (2, 11)
-    assert_formatted(d, text.split("\n")[1])
+    assert_formatted(d, text.split("\n")[1], sources)
     text = "sort P = {a};\nfluent F(P) ≡ ¬;\n"
-    d = parse_text(text, "bat", "<uni>.bat").diagnostics[0]
+    d = parse_text(text, "bat", "<uni>.bat", sources).diagnostics[0]
     assert d.code == "E100" and (span_of(d).line, span_of(d).column) == (2, 13)
-    assert_formatted(d, text.split("\n")[1])
+    assert_formatted(d, text.split("\n")[1], sources)
 
 
 def test_format_diagnostic_without_span() -> None:
@@ -847,12 +851,13 @@ def test_format_diagnostic_without_span() -> None:
     ids=["formfeed", "cr", "u2028-in-comment", "nel-in-comment"],
 )
 def test_format_diagnostic_quotes_the_right_line(sep: str) -> None:
+    sources = SourceMap()
     text = f"sort P = {{a}};{sep}fluent F(Q);\ninitially true;\n"
-    res = parse_text(text, "bat", "<sep-" + "-".join(f"{ord(c):x}" for c in sep) + ">.bat")
+    res = parse_text(text, "bat", "<sep-" + "-".join(f"{ord(c):x}" for c in sep) + ">.bat", sources)
     assert res.tree is not None, res.diagnostics
     _, diags = check_theory(res.tree)  # type: ignore[arg-type]
     d = next(x for x in diags if x.code == "E202")
-    assert_formatted(d, text.split("\n")[span_of(d).line - 1])
+    assert_formatted(d, text.split("\n")[span_of(d).line - 1], sources)
 
 
 def test_every_syntax_error_of_a_theory_is_reported(tmp_path: Path) -> None:

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 from ... import core as C
-from ...diagnostics import SOURCES
 from .. import syntax as S
 from .checker import Checker
 from .declare import sort_body
@@ -18,7 +17,7 @@ def check_initial(ck: Checker, tree: S.TheoryFile, th: C.TheoryDef) -> None:
         ck.err(
             "E305",
             "the theory says nothing about the initial state",
-            SOURCES.end(tree.path),
+            ck.sources.end(tree.path),
             hint="add  initially <formula>;  (for a known state) or  initially uniform { ... };",
         )
         return

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ... import core as C
-from ...diagnostics import SOURCES, Diagnostic
+from ...diagnostics import Diagnostic
+from ...sources import SourceMap
 from .. import syntax as S
 from .checker import Checker
 from .scope import Ctx, Scope, did_you_mean
@@ -13,10 +14,10 @@ from .theory import (
 
 
 def check_mapping(
-    tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef
+    tree: S.MappingFile, high: C.TheoryDef, low: C.TheoryDef, sources: SourceMap | None = None
 ) -> tuple[C.MappingDef | None, list[Diagnostic]]:
     """Check a .map file: every high-level fluent and action mapped, with matching parameters."""
-    ck = Checker(tree.path)
+    ck = Checker(tree.path, sources=sources)
     if not theory_is_deterministic(high):
         where = next((d.span for d in tree.directives if d.kind == "high"), _end_span(tree))
         ck.err(
@@ -100,7 +101,7 @@ def check_mapping(
             ck.err(
                 "E500",
                 f"the high-level fluent {name} is not mapped",
-                SOURCES.end(tree.path),
+                ck.sources.end(tree.path),
                 hint=f"add  fluent {name}({', '.join('x' + str(i + 1) for i in range(hf.arity))}) |-> <formula>;",
             )
     for name in high.actions:
@@ -108,13 +109,13 @@ def check_mapping(
             ck.err(
                 "E501",
                 f"the high-level action {name} is not mapped",
-                SOURCES.end(tree.path),
+                ck.sources.end(tree.path),
                 hint=f"add  action {name}(...) |-> <program>",
             )
     ck.settle_sorts(low)
     if ck.failed:
         return None, ck.diags
-    return C.MappingDef(tree.path, high, low, fluents, actions), ck.diags
+    return C.MappingDef(tree.path, high, low, fluents, actions, sources), ck.diags
 
 
 def _end_span(tree: S.MappingFile) -> S.Span:

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ... import core as C
-from ...diagnostics import SOURCES, Diagnostic
+from ...diagnostics import Diagnostic
+from ...sources import SourceMap
 from .. import syntax as S
 from .checker import Checker
 from .declare import declared_twice
@@ -12,10 +13,10 @@ from .theory import theory_is_deterministic
 
 
 def check_program(
-    tree: S.ProgramFile, th: C.TheoryDef, mapping: C.MappingDef | None = None
+    tree: S.ProgramFile, th: C.TheoryDef, mapping: C.MappingDef | None = None, sources: SourceMap | None = None
 ) -> tuple[C.ProgramDef | None, list[Diagnostic]]:
     """Check a .golog file against its theory (for a high-level program: the mapping's high theory)."""
-    ck = Checker(tree.path)
+    ck = Checker(tree.path, sources=sources)
     deterministic = theory_is_deterministic(th)
     procs = _declare_procs(ck, tree.procs, th)
     ctx = Ctx("the main program", subjective=True, objective_ok=deterministic)
@@ -31,7 +32,7 @@ def check_program(
         ck.err(
             "E403",
             "the file has no main program",
-            SOURCES.end(tree.path),
+            ck.sources.end(tree.path),
             hint="write the program after the procedures, e.g.  sonar(); approach(2)",
         )
         main: C.Prog = C.PNil()
@@ -40,7 +41,7 @@ def check_program(
     ck.settle_sorts(th)
     if ck.failed:
         return None, ck.diags
-    return C.ProgramDef(tree.path, th, procs, main, mapping, tree), ck.diags
+    return C.ProgramDef(tree.path, th, procs, main, mapping, tree, sources), ck.diags
 
 
 def _declare_procs(ck: Checker, decls: tuple[S.ProcDecl, ...], th: C.TheoryDef) -> dict[str, C.ProcDef]:

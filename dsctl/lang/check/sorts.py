@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from ... import core as C
 from ...diagnostics import Diagnostic, error, warning
+from ...sources import SourceMap
 from .. import syntax as S
 from .scope import did_you_mean
 
@@ -62,8 +63,9 @@ class _Constraints:
 class SortChecker:
     """Collects diagnostics; one instance per file."""
 
-    def __init__(self, path: str, free_vars: str = "forall"):
+    def __init__(self, path: str, free_vars: str = "forall", sources: SourceMap | None = None):
         self.path = path
+        self.sources = sources if sources is not None else SourceMap()  # where spans at the end of a file are found
         self.free_vars = free_vars  # how axioms read variables free on the right only: "forall" | "exists"
         self.diags: list[Diagnostic] = []
         self._cons = _Constraints()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ... import core as C
 from ...diagnostics import Diagnostic
+from ...sources import SourceMap
 from .. import syntax as S
 from .axioms import check_axioms
 from .checker import Checker
@@ -12,13 +13,15 @@ from .initial import check_initial
 from .scope import Ctx, Scope
 
 
-def check_theory(tree: S.TheoryFile, free_vars: str = "forall") -> tuple[C.TheoryDef, list[Diagnostic]]:
+def check_theory(
+    tree: S.TheoryFile, free_vars: str = "forall", sources: SourceMap | None = None
+) -> tuple[C.TheoryDef, list[Diagnostic]]:
     """Check a .bat file; the definition is usable only if no diagnostic is an error.
 
     ``free_vars`` says how to read a variable free on the right of an axiom but not on its left:
     ``forall`` (the paper's footnote: quantified universally around the whole axiom) or ``exists``
     (quantified existentially on the right, as such axioms are usually meant)."""
-    ck = Checker(tree.path, free_vars)
+    ck = Checker(tree.path, free_vars, sources)
     th = C.TheoryDef(tree.path)
     declare_sorts(ck, tree, th)
     declare_symbols(ck, tree, th)

@@ -9,7 +9,8 @@ from pathlib import Path
 
 from lark.exceptions import UnexpectedInput, VisitError
 
-from ...diagnostics import SOURCES, InputError, error
+from ...diagnostics import InputError, error
+from ...sources import SourceMap
 from .. import syntax as S
 from .builder import Builder, wrap_file
 from .errors import more_syntax_errors, syntax_diagnostic
@@ -24,9 +25,11 @@ def kind_of(path: str | Path) -> str | None:
     return KIND_OF_SUFFIX.get(Path(path).suffix)
 
 
-def parse_text(text: str, kind: str, path: str = "<input>") -> ParseResult:
-    """Parse ``text`` as ``kind`` (bat, golog, map or trace); never raises on bad input."""
-    SOURCES.add(path, text)
+def parse_text(text: str, kind: str, path: str = "<input>", sources: SourceMap | None = None) -> ParseResult:
+    """Parse ``text`` as ``kind`` (bat, golog, map or trace); never raises on bad input. The text is
+    added to ``sources``, for diagnostics that quote it."""
+    if sources is not None:
+        sources.add(path, text)
     if kind == "trace" and text.lstrip().startswith("["):
         return parse_json_trace(text, path, parse_text)
     if kind == "trace":
@@ -76,14 +79,14 @@ def read_source(path: str | Path) -> str:
         raise InputError(error("E002", f"cannot read {p}: {exc.strerror}")) from None
 
 
-def parse_file(path: str | Path, kind: str | None = None) -> ParseResult:
+def parse_file(path: str | Path, kind: str | None = None, sources: SourceMap | None = None) -> ParseResult:
     """Read and parse a file; its kind comes from its suffix unless given."""
     kind = kind or kind_of(path)
     if kind is None:
         raise InputError(
             error("E003", f"{path}: unknown kind of file", hint="dsctl reads .bat, .golog, .map and .trace files")
         )
-    return parse_text(read_source(path), kind, str(path))
+    return parse_text(read_source(path), kind, str(path), sources)
 
 
 ParseFn = Callable[[str, str, str], ParseResult]
