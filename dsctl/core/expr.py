@@ -20,7 +20,11 @@ _T = TypeVar("_T")
 
 @dataclass_transform(frozen_default=True, field_specifiers=(field,))
 def core(cls: type[_T]) -> type[_T]:
-    """Core nodes: immutable, slotted, compared by identity."""
+    """Core nodes: immutable, slotted, compared by identity. Each has a ``memo`` slot for what the
+    passes of ``walk`` compute about it once (free variables, subjectivity): the node owns that
+    cache, so it lives exactly as long as the node."""
+    cls.__annotations__["memo"] = "dict[str, object] | None"
+    setattr(cls, "memo", field(default=None, init=False, repr=False, compare=False))  # noqa: B010
     return dataclass(frozen=True, slots=True, eq=False)(cls)
 
 

@@ -108,9 +108,10 @@ def map_children(e: Expr, fn: Callable[[Expr], Expr]) -> Expr:
 
 def free_vars(e: Expr) -> frozenset[VarInfo]:
     """The variables of ``e`` bound outside it (memoised per node)."""
-    got = _FREE.get(id(e))
-    if got is not None and got[0] is e:
-        return got[1]
+    memo = _memo(e)
+    got = memo.get("free_vars")
+    if got is not None:
+        return got  # type: ignore[return-value]
     match e:
         case Var(v):
             out = frozenset((v,))
@@ -121,35 +122,39 @@ def free_vars(e: Expr) -> frozenset[VarInfo]:
             for c in children(e):
                 acc |= free_vars(c)
             out = frozenset(acc)
-    _FREE[id(e)] = (e, out)
+    memo["free_vars"] = out
     return out
 
 
-_FREE: dict[int, tuple[Expr, frozenset[VarInfo]]] = {}
+def _memo(e: Expr) -> dict[str, object]:
+    """The node's own cache (see ``core``)."""
+    memo: dict[str, object] | None = getattr(e, "memo")  # noqa: B009 - set by the core decorator
+    if memo is None:
+        memo = {}
+        object.__setattr__(e, "memo", memo)
+    return memo
 
 
 def is_subjective(e: Expr) -> bool:
     """Whether ``e`` speaks of the agent's belief (Know, B, E) somewhere."""
-    got = _SUBJ.get(id(e))
-    if got is not None and got[0] is e:
-        return got[1]
+    memo = _memo(e)
+    got = memo.get("subjective")
+    if got is not None:
+        return bool(got)
     out = isinstance(e, (Know, Bel, Expect)) or any(is_subjective(c) for c in children(e))
-    _SUBJ[id(e)] = (e, out)
+    memo["subjective"] = out
     return out
 
 
 def mentions_fluents(e: Expr) -> bool:
     """Whether ``e`` depends on the state (a fluent atom or value, or a mapped high-level atom)."""
-    got = _FLU.get(id(e))
-    if got is not None and got[0] is e:
-        return got[1]
+    memo = _memo(e)
+    got = memo.get("fluents")
+    if got is not None:
+        return bool(got)
     out = isinstance(e, (Atom, FluentValue, Mapped)) or any(mentions_fluents(c) for c in children(e))
-    _FLU[id(e)] = (e, out)
+    memo["fluents"] = out
     return out
-
-
-_SUBJ: dict[int, tuple[Expr, bool]] = {}
-_FLU: dict[int, tuple[Expr, bool]] = {}
 
 
 def support_decidable(e: Expr) -> bool:
