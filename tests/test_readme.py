@@ -86,7 +86,7 @@ def test_cli_reference_has_the_help_of_every_command() -> None:
 
     cli_md = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
     commands: list[str] = []
-    for name, cmd in main.commands.items():  # type: ignore[attr-defined]
+    for name, cmd in main.commands.items():
         subs = getattr(cmd, "commands", None)
         commands += [f"{name} {s}" for s in subs] if subs else [name]
     for c in commands:
