@@ -225,6 +225,37 @@ def _load_program(program: Path, mapping: Path | None) -> Any:
     help="How sampling resolves the program's choices.",
 )
 @click.option("--enumerate", "enum", is_flag=True, help="Exact analysis of all runs instead of sampling.")
+@click.option(
+    "--jobs",
+    type=click.IntRange(1),
+    default=None,
+    metavar="K",
+    help="Sample in K processes. Each run then has its own seed (from --seed and its number), so the "
+    "result is the same for every K; adds 95% confidence intervals.",
+)
+@click.option(
+    "--precision",
+    type=click.FloatRange(0, 0.5, min_open=True),
+    default=None,
+    metavar="H",
+    help="Sample in batches of 1000 runs until every 95% interval's half-width is at most H (for the mean "
+    "run length: H times the mean), at most --samples runs [default: 1000000]. Seeds runs as --jobs does.",
+)
+@click.option(
+    "--cluster",
+    default=None,
+    metavar="ADDRESS",
+    help="Sample on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786; the optional extra "
+    "dask). Seeds runs as --jobs does: the result is the same as with --jobs.",
+)
+@click.option(
+    "--solver",
+    type=click.Choice(["dsctl", "storm"]),
+    default="dsctl",
+    show_default=True,
+    help="Who computes the probabilities and expected actions of --enumerate: dsctl, or Storm "
+    "(stormpy, the optional extra storm) on the chain dsctl explored.",
+)
 @click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
 @click.option(
     "--representation",
@@ -262,6 +293,10 @@ def run(
     samples: int | None,
     choice: str,
     enum: bool,
+    jobs: int | None,
+    precision: float | None,
+    cluster: str | None,
+    solver: str,
     exact: bool,
     representation: str,
     max_actions: int | None,
@@ -276,6 +311,11 @@ def run(
     A sampled run prints its trace with the belief after each action and how it ended (terminated,
     stuck, or stopped at the action limit). A high-level program with a mapping runs its
     refinement: each high-level action beside the low-level segment that refined it.
+
+    Many runs: --samples N draws them from one generator seeded with --seed. With --jobs, --precision
+    or --cluster, each run draws from its own generator (seeded from --seed and the run's number), so
+    the runs can be spread over processes or machines with the same result, and the summary adds 95%
+    confidence intervals (Wilson's for probabilities, Student's t for the mean run length).
     """
     import random
 
@@ -285,6 +325,15 @@ def run(
 
     if enum and (samples is not None or world is not None or seed is not None):
         raise InputError(error("E010", "--enumerate analyses every run: it takes no --samples, --world or --seed"))
+    sharded = jobs is not None or precision is not None or cluster is not None
+    if sharded and enum:
+        raise InputError(error("E010", "--jobs, --precision and --cluster are for sampling, not for --enumerate"))
+    if sharded and samples is None and precision is None:
+        raise InputError(error("E010", "--jobs and --cluster spread many runs: give --samples N (or --precision)"))
+    if jobs is not None and cluster is not None:
+        raise InputError(error("E010", "--jobs and --cluster exclude each other: the cluster has its own workers"))
+    if solver != "dsctl" and not enum:
+        raise InputError(error("E010", "--solver storm solves the chain of --enumerate"))
     prog, _ = _load_program(program, mapping)
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
     out = state.out()
@@ -296,6 +345,10 @@ def run(
         with exploring(state.err, as_json) as tick:
             chain = explore(engine, max_states=bound, max_actions=max_actions, progress=tick)
         an = analyse(chain, top=top)
+        if solver == "storm":
+            from .analysis.storm import solve_with_storm
+
+            an = solve_with_storm(chain, an)
         if as_json:
             click.echo(jsonout.dumps(jsonout.analysis_json(an)))
         else:
@@ -303,7 +356,7 @@ def run(
         return
     w = engine.parse_world(world) if world is not None else None
     limit = max_actions if max_actions is not None else 1000
-    if samples is None:
+    if samples is None and not sharded:
         from .analysis.sampling import sample_run
 
         rng = random.Random(seed)
@@ -313,6 +366,38 @@ def run(
         else:
             render.run(out, r, intents=_intents(engine), seed=seed, given_world=w is not None)
         return
+    if sharded:
+        from .analysis.shards import DEFAULT_CAP, SamplingJob, sample_sharded
+
+        job = SamplingJob(
+            str(program.resolve()),
+            str(mapping.resolve()) if mapping is not None else None,
+            not no_refine,
+            exact,
+            world,
+            choice,
+            limit,
+        )
+        total = samples if samples is not None else DEFAULT_CAP
+        with _progress(state, total, as_json) as bar:
+            task = bar.add_task("sampling", total=total) if bar is not None else None
+            summary = sample_sharded(
+                engine,
+                job,
+                samples,
+                seed,
+                jobs=jobs or 1,
+                cluster=cluster,
+                precision=precision,
+                world=w,
+                progress=(lambda i, t: bar.update(task, completed=i)) if bar is not None else None,
+            )
+        if as_json:
+            click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
+        else:
+            render.samples(out, summary, top)
+        return
+    assert samples is not None
     from .analysis.sampling import sample_many
 
     progress = sampling_progress(state.err, samples, as_json)

@@ -7,7 +7,7 @@ from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Union
+from typing import TYPE_CHECKING, Union
 
 from .. import core as C
 from ..diagnostics import ModelError
@@ -15,6 +15,9 @@ from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Event, Option
 from ..semantics.world import World
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .shards import Intervals
 
 Number = Union[Fraction, float]
 STRATEGIES = ("random", "first", "last")
@@ -177,6 +180,7 @@ class SampleSummary:
     representation: str
     outcomes: list[tuple[int, str, Number]] = field(default_factory=list)  # (trace id, status, probability)
     trace_ids: list[tuple[str, ...]] = field(default_factory=list)  # the distinct traces, by first occurrence
+    intervals: Intervals | None = None  # confidence intervals: only for runs seeded one by one (analysis.shards)
 
     @property
     def termination_rate(self) -> float:

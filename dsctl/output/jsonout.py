@@ -7,6 +7,7 @@ numbers are strings ``"p/q"``; an infinite expected value is ``null``.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Iterable, Sequence
 
 from .. import core as C
@@ -116,8 +117,42 @@ def samples_json(s: object, top: int) -> dict[str, object]:
         summary["hl_traces"] = [
             {"trace": list(t), "runs": c, "frequency": c / n} for t, c in s.hl_traces.most_common(top)
         ]
+    if s.intervals is not None:
+        _intervals_json(summary, s, top)
     runs = [{"trace": list(s.trace_ids[i]), "status": st, "probability": to_json(p)} for i, st, p in s.outcomes]
     return {"schema": SCHEMA_VERSION, "runs": runs, "summary": summary}
+
+
+def _estimate_json(e: object) -> dict[str, object]:
+    from ..analysis.confidence import Estimate
+
+    assert isinstance(e, Estimate)
+
+    def f(x: float) -> float | None:  # an unbounded end (fewer than two runs) as null
+        return x if math.isfinite(x) else None
+
+    return {"estimate": f(e.value), "low": f(e.low), "high": f(e.high), "method": e.method}
+
+
+def _intervals_json(summary: dict[str, object], s: object, top: int) -> None:
+    """With per-run seeds: the seeding, the 95% intervals and the stopping rule (schema in docs/cli.md)."""
+    from ..analysis.confidence import LEVEL, wilson
+    from ..analysis.sampling import SampleSummary
+
+    assert isinstance(s, SampleSummary) and s.intervals is not None
+    iv = s.intervals
+    summary["seeding"] = "per-run"
+    summary["confidence"] = {
+        "level": LEVEL,
+        **{k: _estimate_json(e) for k, e in iv.probabilities.items()},
+        "mean_length": _estimate_json(iv.mean_length),
+    }
+    for key in ("traces", "hl_traces"):
+        for entry in summary.get(key, []):  # type: ignore[attr-defined]
+            e = wilson(entry["runs"], s.runs)
+            entry["interval"] = [e.low, e.high]
+    if iv.precision is not None:
+        summary["precision"] = {"target": iv.precision, "met": iv.met, "batches": iv.batches}
 
 
 def _val(v: object) -> object:

@@ -3,6 +3,7 @@ person sees them (tables, side-by-side traces, small bar charts)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from fractions import Fraction
 
@@ -379,10 +380,11 @@ def samples(console: Console, s: object, top: int = 5) -> None:
     n = s.runs
     st = s.status
     pct = (lambda k: f"{100 * st[k] / n:.1f}%") if n else (lambda k: "–")
+    iv = s.intervals
     console.print(
         Text.assemble(
             (f"{n} runs", "bold"),
-            f" (seed {s.seed})" if s.seed is not None else "",
+            (f" (per-run seeds from {s.seed})" if iv is not None else f" (seed {s.seed})") if s.seed is not None else "",
             f": terminated {st['terminated']} ({pct('terminated')}), stuck {st['stuck']} "
             f"({pct('stuck')}), action limit {st['limit']} ({pct('limit')})"
             + (f", run for ever without acting {st['diverged']} ({pct('diverged')})" if st["diverged"] else ""),
@@ -392,19 +394,64 @@ def samples(console: Console, s: object, top: int = 5) -> None:
         lens = s.lengths
         console.print(f"run length: mean {s.mean_length():.2f}, min {min(lens)}, max {max(lens)}")
         distribution_chart(console, {k: v / n for k, v in lens.items()})
-    _frequent(console, "most frequent traces", "trace", s.traces, n, top)
+    if iv is not None:
+        _intervals(console, iv, n)
+    _frequent(console, "most frequent traces", "trace", s.traces, n, top, iv is not None)
     if s.hl_traces:
-        _frequent(console, "high-level traces", "z_h", s.hl_traces, n, top)
+        _frequent(console, "high-level traces", "z_h", s.hl_traces, n, top, iv is not None)
 
 
-def _frequent(console: Console, title: str, column: str, counts: object, n: int, top: int) -> None:
+def _ci(e: object) -> str:
+    lo, hi = e.low, e.high  # type: ignore[attr-defined]
+    if lo == -math.inf or hi == math.inf:
+        return "[unbounded: fewer than 2 runs]"
+    return f"[{short(lo)}, {short(hi)}]"
+
+
+def _intervals(console: Console, iv: object, n: int) -> None:
+    from ..analysis.shards import Intervals
+
+    assert isinstance(iv, Intervals)
+    console.print(Text("95% confidence intervals (Wilson for probabilities, Student's t for the mean)", style="bold"))
+    t = Table(box=None, show_header=False, pad_edge=False)
+    t.add_column("what")
+    t.add_column("estimate", justify="right")
+    t.add_column("interval")
+    names = {"terminated": "terminated", "stuck": "stuck", "limit": "action limit", "diverged": "run for ever"}
+    for k, e in iv.probabilities.items():
+        if k == "diverged" and not e.value:
+            continue
+        t.add_row(names[k], short(e.value), _ci(e))
+    t.add_row("mean run length", f"{iv.mean_length.value:.2f}" if n else "–", _ci(iv.mean_length))
+    console.print(t)
+    if iv.precision is not None:
+        batches = f"{iv.batches} batch" + ("" if iv.batches == 1 else "es")
+        if iv.met:
+            console.print(f"stopped after {n} runs ({batches}): every half-width is at most {short(iv.precision)}")
+        else:
+            console.print(
+                Text(
+                    f"precision {short(iv.precision)} not reached after {n} runs ({batches}): "
+                    "raise --samples, or ask for less precision",
+                    style="yellow",
+                )
+            )
+
+
+def _frequent(console: Console, title: str, column: str, counts: object, n: int, top: int, ci: bool = False) -> None:
+    from ..analysis.confidence import wilson
+
     console.print(Text(title, style="bold"))
     t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
     t.add_column("runs", justify="right")
     t.add_column("share", justify="right")
+    if ci:
+        t.add_column("95% interval")
     t.add_column(column, overflow="fold")
     for tr, c in counts.most_common(top):  # type: ignore[attr-defined]
-        t.add_row(str(c), f"{100 * c / n:.1f}%", "⟨" + ", ".join(tr) + "⟩")
+        e = wilson(c, n)
+        cells = [str(c), f"{100 * c / n:.1f}%"] + ([f"{100 * e.low:.1f}–{100 * e.high:.1f}%"] if ci else [])
+        t.add_row(*cells, "⟨" + ", ".join(tr) + "⟩")
     console.print(t)
 
 
