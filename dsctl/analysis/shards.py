@@ -32,6 +32,7 @@ from .sampling import SampleSummary, sample_run
 
 BATCH = 1000  # runs between two checks of --precision (independent of the number of workers)
 DEFAULT_CAP = 1_000_000  # at most this many runs with --precision and no --samples
+CONNECT_TIMEOUT = 10  # seconds to reach a Dask scheduler
 STATUSES = ("terminated", "stuck", "limit", "diverged")
 
 
@@ -186,7 +187,7 @@ class Cluster(Executor):
                 )
             ) from None
         try:
-            self.client = Client(address, timeout=10, set_as_default=False)
+            self.client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(error("E014", f"cannot connect to the Dask scheduler at {address}: {exc}")) from None
         self.job, self.seed = job, seed
