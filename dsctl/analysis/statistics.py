@@ -51,6 +51,7 @@ class Analysis:
     hl_stats: list[HLStat] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     strategy_note: str | None = None
+    solver: str = "dsctl"  # who computed the probabilities and expected actions: "dsctl" | "storm"
 
 
 def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:

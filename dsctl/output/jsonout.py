@@ -208,6 +208,8 @@ def analysis_json(an: object) -> dict[str, object]:
         ]
     if an.notes:
         out["notes"] = an.notes
+    if an.solver != "dsctl":
+        out["solver"] = an.solver
     if an.strategy_note:
         out["strategy"] = "random"
     return out

@@ -312,3 +312,59 @@ def test_storm_confirms_the_counterexamples(which: str, tmp_path: Path) -> None:
     for exact in (True, False):
         for storm in storm_models(mdp, targets, exact, tmp_path, init=2):
             assert storm.at_init(f'P{which}=? [F "goal"]') == want
+
+
+# ---------------------------------------------------------------- run --enumerate --solver storm
+
+
+def _solver_cases(tmp_path: Path) -> list[tuple[str, Path, dict]]:
+    cases = [("robot", ROBOT / "robot.golog", {}), ("goto", ROBOT / "goto.golog", {})]
+    cases.append(("robot-cut", ROBOT / "robot.golog", {"max_states": 60}))
+    cases.append(("toggle", ROOT / "domains" / "textbook" / "toggle.golog", {}))
+    for name, text in CHOICE_PROGRAMS.items():
+        f = tmp_path / f"{name}.golog"
+        f.write_text(text, encoding="utf-8")
+        cases.append((name, f, {}))
+    return cases
+
+
+@pytest.mark.parametrize("exact", [False, True], ids=["float", "exact"])
+def test_solver_storm_agrees_with_dsctl(exact: bool, tmp_path: Path) -> None:
+    """The chain handed to Storm in memory gives dsctl's own values: probabilities (min and max with
+    choices), the unexplored probability of a cut chain, the expected number of actions."""
+    from dsctl.analysis.storm import solve_with_storm
+
+    for name, path, kw in _solver_cases(tmp_path):
+        ch = chain_of(path, exact, **kw)
+        an = analyse(ch, top=0, hl=False)
+        st_an = solve_with_storm(ch, an)
+        assert st_an.solver == "storm"
+        for field in ("termination", "stuck", "unexplored", "expected_actions"):
+            a, b = getattr(an, field), getattr(st_an, field)
+            if isinstance(a, Interval):
+                assert isinstance(b, Interval), (name, field)
+                assert same(a.min, b.min, exact) and same(a.max, b.max, exact), (name, field, a, b)
+            elif a is None:
+                assert b is None, (name, field, b)
+            else:
+                assert same(a, b, exact), (name, field, a, b)
+                if exact:
+                    assert isinstance(b, Fraction)
+
+
+def test_solver_storm_through_the_cli() -> None:
+    """The same output and JSON, Storm's values in place of dsctl's (identical here to 4 digits)."""
+    import json
+
+    from click.testing import CliRunner
+
+    from dsctl.cli import main
+
+    args = ["run", str(ROBOT / "robot.golog"), "--enumerate", "--top", "1", "--exact", "--json"]
+    own = json.loads(CliRunner().invoke(main, args).output)
+    storm = json.loads(CliRunner().invoke(main, [*args, "--solver", "storm"]).output)
+    assert storm.pop("solver") == "storm"
+    assert storm.pop("notes") == ["the probabilities and the expected number of actions are Storm's (--solver storm)"]
+    assert storm == own
+    text = CliRunner().invoke(main, [*args[:-1], "--solver", "storm"]).output
+    assert "expected number of actions  17.9007" in text and "are Storm's" in text
