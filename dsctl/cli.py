@@ -341,6 +341,10 @@ def run(
         from .analysis.chain import explore
         from .analysis.statistics import analyse
 
+        if solver == "storm":  # before exploring: say at once when stormpy is missing
+            from .analysis.storm import import_stormpy
+
+            import_stormpy()
         bound = max_states or (200_000 if engine.rep.support_only else 20_000)
         with exploring(state.err, as_json) as tick:
             chain = explore(engine, max_states=bound, max_actions=max_actions, progress=tick)
@@ -697,6 +701,12 @@ def verify_mapping_cmd(
     show_default=True,
     help='Bound on the states explored; states beyond it are labelled "unexplored".',
 )
+@click.option(
+    "--stream",
+    is_flag=True,
+    help="DRN only: write each state as it is explored, never keeping the chain (for chains too big to "
+    "analyse in Python); adds labels for the true atoms and the program's conditions.",
+)
 @click.pass_obj
 @guarded
 def export(
@@ -708,6 +718,7 @@ def export(
     exact: bool,
     representation: str,
     max_states: int,
+    stream: bool,
 ) -> None:
     """Write PROGRAM's Markov chain (a decision process if it has choices) for Storm or PRISM, or as a
     Graphviz graph.
@@ -715,13 +726,23 @@ def export(
     Labels: "terminated", "stuck" (and "unexplored" when --max-states cuts the exploration); the
     reward structure "actions" counts actions. For example, with Storm:
     storm --prism robot.prism --prop 'P=? [F "terminated"]'  (Pmin=? / Pmax=? for a program with choices).
+
+    With --stream (DRN, programs without choices), the states are written while exploring and each
+    state is also labelled with the true atoms of its true world (Loc(3) as Loc_3, Loc(-1) as Loc_m1)
+    and with cond1, cond2, ... for the program's conditions that the belief satisfies (the file's
+    header says which is which): storm --explicit-drn robot.drn --prop 'P=? [F "Loc_0"]'.
     """
     from .analysis.chain import explore
     from .output.export import export as do_export
     from .semantics.engine import Engine
 
+    if stream and fmt != "drn":
+        raise InputError(error("E010", "--stream writes Storm's DRN format: use it with --format drn"))
     prog, _ = _load_program(program, mapping)
     engine = Engine(prog, exact=exact, representation=representation)
+    if stream:
+        _export_stream(state, engine, output, max_states)
+        return
     chain = explore(engine, max_states=max_states)
     text = do_export(chain, fmt)
     if output is None:
@@ -729,6 +750,29 @@ def export(
     else:
         output.write_text(text, encoding="utf-8")
         state.err().print(f"wrote {output} ({chain.n_states} states, {chain.n_transitions} transitions)")
+
+
+def _export_stream(state: State, engine: Any, output: Path | None, max_states: int) -> None:
+    import os
+    import tempfile
+
+    from .output.stream import stream_drn
+
+    with _exploring(state, output is None) as tick:
+        if output is None:
+            res = stream_drn(engine, sys.stdout, max_states=max_states, progress=tick)
+            sys.stdout.flush()
+            return
+        # into a temporary file beside the output, renamed at the end: no half-written model
+        fd, tmp = tempfile.mkstemp(prefix=".dsctl-", suffix=".drn", dir=output.parent if str(output.parent) else ".")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                res = stream_drn(engine, f, max_states=max_states, progress=tick)
+            os.replace(tmp, output)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+    state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
 
 
 def entry() -> None:  # pragma: no cover

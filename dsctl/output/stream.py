@@ -1,0 +1,273 @@
+"""``export --format drn --stream``: Storm's DRN format written while exploring, so that a chain too
+big to keep (and to analyse in Python) still reaches Storm.
+
+The exploration is ``analysis.chain.explore``'s, through the same public ``Engine`` steps and with the
+same state numbers (state 0 the start, 1 terminated, 2 stuck, the others breadth-first as reached),
+so the states and transitions are those ``export --format drn`` writes for the same bounds; but each
+state is written as soon as it is expanded and then forgotten but for its key: the transitions are
+never kept. DRN wants the number of states before the model, so the states go to a temporary file
+first, and the header and that file are then written to the output.
+
+Labels, besides "init", "terminated", "stuck" and "unexplored": ``cond1``, ``cond2``, ... for the
+program's closed conditions (tests, if and while conditions without free variables; the header says
+which is which), on the states where the agent's belief satisfies them; and every true atom of the
+state's true world as an identifier (``Loc(3)`` as ``Loc_3``, ``Loc(-1)`` as ``Loc_m1``, ``Holding``),
+so users can ask Storm their own properties: ``P=? [F "Loc_0"]``, ``P=? [G !"cond2"]``.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import tempfile
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Union
+
+from .. import core as C
+from ..diagnostics import InputError, ModelError, error
+from ..numbers import one_of
+from ..semantics.belief import Belief, View
+from ..semantics.engine import Engine, with_step
+from ..semantics.machine import Config
+from ..semantics.model import World
+from .export import REWARD, _merge, number
+
+Num = Union[float, int, object]
+
+
+@dataclass
+class StreamResult:
+    states: int  # all states written (start, terminated and stuck included)
+    transitions: int
+    frontier: int
+    bound_hit: str | None
+
+
+def _safe(text: str) -> str:
+    """A comment from a source file: no control characters."""
+    return "".join(c if c.isprintable() else "?" for c in text)
+
+
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def atom_label(atom: str) -> str | None:
+    """An atom as a label Storm's property parser reads (an identifier): ``Loc(3)`` is ``Loc_3``,
+    ``Loc(-1)`` is ``Loc_m1``, ``At(r1,k)`` is ``At_r1_k``, ``Dist(0.5)`` is ``Dist_0p5``; None when the
+    atom has characters no identifier has."""
+    name = atom.replace("(", "_").replace(",", "_").replace(")", "").replace("-", "m").replace(".", "p")
+    return name if _IDENT.fullmatch(name) else None
+
+
+def closed_conditions(engine: Engine) -> list[tuple[str, C.Expr, str]]:
+    """The program's conditions (of tests, if and while) without free variables, as (label, condition,
+    where), in the order of the program's code."""
+    from ..semantics.machine import Branch, Test
+
+    out = []
+    seen: set[int] = set()
+    code = [ins for u in engine.machine.units for ins in u.code if isinstance(ins, (Test, Branch))]
+    for e in (ins.cond for ins in code):
+        if id(e) in seen or C.free_vars(e):
+            continue
+        seen.add(id(e))
+        span = getattr(e, "span", None)
+        where = f"{Path(span.path).name}:{span.line}:{span.column}" if span is not None else "the program"
+        if span is not None and span.end > span.start:
+            try:
+                text = Path(span.path).read_text(encoding="utf-8")[span.start : span.end]
+                where += "  " + " ".join(text.split())
+            except (OSError, UnicodeDecodeError):
+                pass
+        out.append((f"cond{len(out) + 1}", e, _safe(where)))
+    return out
+
+
+def stream_drn(
+    engine: Engine,
+    out: IO[str],
+    *,
+    max_states: int = 200_000,
+    max_actions: int | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> StreamResult:
+    """Explore ``engine``'s program breadth-first and write its Markov chain to ``out`` in DRN."""
+    if engine.machine.has_choices:
+        raise InputError(
+            error(
+                "E016",
+                "export --stream writes a Markov chain, but this program has choices: the agent's decision "
+                "process needs the whole chain first",
+                hint="export --format drn without --stream",
+            )
+        )
+    exact = engine.exact
+    one = one_of(exact)
+    conds = closed_conditions(engine)
+    body = tempfile.TemporaryFile("w+", encoding="utf-8")
+    atom_labels: dict[str, str | None] = {}
+    owners: dict[str, str] = {}
+    reserved = {"init", "terminated", "stuck", "unexplored", "deadlock"} | {c[0] for c in conds}
+    clashes: set[str] = set()
+    states: list[tuple[Config, World, Belief] | None] = [None, None, None]
+    depth = [0, 0, 0]
+    index: dict[tuple[Config, World, object], int] = {}
+    queue: deque[int] = deque()
+    term, stuck = 1, 2
+    frontier = 0
+    n_trans = 0
+    bound_hit: str | None = None
+    written = 0
+    sink = -1
+
+    def intern(cfg: Config, w: World, b: Belief, d: int) -> int:
+        key = (cfg, w, b.key())
+        i = index.get(key)
+        if i is None:
+            i = len(states)
+            index[key] = i
+            states.append((cfg, w, b))
+            depth.append(d)
+            queue.append(i)
+        return i
+
+    def labels(s: int, w: World | None, b: Belief | None, extra: list[str]) -> list[str]:
+        labs = list(extra)
+        if b is not None and conds:
+            view = engine.view(b)
+            for name, e, _ in conds:
+                try:
+                    if View.holds(view, e, {}):
+                        labs.append(name)
+                except ModelError:
+                    pass  # not decidable in this belief (an objective condition the agent is unsure of)
+        if w is not None:
+            for a in w.atom_list():
+                lab = atom_labels.get(a, "")
+                if lab == "":
+                    lab = atom_labels[a] = atom_label(a)
+                    if lab is not None and (lab in owners or lab in reserved):
+                        clashes.add(f"{a} ({lab} names {owners.get(lab, 'a label of its own')})")
+                        lab = atom_labels[a] = None
+                    elif lab is not None:
+                        owners[lab] = a
+                if lab is not None:
+                    labs.append(lab)
+        return labs
+
+    def write(s: int, labs: list[str], succ: list[tuple[int, object]], reward: int) -> None:
+        nonlocal written, n_trans
+        assert s == written, "states are written in order"
+        body.write(f"state {s} [0]" + (" " + " ".join(labs) if labs else "") + "\n")
+        body.write(f"\taction 0 [{reward}]\n")
+        for t, p in succ:
+            body.write(f"\t\t{t} : {number(p)}\n")  # type: ignore[arg-type]
+        n_trans += len(succ)
+        written += 1
+
+    def absorbing_until(s: int) -> None:
+        """States before ``s`` not expanded: the sink of --max-actions."""
+        while written < s:
+            write(written, ["unexplored"], [(written, one)], 0)
+
+    starts = [(intern(engine.machine.initial(), w, engine.initial_belief(), 0), p) for w, p in engine.initial_worlds()]
+    write(0, ["init"], _merge([(t, p if exact else float(p)) for t, p in starts], "the start"), 0)
+    write(1, ["terminated"], [(1, one)], 0)
+    write(2, ["stuck"], [(2, one)], 0)
+    while queue:
+        s = queue.popleft()
+        absorbing_until(s)
+        st = states[s]
+        assert st is not None
+        states[s] = None  # written below: only its key stays
+        cfg, w, b = st
+        if len(states) > max_states:
+            frontier += 1
+            bound_hit = bound_hit or f"--max-states {max_states}"
+            write(s, labels(s, w, b, ["unexplored"]), [(s, one)], 0)
+            continue
+        try:
+            opts, blocked = engine.options(cfg, b)
+        except ModelError as exc:
+            if exc.diagnostics and exc.diagnostics[0].code == "E731":  # calls nested too deep: a bound
+                frontier += 1
+                bound_hit = bound_hit or f"calls nested deeper than {engine.machine.max_depth}"
+                write(s, labels(s, w, b, ["unexplored"]), [(s, one)], 0)
+                continue
+            raise with_step(exc, depth[s]) from None
+        labs = labels(s, w, b, [])
+        if not opts:
+            loops = any(bl.loops for bl in blocked)
+            write(s, labs, [(s if loops else stuck, one)], 0)
+            continue
+        (opt,) = opts  # a program without choices has one option
+        if opt.final:
+            write(s, labs, [(term, one)], 0)
+            continue
+        if max_actions is not None and depth[s] >= max_actions:
+            if sink < 0:
+                sink = len(states)
+                states.append(None)
+                depth.append(depth[s] + 1)
+                frontier += 1
+            bound_hit = bound_hit or f"--max-actions {max_actions}"
+            write(s, labs, [(sink, one)], 0)
+            continue
+        nat = engine.nature(opt, w)
+        if not nat:
+            write(s, labs, [(stuck, one)], 0)
+            continue
+        keep_weights = not engine.hybrid or engine.machine.may_choose(opt.next)
+        succ = []
+        for a, p in nat:
+            try:
+                b2 = engine.progress(b, a)
+            except ModelError as exc:
+                raise with_step(exc, depth[s], a.pretty()) from None
+            if not keep_weights and b2.weights is not None:
+                b2 = Belief(b2.support, None)
+            succ.append((intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1), p if exact else float(p)))
+        write(s, labs, _merge(succ, f"state {s}"), 1)  # type: ignore[arg-type]
+        if progress is not None and len(states) % 1000 == 0:
+            progress(len(states))
+    absorbing_until(len(states))
+    n = len(states)
+    name = Path(engine.program.path).name if getattr(engine.program, "path", None) else "program"
+    rep = f"{engine.rep.name} representation, {'exact rationals' if exact else 'floats'}"
+    head = [
+        f"// dsctl export of {name}" + (" (refined through its mapping)" if engine.mapping is not None else ""),
+        f"// a Markov chain; {rep}; written while exploring",
+        f"// {n - 3} program states ({n} with the start, terminated and stuck), {n_trans} transitions",
+        f"// state 0: start; state {term}: terminated; state {stuck}: stuck",
+    ]
+    if bound_hit:
+        head.append(f"// {frontier} unexplored states (the exploration stopped at {bound_hit})")
+    head.append("// labels: the true atoms of the true world (Loc(3) as Loc_3, Loc(-1) as Loc_m1, At(r,k) as At_r_k),")
+    head.append("// and the program's conditions where the belief satisfies them:" + ("" if conds else " none"))
+    head += [f"//   {label}: {where}" for label, _, where in conds]
+    unlabelled = sorted(clashes) + sorted(a for a, lab in atom_labels.items() if lab is None and not any(c.startswith(a + " ") for c in clashes))
+    if unlabelled:
+        head.append("// atoms without a label (their names clash or are no identifier): " + _safe(", ".join(unlabelled)))
+    head += [
+        "@type: DTMC",
+        "@parameters",
+        "",
+        "@reward_models",
+        REWARD,
+        "@nr_states",
+        str(n),
+        "@nr_choices",
+        str(n),
+        "@model",
+    ]
+    out.write("\n".join(head) + "\n")
+    body.seek(0)
+    shutil.copyfileobj(body, out)
+    body.close()
+    return StreamResult(n, n_trans, frontier, bound_hit)
+
+
+__all__ = ["StreamResult", "closed_conditions", "stream_drn"]
