@@ -368,3 +368,32 @@ def test_solver_storm_through_the_cli() -> None:
     assert storm == own
     text = CliRunner().invoke(main, [*args[:-1], "--solver", "storm"]).output
     assert "expected number of actions  17.9007" in text and "are Storm's" in text
+
+
+# ---------------------------------------------------------------- export --stream
+
+
+@pytest.mark.parametrize("exact", [False, True], ids=["float", "exact"])
+def test_streamed_drn_agrees_with_dsctl(exact: bool, tmp_path: Path) -> None:
+    """Storm parses the DRN written while exploring and agrees with dsctl on the termination
+    probability and the expected actions; the atom labels answer a property of the user's own,
+    P(F Loc(0)), as markov.reach does on the states whose true world has Loc(0)."""
+    import io
+
+    from dsctl.output.stream import stream_drn
+
+    for name in ("robot.golog", "goto.golog"):
+        path = ROBOT / name
+        buf = io.StringIO()
+        stream_drn(Engine(Loader().program(path), exact=exact), buf)
+        storm = Storm(buf.getvalue(), "drn", exact, tmp_path, name)
+        ch = chain_of(path, exact)
+        an = analyse(ch, top=0, hl=False)
+        assert same(storm.at_init('P=? [F "terminated"]'), an.termination, exact)
+        assert same(storm.at_init(f'R{{"actions"}}=? [F {END}]'), an.expected_actions, exact)
+        at0 = {s for s, st in enumerate(ch.states) if st is not None and "Loc(0)" in st[1].atom_list()}
+        assert at0
+        want = reach(ch.mdp(), at0, "dtmc", exact)[0]
+        assert same(storm.at_init('P=? [F "Loc_0"]'), want, exact)
+        # the agent's condition: the first loop's condition holds until it knows it is close
+        assert same(storm.at_init('P=? [F !"cond2"]'), 1, exact)
