@@ -153,7 +153,9 @@ def test_exact_coverage_of_wilson() -> None:
     n = 100
     for p in (0.74, 0.26):
         cover = sum(
-            math.comb(n, x) * p**x * (1 - p) ** (n - x) for x in range(n + 1) if ci.wilson(x, n).low <= p <= ci.wilson(x, n).high
+            math.comb(n, x) * p**x * (1 - p) ** (n - x)
+            for x in range(n + 1)
+            if ci.wilson(x, n).low <= p <= ci.wilson(x, n).high
         )
         assert 0.93 <= cover <= 0.97, cover
 

@@ -85,7 +85,7 @@ def test_atom_labels() -> None:
     assert atom_label("Loc(-1)") == "Loc_m1"
     assert atom_label("At(r1,k)") == "At_r1_k"
     assert atom_label("Holding") == "Holding"
-    assert atom_label("Name(\"a b\")") is None
+    assert atom_label('Name("a b")') is None
 
 
 def test_stream_cli(tmp_path: Path) -> None:

@@ -74,7 +74,9 @@ class Shard:
     error: tuple[str, list[Any]] | None = None  # (exception class name, diagnostics) of a failed shard
 
 
-def sample_shard(engine: Engine, seed: int, start: int, stop: int, world: World | None, strategy: str, limit: int) -> Shard:
+def sample_shard(
+    engine: Engine, seed: int, start: int, stop: int, world: World | None, strategy: str, limit: int
+) -> Shard:
     """Runs ``start`` to ``stop - 1``, run ``i`` with its own generator seeded by ``run_seed(seed, i)``."""
     keep = not engine.machine.support_decidable
     tids: dict[tuple[str, ...], int] = {}

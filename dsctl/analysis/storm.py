@@ -75,7 +75,9 @@ def storm_model(mdp: MDP, labels: dict[str, set[int]], exact: bool) -> Any:
         for s in states:
             labeling.add_label_to_state(name, s)
     rew = sm.SparseRewardModel[vt](optional_state_action_reward_vector=rewards)
-    comp = sm.SparseModelComponents[vt](transition_matrix=matrix, state_labeling=labeling, reward_models={"actions": rew})
+    comp = sm.SparseModelComponents[vt](
+        transition_matrix=matrix, state_labeling=labeling, reward_models={"actions": rew}
+    )
     return (sm.SparseDtmc if det else sm.SparseMdp)[vt](comp)
 
 

@@ -384,7 +384,9 @@ def samples(console: Console, s: object, top: int = 5) -> None:
     console.print(
         Text.assemble(
             (f"{n} runs", "bold"),
-            (f" (per-run seeds from {s.seed})" if iv is not None else f" (seed {s.seed})") if s.seed is not None else "",
+            (f" (per-run seeds from {s.seed})" if iv is not None else f" (seed {s.seed})")
+            if s.seed is not None
+            else "",
             f": terminated {st['terminated']} ({pct('terminated')}), stuck {st['stuck']} "
             f"({pct('stuck')}), action limit {st['limit']} ({pct('limit')})"
             + (f", run for ever without acting {st['diverged']} ({pct('diverged')})" if st["diverged"] else ""),

@@ -21,10 +21,10 @@ import re
 import shutil
 import tempfile
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Union
+from typing import IO
 
 from .. import core as C
 from ..diagnostics import InputError, ModelError, error
@@ -34,8 +34,6 @@ from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config
 from ..semantics.model import World
 from .export import REWARD, _merge, number
-
-Num = Union[float, int, object]
 
 
 @dataclass
@@ -67,7 +65,7 @@ def closed_conditions(engine: Engine) -> list[tuple[str, C.Expr, str]]:
     where), in the order of the program's code."""
     from ..semantics.machine import Branch, Test
 
-    out = []
+    out: list[tuple[str, C.Expr, str]] = []
     seen: set[int] = set()
     code = [ins for u in engine.machine.units for ins in u.code if isinstance(ins, (Test, Branch))]
     for e in (ins.cond for ins in code):
@@ -158,7 +156,7 @@ def stream_drn(
                     labs.append(lab)
         return labs
 
-    def write(s: int, labs: list[str], succ: list[tuple[int, object]], reward: int) -> None:
+    def write(s: int, labs: list[str], succ: Sequence[tuple[int, object]], reward: int) -> None:
         nonlocal written, n_trans
         assert s == written, "states are written in order"
         body.write(f"state {s} [0]" + (" " + " ".join(labs) if labs else "") + "\n")
@@ -248,9 +246,13 @@ def stream_drn(
     head.append("// labels: the true atoms of the true world (Loc(3) as Loc_3, Loc(-1) as Loc_m1, At(r,k) as At_r_k),")
     head.append("// and the program's conditions where the belief satisfies them:" + ("" if conds else " none"))
     head += [f"//   {label}: {where}" for label, _, where in conds]
-    unlabelled = sorted(clashes) + sorted(a for a, lab in atom_labels.items() if lab is None and not any(c.startswith(a + " ") for c in clashes))
+    unlabelled = sorted(clashes) + sorted(
+        a for a, lab in atom_labels.items() if lab is None and not any(c.startswith(a + " ") for c in clashes)
+    )
     if unlabelled:
-        head.append("// atoms without a label (their names clash or are no identifier): " + _safe(", ".join(unlabelled)))
+        head.append(
+            "// atoms without a label (their names clash or are no identifier): " + _safe(", ".join(unlabelled))
+        )
     head += [
         "@type: DTMC",
         "@parameters",
