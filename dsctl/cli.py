@@ -382,8 +382,9 @@ def run(
             choice,
             limit,
         )
-        total = samples if samples is not None else DEFAULT_CAP
-        with _progress(state, total, as_json) as bar:
+        # with --precision the number of runs is not known in advance: a bar without an end
+        total = samples if samples is not None and precision is None else None
+        with _progress(state, total if total is not None else DEFAULT_CAP, as_json) as bar:
             task = bar.add_task("sampling", total=total) if bar is not None else None
             summary = sample_sharded(
                 engine,
