@@ -32,6 +32,7 @@ from .sampling import SampleSummary, sample_run
 
 BATCH = 1000  # runs between two checks of --precision (independent of the number of workers)
 DEFAULT_CAP = 1_000_000  # at most this many runs with --precision and no --samples
+SHARD = 2000  # at most this many runs in one task
 CONNECT_TIMEOUT = 10  # seconds to reach a Dask scheduler
 STATUSES = ("terminated", "stuck", "limit", "diverged")
 
@@ -123,6 +124,13 @@ def shard_task(job: SamplingJob, seed: int, start: int, stop: int) -> Shard:
         return Shard(start, [], [], [], "", (type(exc).__name__, exc.diagnostics))
 
 
+def _worker_init() -> None:
+    """Ctrl-C is the parent's to handle: a worker ignores it (and is stopped by the parent)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _raise(shard: Shard) -> None:
     if shard.error is not None:
         from .. import diagnostics
@@ -138,7 +146,7 @@ class Executor:
     def map(self, ranges: list[tuple[int, int]]) -> Iterator[Shard]:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
         return None
 
 
@@ -161,7 +169,7 @@ class Processes(Executor):
 
         methods = multiprocessing.get_all_start_methods()
         ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
-        self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
+        self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_worker_init)
         self.job, self.seed = job, seed
 
     def map(self, ranges: list[tuple[int, int]]) -> Iterator[Shard]:
@@ -169,8 +177,14 @@ class Processes(Executor):
         for f in futures:
             yield f.result()
 
-    def close(self) -> None:
-        self.pool.shutdown(wait=True, cancel_futures=True)
+    def close(self, abort: bool = False) -> None:
+        if abort:  # Ctrl-C or an error: do not wait for the shards that run
+            procs = list(getattr(self.pool, "_processes", {}).values())
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            for proc in procs:
+                proc.terminate()
+            return
+        self.pool.shutdown(wait=True)
 
 
 class Cluster(Executor):
@@ -193,13 +207,16 @@ class Cluster(Executor):
         except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(error("E014", f"cannot connect to the Dask scheduler at {address}: {exc}")) from None
         self.job, self.seed = job, seed
+        self.futures: list[Any] = []
 
     def map(self, ranges: list[tuple[int, int]]) -> Iterator[Shard]:
-        futures = [self.client.submit(shard_task, self.job, self.seed, a, b, pure=False) for a, b in ranges]
-        for f in futures:
+        self.futures = [self.client.submit(shard_task, self.job, self.seed, a, b, pure=False) for a, b in ranges]
+        for f in self.futures:
             yield f.result()
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
+        if abort:
+            self.client.cancel(list(self.futures))
         self.client.close()
 
 
@@ -277,14 +294,14 @@ def sample_sharded(
     merge = Merge()
     batches = 0
     met: bool | None = None
+    aborted = True
     try:
         done = 0
         while done < cap:
             stop = min(cap, done + BATCH) if precision is not None else cap
-            # a few shards per worker (for progress and balance); their sizes never change the result
-            parts = workers * (1 if precision is not None else 4)
-            if precision is None:
-                parts = max(parts, -(-(stop - done) // 20_000))
+            # a few shards per worker, of at most SHARD runs (for progress, balance and a quick
+            # Ctrl-C); their sizes never change the result
+            parts = max(workers * (1 if precision is not None else 4), -(-(stop - done) // SHARD))
             for shard in executor.map(_ranges(done, stop, parts)):
                 merge.add(shard)
                 if progress is not None:
@@ -296,8 +313,9 @@ def sample_sharded(
                 met = ci.precise_enough(probs.values(), mean, precision)
                 if met:
                     break
+        aborted = False
     finally:
-        executor.close()
+        executor.close(abort=aborted)
     probs, mean = merge.estimates()
     s = SampleSummary(
         merge.runs,

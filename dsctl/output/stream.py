@@ -29,7 +29,7 @@ from typing import IO
 from .. import core as C
 from ..diagnostics import InputError, ModelError, error
 from ..numbers import one_of
-from ..semantics.belief import Belief, View
+from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config
 from ..semantics.model import World
@@ -138,7 +138,7 @@ def stream_drn(
             view = engine.view(b)
             for name, e, _ in conds:
                 try:
-                    if View.holds(view, e, {}):
+                    if view.holds(e, {}):
                         labs.append(name)
                 except ModelError:
                     pass  # not decidable in this belief (an objective condition the agent is unsure of)
