@@ -241,3 +241,16 @@ def test_dask_unreachable_scheduler(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr("dsctl.analysis.shards.CONNECT_TIMEOUT", 1)
     code, out = dsctl("run", str(ROBOT), "--samples", "9", "--cluster", "tcp://127.0.0.1:9")
     assert code == 2 and "cannot connect to the Dask scheduler" in out
+
+
+def test_an_error_in_a_worker_is_reported_as_in_process(tmp_path: Path) -> None:
+    """A model error met by a worker process comes back as the same diagnostic, with exit status 1."""
+    textbook = ROOT / "domains" / "textbook"
+    bat = (textbook / "toggle.bat").read_text(encoding="utf-8").replace("flip(no) & u = .1", "flip(no) & u = .2")
+    (tmp_path / "toggle.bat").write_text(bat, encoding="utf-8")
+    (tmp_path / "toggle.golog").write_text((textbook / "toggle.golog").read_text(encoding="utf-8"), encoding="utf-8")
+    args = ["run", str(tmp_path / "toggle.golog"), "--samples", "10", "--seed", "1"]
+    c1, o1 = dsctl(*args, "--jobs", "1")
+    c2, o2 = dsctl(*args, "--jobs", "2")
+    assert c1 == c2 == 1
+    assert o1 == o2 and "error[E715]" in o1 and "at step 1 of the run" in o1
