@@ -384,7 +384,7 @@ def run(
         )
         # with --precision the number of runs is not known in advance: a bar without an end
         total = samples if samples is not None and precision is None else None
-        with _progress(state, total if total is not None else DEFAULT_CAP, as_json) as bar:
+        with sampling_progress(state.err, total if total is not None else DEFAULT_CAP, as_json) as bar:
             task = bar.add_task("sampling", total=total) if bar is not None else None
             summary = sample_sharded(
                 engine,
@@ -755,11 +755,13 @@ def export(
 
 def _export_stream(state: State, engine: Any, output: Path | None, max_states: int) -> None:
     import os
+    import sys
     import tempfile
 
+    from .output.progress import exploring
     from .output.stream import stream_drn
 
-    with _exploring(state, output is None) as tick:
+    with exploring(state.err, output is None) as tick:
         if output is None:
             res = stream_drn(engine, sys.stdout, max_states=max_states, progress=tick)
             sys.stdout.flush()

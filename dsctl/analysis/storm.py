@@ -20,8 +20,8 @@ from typing import Any
 
 from ..diagnostics import InputError, error
 from .chain import Chain, quotient
-from .statistics import Analysis, Interval
 from .markov import INF, MDP
+from .statistics import Analysis, Interval
 
 PRECISION = Fraction(1, 10**12)
 

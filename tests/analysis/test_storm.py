@@ -25,7 +25,7 @@ from dsctl.analysis.statistics import Interval, analyse  # noqa: E402
 from dsctl.lang.loader import Loader  # noqa: E402
 from dsctl.output.export import mdp_to_drn, mdp_to_prism, to_drn, to_prism  # noqa: E402
 from dsctl.semantics.engine import Engine  # noqa: E402
-from tests.conftest import ROBOT  # noqa: E402
+from tests.conftest import ROBOT, TEXTBOOK  # noqa: E402
 
 SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
@@ -320,7 +320,7 @@ def test_storm_confirms_the_counterexamples(which: str, tmp_path: Path) -> None:
 def _solver_cases(tmp_path: Path) -> list[tuple[str, Path, dict]]:
     cases = [("robot", ROBOT / "robot.golog", {}), ("goto", ROBOT / "goto.golog", {})]
     cases.append(("robot-cut", ROBOT / "robot.golog", {"max_states": 60}))
-    cases.append(("toggle", ROOT / "domains" / "textbook" / "toggle.golog", {}))
+    cases.append(("toggle", TEXTBOOK / "toggle.golog", {}))
     for name, text in CHOICE_PROGRAMS.items():
         f = tmp_path / f"{name}.golog"
         f.write_text(text, encoding="utf-8")

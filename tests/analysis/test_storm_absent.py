@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
 from dsctl.cli import main
+from tests.conftest import ROOT
 
-ROBOT = Path(__file__).resolve().parents[1] / "domains" / "robot" / "robot.golog"
+ROBOT = ROOT / "domains" / "robot" / "robot.golog"
 
 
 def test_solver_storm_without_stormpy(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -15,8 +15,8 @@ from dsctl.cli import _load_program, main
 from dsctl.output.export import to_drn
 from dsctl.output.stream import atom_label, closed_conditions, stream_drn
 from dsctl.semantics.engine import Engine
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 PROGRAMS = [
     ROOT / "domains" / "robot" / "robot.golog",
     ROOT / "domains" / "robot" / "goto.golog",

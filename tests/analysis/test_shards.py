@@ -14,12 +14,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dsctl.analysis import confidence as ci
-from dsctl.analysis.chain import analyse, explore
+from dsctl.analysis.chain import explore
 from dsctl.analysis.shards import BATCH, InProcess, Merge, SamplingJob, run_seed, sample_shard, sample_sharded
+from dsctl.analysis.statistics import analyse
 from dsctl.cli import _load_program, main
 from dsctl.semantics.engine import Engine
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 ROBOT = ROOT / "domains" / "robot" / "robot.golog"
 GRIPPER = ROOT / "domains" / "gripper" / "gripper.bat"
 
