@@ -55,14 +55,18 @@ def fingerprint(s: object) -> tuple[object, ...]:
 # ---------------------------------------------------------------- the same for every K
 
 
-def test_jobs_give_the_same_runs() -> None:
-    """1 and 2 processes, and the in-process shards, give the same runs in the same order."""
-    e = engine_of(ROBOT)
-    job = SamplingJob(str(ROBOT))
-    one = sample_sharded(e, job, 300, 11, jobs=1)
-    two = sample_sharded(e, job, 300, 11, jobs=2)
+@pytest.mark.parametrize("name", ["robot.golog", "goto.golog"])
+def test_jobs_give_the_same_runs(name: str) -> None:
+    """1 and 2 processes, and the in-process shards, give the same runs in the same order (goto.golog
+    refined through its mapping: its high-level traces too)."""
+    path = ROBOT.parent / name
+    e = engine_of(path)
+    job = SamplingJob(str(path))
+    one = sample_sharded(e, job, 200, 11, jobs=1)
+    two = sample_sharded(e, job, 200, 11, jobs=2)
     assert fingerprint(one) == fingerprint(two)
-    assert one.runs == 300 and len(set(one.trace_ids)) > 100  # really different runs, not one repeated
+    assert one.runs == 200 and len(set(one.trace_ids)) > 80  # really different runs, not one repeated
+    assert bool(one.hl_traces) == (name == "goto.golog")
 
 
 @settings(max_examples=8, deadline=None, derandomize=True)
