@@ -403,11 +403,12 @@ def samples(console: Console, s: object, top: int = 5) -> None:
         _frequent(console, "high-level traces", "z_h", s.hl_traces, n, top, iv is not None)
 
 
-def _ci(e: object) -> str:
+def _ci(e: object) -> Text:
+    """An interval as plain text (never read as markup: it is in brackets)."""
     lo, hi = e.low, e.high  # type: ignore[attr-defined]
     if lo == -math.inf or hi == math.inf:
-        return "[unbounded: fewer than 2 runs]"
-    return f"[{short(lo)}, {short(hi)}]"
+        return Text("unbounded (fewer than 2 runs)")
+    return Text(f"[{short(lo)}, {short(hi)}]")
 
 
 def _intervals(console: Console, iv: object, n: int) -> None:

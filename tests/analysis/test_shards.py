@@ -259,3 +259,11 @@ def test_an_error_in_a_worker_is_reported_as_in_process(tmp_path: Path) -> None:
     c2, o2 = dsctl(*args, "--jobs", "2")
     assert c1 == c2 == 1
     assert o1 == o2 and "error[E715]" in o1 and "at step 1 of the run" in o1
+
+
+def test_one_run_has_an_unbounded_mean_interval() -> None:
+    code, out = dsctl("run", str(ROBOT), "--samples", "1", "--seed", "1", "--jobs", "1")
+    assert code == 0 and "mean run length  19.00  unbounded (fewer than 2 runs)" in out
+    code, out = dsctl("run", str(ROBOT), "--samples", "1", "--seed", "1", "--jobs", "1", "--json")
+    mean = json.loads(out)["summary"]["confidence"]["mean_length"]
+    assert mean == {"estimate": 19.0, "low": None, "high": None, "method": "t"}
