@@ -342,8 +342,5 @@ class Intervals:
     met: bool | None = None
     batches: int | None = None
 
-    def trace(self, count: int, n: int) -> ci.Estimate:
-        return ci.wilson(count, n)
-
 
 __all__ = ["BATCH", "DEFAULT_CAP", "Intervals", "SamplingJob", "Shard", "run_seed", "sample_shard", "sample_sharded"]
