@@ -173,34 +173,9 @@ def show(state: State, file: Path) -> None:
 
 
 def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
-    from .lang.loader import Loader
+    from .lang.loader import load_program
 
-    loader = Loader(sources=state.sources)
-    prog = loader.program(program)
-    if mapping is not None:
-        m = loader.mapping(mapping)
-        if prog.mapping is not None and prog.mapping is not m:
-            raise InputError(
-                error(
-                    "E311",
-                    f"{program} already names the mapping {prog.mapping.path}",
-                    hint="drop --map, or the program's mapping line",
-                )
-            )
-        if m.high is not prog.theory:
-            if m.low is prog.theory:
-                return prog, m  # a low-level program explained through a mapping
-            raise InputError(
-                error(
-                    "E312",
-                    f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
-                    f"the program runs on {prog.theory.path}",
-                )
-            )
-        from dataclasses import replace
-
-        prog = replace(prog, mapping=m)
-    return prog, prog.mapping
+    return load_program(program, mapping, state.sources)
 
 
 @main.command(context_settings=CONTEXT)
@@ -227,6 +202,37 @@ def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
     help="How sampling resolves the program's choices.",
 )
 @click.option("--enumerate", "enum", is_flag=True, help="Exact analysis of all runs instead of sampling.")
+@click.option(
+    "--jobs",
+    type=click.IntRange(1),
+    default=None,
+    metavar="K",
+    help="Sample in K processes. Each run then has its own seed (from --seed and its number), so the "
+    "result is the same for every K; adds 95% confidence intervals.",
+)
+@click.option(
+    "--precision",
+    type=click.FloatRange(0, 0.5, min_open=True),
+    default=None,
+    metavar="H",
+    help="Sample in batches of 1000 runs until every 95% interval's half-width is at most H (for the mean "
+    "run length: H times the mean), at most --samples runs [default: 1000000]. Seeds runs as --jobs does.",
+)
+@click.option(
+    "--cluster",
+    default=None,
+    metavar="ADDRESS",
+    help="Sample on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786; the optional extra "
+    "dask). Seeds runs as --jobs does: the result is the same as with --jobs.",
+)
+@click.option(
+    "--solver",
+    type=click.Choice(["dsctl", "storm"]),
+    default="dsctl",
+    show_default=True,
+    help="Who computes the probabilities and expected actions of --enumerate: dsctl, or Storm "
+    "(stormpy, the optional extra storm) on the chain dsctl explored.",
+)
 @click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
 @click.option(
     "--representation",
@@ -264,6 +270,10 @@ def run(
     samples: int | None,
     choice: str,
     enum: bool,
+    jobs: int | None,
+    precision: float | None,
+    cluster: str | None,
+    solver: str,
     exact: bool,
     representation: str,
     max_actions: int | None,
@@ -278,6 +288,11 @@ def run(
     A sampled run prints its trace with the belief after each action and how it ended (terminated,
     stuck, or stopped at the action limit). A high-level program with a mapping runs its
     refinement: each high-level action beside the low-level segment that refined it.
+
+    Many runs: --samples N draws them from one generator seeded with --seed. With --jobs, --precision
+    or --cluster, each run draws from its own generator (seeded from --seed and the run's number), so
+    the runs can be spread over processes or machines with the same result, and the summary adds 95%
+    confidence intervals (Wilson's for probabilities, Student's t for the mean run length).
     """
     import random
 
@@ -287,6 +302,15 @@ def run(
 
     if enum and (samples is not None or world is not None or seed is not None):
         raise InputError(error("E010", "--enumerate analyses every run: it takes no --samples, --world or --seed"))
+    sharded = jobs is not None or precision is not None or cluster is not None
+    if sharded and enum:
+        raise InputError(error("E010", "--jobs, --precision and --cluster are for sampling, not for --enumerate"))
+    if sharded and samples is None and precision is None:
+        raise InputError(error("E010", "--jobs and --cluster spread many runs: give --samples N (or --precision)"))
+    if jobs is not None and cluster is not None:
+        raise InputError(error("E010", "--jobs and --cluster exclude each other: the cluster has its own workers"))
+    if solver != "dsctl" and not enum:
+        raise InputError(error("E010", "--solver storm solves the chain of --enumerate"))
     prog, _ = _load_program(state, program, mapping)
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
     out = state.out()
@@ -294,10 +318,18 @@ def run(
         from .analysis.chain import explore
         from .analysis.statistics import analyse
 
+        if solver == "storm":  # before exploring: say at once when stormpy is missing
+            from .analysis.storm import import_stormpy
+
+            import_stormpy()
         bound = max_states or (200_000 if engine.rep.support_only else 20_000)
         with exploring(state.err, as_json) as tick:
             chain = explore(engine, max_states=bound, max_actions=max_actions, progress=tick)
         an = analyse(chain, top=top)
+        if solver == "storm":
+            from .analysis.storm import solve_with_storm
+
+            an = solve_with_storm(chain, an)
         if as_json:
             click.echo(jsonout.dumps(jsonout.analysis_json(an)))
         else:
@@ -305,7 +337,7 @@ def run(
         return
     w = engine.parse_world(world, state.sources) if world is not None else None
     limit = max_actions if max_actions is not None else 1000
-    if samples is None:
+    if samples is None and not sharded:
         from .analysis.sampling import sample_run
 
         rng = random.Random(seed)
@@ -315,6 +347,39 @@ def run(
         else:
             render.run(out, r, intents=_intents(engine), seed=seed, given_world=w is not None)
         return
+    if sharded:
+        from .analysis.shards import DEFAULT_CAP, SamplingJob, sample_sharded
+
+        job = SamplingJob(
+            str(program.resolve()),
+            str(mapping.resolve()) if mapping is not None else None,
+            not no_refine,
+            exact,
+            world,
+            choice,
+            limit,
+        )
+        # with --precision the number of runs is not known in advance: a bar without an end
+        total = samples if samples is not None and precision is None else None
+        with sampling_progress(state.err, total if total is not None else DEFAULT_CAP, as_json) as bar:
+            task = bar.add_task("sampling", total=total) if bar is not None else None
+            summary = sample_sharded(
+                engine,
+                job,
+                samples,
+                seed,
+                jobs=jobs or 1,
+                cluster=cluster,
+                precision=precision,
+                world=w,
+                progress=(lambda i, t: bar.update(task, completed=i)) if bar is not None else None,
+            )
+        if as_json:
+            click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
+        else:
+            render.samples(out, summary, top)
+        return
+    assert samples is not None
     from .analysis.sampling import sample_many
 
     progress = sampling_progress(state.err, samples, as_json)
@@ -614,6 +679,12 @@ def verify_mapping_cmd(
     show_default=True,
     help='Bound on the states explored; states beyond it are labelled "unexplored".',
 )
+@click.option(
+    "--stream",
+    is_flag=True,
+    help="DRN only: write each state as it is explored, never keeping the chain (for chains too big to "
+    "analyse in Python); adds labels for the true atoms and the program's conditions.",
+)
 @click.pass_obj
 @guarded
 def export(
@@ -625,6 +696,7 @@ def export(
     exact: bool,
     representation: str,
     max_states: int,
+    stream: bool,
 ) -> None:
     """Write PROGRAM's Markov chain (a decision process if it has choices) for Storm or PRISM, or as a
     Graphviz graph.
@@ -632,13 +704,23 @@ def export(
     Labels: "terminated", "stuck" (and "unexplored" when --max-states cuts the exploration); the
     reward structure "actions" counts actions. For example, with Storm:
     storm --prism robot.prism --prop 'P=? [F "terminated"]'  (Pmin=? / Pmax=? for a program with choices).
+
+    With --stream (DRN, programs without choices), the states are written while exploring and each
+    state is also labelled with the true atoms of its true world (Loc(3) as Loc_3, Loc(-1) as Loc_m1)
+    and with cond1, cond2, ... for the program's conditions that the belief satisfies (the file's
+    header says which is which): storm --explicit-drn robot.drn --prop 'P=? [F "Loc_0"]'.
     """
     from .analysis.chain import explore
     from .output.export import export as do_export
     from .semantics.engine import Engine
 
+    if stream and fmt != "drn":
+        raise InputError(error("E010", "--stream writes Storm's DRN format: use it with --format drn"))
     prog, _ = _load_program(state, program, mapping)
     engine = Engine(prog, exact=exact, representation=representation)
+    if stream:
+        _export_stream(state, engine, output, max_states)
+        return
     chain = explore(engine, max_states=max_states)
     text = do_export(chain, fmt)
     if output is None:
@@ -646,6 +728,31 @@ def export(
     else:
         output.write_text(text, encoding="utf-8")
         state.err().print(f"wrote {output} ({chain.n_states} states, {chain.n_transitions} transitions)")
+
+
+def _export_stream(state: State, engine: Any, output: Path | None, max_states: int) -> None:
+    import os
+    import sys
+    import tempfile
+
+    from .output.progress import exploring
+    from .output.stream import stream_drn
+
+    with exploring(state.err, output is None) as tick:
+        if output is None:
+            res = stream_drn(engine, sys.stdout, max_states=max_states, progress=tick)
+            sys.stdout.flush()
+            return
+        # into a temporary file beside the output, renamed at the end: no half-written model
+        fd, tmp = tempfile.mkstemp(prefix=".dsctl-", suffix=".drn", dir=output.parent if str(output.parent) else ".")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                res = stream_drn(engine, f, max_states=max_states, progress=tick)
+            os.replace(tmp, output)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+    state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
 
 
 def entry() -> None:  # pragma: no cover

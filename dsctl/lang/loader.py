@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import difflib
 import hashlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .. import core as C
@@ -192,6 +192,36 @@ class Loader:
 
     def theory(self, path: str | Path) -> C.TheoryDef:
         return self.require(path, "bat")  # type: ignore[return-value]
+
+
+def load_program(
+    program: Path, mapping: Path | None, sources: SourceMap | None = None
+) -> tuple[C.ProgramDef, C.MappingDef | None]:
+    """A program and, with ``mapping``, the mapping it is refined or explained through (checked to fit)."""
+    loader = Loader(sources=sources if sources is not None else SourceMap())
+    prog = loader.program(program)
+    if mapping is not None:
+        m = loader.mapping(mapping)
+        if prog.mapping is not None and prog.mapping is not m:
+            raise InputError(
+                error(
+                    "E311",
+                    f"{program} already names the mapping {prog.mapping.path}",
+                    hint="drop --map, or the program's mapping line",
+                )
+            )
+        if m.high is not prog.theory:
+            if m.low is prog.theory:
+                return prog, m  # a low-level program explained through a mapping
+            raise InputError(
+                error(
+                    "E312",
+                    f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
+                    f"the program runs on {prog.theory.path}",
+                )
+            )
+        prog = replace(prog, mapping=m)
+    return prog, prog.mapping
 
 
 def _stamp(path: str) -> bytes | None:

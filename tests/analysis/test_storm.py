@@ -25,7 +25,7 @@ from dsctl.analysis.statistics import Interval, analyse  # noqa: E402
 from dsctl.lang.loader import Loader  # noqa: E402
 from dsctl.output.export import mdp_to_drn, mdp_to_prism, to_drn, to_prism  # noqa: E402
 from dsctl.semantics.engine import Engine  # noqa: E402
-from tests.conftest import ROBOT  # noqa: E402
+from tests.conftest import ROBOT, TEXTBOOK  # noqa: E402
 
 SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
@@ -312,3 +312,91 @@ def test_storm_confirms_the_counterexamples(which: str, tmp_path: Path) -> None:
     for exact in (True, False):
         for storm in storm_models(mdp, targets, exact, tmp_path, init=2):
             assert storm.at_init(f'P{which}=? [F "goal"]') == want
+
+
+# ---------------------------------------------------------------- run --enumerate --solver storm
+
+
+def _solver_cases(tmp_path: Path) -> list[tuple[str, Path, dict[str, int]]]:
+    cases: list[tuple[str, Path, dict[str, int]]] = [
+        ("robot", ROBOT / "robot.golog", {}),
+        ("goto", ROBOT / "goto.golog", {}),
+    ]
+    cases.append(("robot-cut", ROBOT / "robot.golog", {"max_states": 60}))
+    cases.append(("toggle", TEXTBOOK / "toggle.golog", {}))
+    for name, text in CHOICE_PROGRAMS.items():
+        f = tmp_path / f"{name}.golog"
+        f.write_text(text, encoding="utf-8")
+        cases.append((name, f, {}))
+    return cases
+
+
+@pytest.mark.parametrize("exact", [False, True], ids=["float", "exact"])
+def test_solver_storm_agrees_with_dsctl(exact: bool, tmp_path: Path) -> None:
+    """The chain handed to Storm in memory gives dsctl's own values: probabilities (min and max with
+    choices), the unexplored probability of a cut chain, the expected number of actions."""
+    from dsctl.analysis.storm import solve_with_storm
+
+    for name, path, kw in _solver_cases(tmp_path):
+        ch = chain_of(path, exact, **kw)
+        an = analyse(ch, top=0, hl=False)
+        st_an = solve_with_storm(ch, an)
+        assert st_an.solver == "storm"
+        for field in ("termination", "stuck", "unexplored", "expected_actions"):
+            a, b = getattr(an, field), getattr(st_an, field)
+            if isinstance(a, Interval):
+                assert isinstance(b, Interval), (name, field)
+                assert same(a.min, b.min, exact) and same(a.max, b.max, exact), (name, field, a, b)
+            elif a is None:
+                assert b is None, (name, field, b)
+            else:
+                assert same(a, b, exact), (name, field, a, b)
+                if exact:
+                    assert isinstance(b, Fraction)
+
+
+def test_solver_storm_through_the_cli() -> None:
+    """The same output and JSON, Storm's values in place of dsctl's (identical here to 4 digits)."""
+    import json
+
+    from click.testing import CliRunner
+
+    from dsctl.cli import main
+
+    args = ["run", str(ROBOT / "robot.golog"), "--enumerate", "--top", "1", "--exact", "--json"]
+    own = json.loads(CliRunner().invoke(main, args).output)
+    storm = json.loads(CliRunner().invoke(main, [*args, "--solver", "storm"]).output)
+    assert storm.pop("solver") == "storm"
+    assert storm.pop("notes") == ["the probabilities and the expected number of actions are Storm's (--solver storm)"]
+    assert storm == own
+    text = CliRunner().invoke(main, [*args[:-1], "--solver", "storm"]).output
+    assert "expected number of actions  17.9007" in text and "are Storm's" in text
+
+
+# ---------------------------------------------------------------- export --stream
+
+
+@pytest.mark.parametrize("exact", [False, True], ids=["float", "exact"])
+def test_streamed_drn_agrees_with_dsctl(exact: bool, tmp_path: Path) -> None:
+    """Storm parses the DRN written while exploring and agrees with dsctl on the termination
+    probability and the expected actions; the atom labels answer a property of the user's own,
+    P(F Loc(0)), as markov.reach does on the states whose true world has Loc(0)."""
+    import io
+
+    from dsctl.output.stream import stream_drn
+
+    for name in ("robot.golog", "goto.golog"):
+        path = ROBOT / name
+        buf = io.StringIO()
+        stream_drn(Engine(Loader().program(path), exact=exact), buf)
+        storm = Storm(buf.getvalue(), "drn", exact, tmp_path, name)
+        ch = chain_of(path, exact)
+        an = analyse(ch, top=0, hl=False)
+        assert same(storm.at_init('P=? [F "terminated"]'), an.termination, exact)
+        assert same(storm.at_init(f'R{{"actions"}}=? [F {END}]'), an.expected_actions, exact)
+        at0 = {s for s, st in enumerate(ch.states) if st is not None and "Loc(0)" in st[1].atom_list()}
+        assert at0
+        want = reach(ch.mdp(), at0, "dtmc", exact)[0]
+        assert same(storm.at_init('P=? [F "Loc_0"]'), want, exact)
+        # the agent's condition: the first loop's condition holds until it knows it is close
+        assert same(storm.at_init('P=? [F !"cond2"]'), 1, exact)
