@@ -134,6 +134,14 @@ def test_relative_links_resolve(doc: Path) -> None:
             assert anchor in _anchors(dest), f"{doc.name}: {link}: no heading with the anchor #{anchor}"
 
 
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_module_paths_named_in_the_docs_exist(doc: Path) -> None:
+    """A page that names dsctl/x/y.py (or a folder dsctl/x/) names one that is there: the layout is documented as it is."""
+    named = set(re.findall(r"\bdsctl/[\w/]*\w(?:\.py|/)", doc.read_text(encoding="utf-8")))
+    missing = sorted(n for n in named if not (ROOT / n).exists())
+    assert not missing, f"{doc.name} names modules that do not exist: {missing}"
+
+
 def test_slug_is_githubs() -> None:
     assert _slug('1.1 Theories (a DS basic action theory, "BAT")') == "11-theories-a-ds-basic-action-theory-bat"
     assert _slug("dsctl verify-mapping") == "dsctl-verify-mapping"
