@@ -1,5 +1,5 @@
 """``python -m dsctl``."""
 
-from .cli import main
+from .start import main
 
 main()

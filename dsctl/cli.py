@@ -6,6 +6,7 @@ usage errors and unreadable files. ``--debug`` shows Python tracebacks; otherwis
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NoReturn
@@ -48,9 +49,16 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
     """Run a command: dsctl's errors become diagnostics and an exit code, never a traceback."""
 
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        from .numbers import long_numbers
+
         state: State = click.get_current_context().obj
+        # values of any size in every message and output (input numbers are bounded by the parser);
+        # deeply nested input followed by recursion, as the parser does (deeper still: E106)
+        old_limit = sys.getrecursionlimit()
+        sys.setrecursionlimit(max(old_limit, 20_000))
         try:
-            return fn(*args, **kwargs)
+            with long_numbers():
+                return fn(*args, **kwargs)
         except DsctlError as exc:
             if state.debug:
                 raise
@@ -61,7 +69,9 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
             _fail(state, ModelError(error("E900", "the input nests too deeply for dsctl to follow")))
             raise exc
         except KeyboardInterrupt:
-            raise SystemExit(130) from None
+            from .start import interrupted
+
+            interrupted()
         except (SystemExit, click.exceptions.Exit, click.ClickException):
             raise
         except Exception as exc:  # a bug in dsctl: say so plainly, without a traceback
@@ -72,6 +82,8 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
                 "This is a bug in dsctl. Run the command again with --debug for the traceback.", markup=False
             )
             raise SystemExit(70) from None
+        finally:
+            sys.setrecursionlimit(old_limit)
 
     wrapper.__name__ = fn.__name__
     wrapper.__doc__ = fn.__doc__
@@ -125,10 +137,13 @@ def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -
     initial worlds are errors. Exit status 0 without errors, 1 with errors, 2 when a file cannot be
     read.
     """
-    from .lang.loader import check_paths
+    from .lang.loader import check_paths, not_a_file
     from .output import jsonout, render
 
     for f in files:
+        plain = not_a_file(f)
+        if plain is not None:
+            raise InputError(error("E002", f"{f} {plain}"))
         if not f.exists():
             raise InputError(error("E002", f"no such file: {f}"))
     loader, diags = check_paths([str(f) for f in files], deep=not shallow, sources=state.sources)
@@ -166,7 +181,9 @@ def show(state: State, file: Path) -> None:
     if res.tree is None:
         render.diagnostics(state.err(), res.diagnostics, state.sources)
         raise SystemExit(1)
-    click.echo(format_file(res.tree), nl=False)
+    from .diagnostics import printable
+
+    click.echo(printable(format_file(res.tree), lines=True), nl=False)
 
 
 # ---------------------------------------------------------------- run
@@ -597,8 +614,10 @@ def verify_mapping_cmd(
     "--output",
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
-    help="Write to this file (default: standard output).",
+    help="Write to this file (default: standard output); never one of the input files, and an existing "
+    "file only with --force.",
 )
+@click.option("--force", is_flag=True, help="Overwrite the file -o names if it exists.")
 @click.option(
     "--map",
     "mapping",
@@ -625,6 +644,7 @@ def export(
     exact: bool,
     representation: str,
     max_states: int,
+    force: bool = False,
 ) -> None:
     """Write PROGRAM's Markov chain (a decision process if it has choices) for Storm or PRISM, or as a
     Graphviz graph.
@@ -638,18 +658,57 @@ def export(
     from .semantics.engine import Engine
 
     prog, _ = _load_program(state, program, mapping)
+    if output is not None:
+        _check_output(output, _input_files(prog), force)
     engine = Engine(prog, exact=exact, representation=representation)
     chain = explore(engine, max_states=max_states)
     text = do_export(chain, fmt)
     if output is None:
         click.echo(text, nl=not text.endswith("\n"))
     else:
-        output.write_text(text, encoding="utf-8")
+        try:
+            with open(output, "w", encoding="utf-8") as f:
+                f.write(text)
+        except OSError as exc:
+            raise InputError(error("E007", f"cannot write {output}: {exc.strerror or exc}")) from None
         state.err().print(f"wrote {output} ({chain.n_states} states, {chain.n_transitions} transitions)")
 
 
+def _input_files(prog: Any) -> list[str]:
+    """The files a program was read from: itself, its theory, and its mapping's theories."""
+    paths = [prog.path, prog.theory.path]
+    if prog.mapping is not None:
+        paths += [prog.mapping.path, prog.mapping.high.path, prog.mapping.low.path]
+    return [p for p in paths if p]
+
+
+def _check_output(output: Path, inputs: list[str], force: bool) -> None:
+    """Refuse an output file that is an input, an existing file without --force, a folder, or one in a
+    folder that does not exist (exit 2), before any work is done."""
+    import os
+
+    for p in inputs:
+        try:
+            same = os.path.samefile(output, p)
+        except OSError:
+            same = os.path.abspath(output) == os.path.abspath(p)
+        if same:
+            raise InputError(error("E007", f"will not write over {output}: it is an input file"))
+    if output.is_dir():
+        raise InputError(error("E007", f"cannot write {output}: it is a folder"))
+    folder = output.parent
+    if not folder.is_dir():
+        raise InputError(error("E007", f"cannot write {output}: there is no folder {folder}"))
+    if output.is_file() and not force:
+        raise InputError(
+            error("E007", f"will not write over {output}: the file exists", hint="add --force to overwrite it")
+        )
+
+
 def entry() -> None:  # pragma: no cover
-    main()
+    from .start import main as start
+
+    start()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -2,10 +2,69 @@
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from fractions import Fraction
 from typing import Union
 
 Num = Union[Fraction, float, int]
+
+MAX_LITERAL_DIGITS = 100_000
+"""The longest number literal dsctl reads (longer ones get a located error): reading a decimal
+numeral takes time quadratic in its length, so input could otherwise stall dsctl."""
+
+_CHUNK = 2000  # well below Python's limit on int <-> str conversions (4300 digits by default)
+
+
+def int_of(digits: str) -> int:
+    """The whole number a string of decimal digits names, however long (Python's ``int(str)``
+    refuses more than 4300 digits)."""
+    if len(digits) <= _CHUNK:
+        return int(digits)
+    k = len(digits) // 2
+    return int_of(digits[:-k]) * 10**k + int_of(digits[-k:])
+
+
+def decimal_of(text: str) -> int | Fraction:
+    """A number literal, ``12`` or ``0.25`` or ``.5``, exactly, however many digits it has."""
+    whole, _, frac = text.partition(".")
+    if not _:
+        return int_of(whole)
+    return Fraction(int_of((whole or "0") + frac), 10 ** len(frac))
+
+
+def int_text(n: int) -> str:
+    """The decimal numeral of ``n``, however large (``str(n)`` refuses more than 4300 digits)."""
+    if n < 0:
+        return "-" + int_text(-n)
+    if n < 10**_CHUNK:
+        return str(n)
+    k = (n.bit_length() * 3 // 10) // 2  # about half of the digits
+    hi, lo = divmod(n, 10**k)
+    return int_text(hi) + int_text(lo).rjust(k, "0")
+
+
+@contextmanager
+def long_numbers() -> Iterator[None]:
+    """Python's limit on int <-> str conversions lifted while inside (each command runs inside), so
+    that every message and output can show a value of any size. The limit guards against input that
+    makes conversions slow; dsctl's own guard is MAX_LITERAL_DIGITS, and computed values (exact
+    probabilities) cost more to compute than to print."""
+    if not hasattr(sys, "get_int_max_str_digits"):
+        yield
+        return
+    old = sys.get_int_max_str_digits()
+    sys.set_int_max_str_digits(0)
+    try:
+        yield
+    finally:
+        sys.set_int_max_str_digits(old)
+
+
+def fraction_text(x: Fraction) -> str:
+    """``p/q`` (or ``p`` when whole), however many digits."""
+    return int_text(x.numerator) if x.denominator == 1 else f"{int_text(x.numerator)}/{int_text(x.denominator)}"
 
 
 def zero_of(exact: bool) -> Fraction | float:
@@ -87,7 +146,7 @@ def to_json(x: Num | None) -> object:
     if x is None:
         return None
     if isinstance(x, Fraction):
-        return str(x.numerator) if x.denominator == 1 else f"{x.numerator}/{x.denominator}"
+        return fraction_text(x)
     if isinstance(x, float) and (x != x or x in (float("inf"), float("-inf"))):
         return None
     if isinstance(x, int):

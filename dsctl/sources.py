@@ -15,6 +15,10 @@ class SourceMap:
     def add(self, path: str, text: str) -> None:
         self._texts[path] = text
 
+    def text_of(self, path: str) -> str | None:
+        """The whole text read from ``path``."""
+        return self._texts.get(path)
+
     def text(self, span: Span | None) -> str | None:
         """The source text a span covers, blanks folded."""
         if span is None:

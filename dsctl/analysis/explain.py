@@ -68,6 +68,9 @@ class Explanation:
     failure: Failure | None = None
     next_steps: list[str] = field(default_factory=list)
     why: list[str] = field(default_factory=list)
+    # for an incomplete trace where the program cannot go on at all: "stuck" (a test fails) or
+    # "diverged" (it loops for ever without acting); None when it would act next
+    stopped: str | None = None
     hl_trace: list[C.GroundAction] = field(default_factory=list)
     segments: list[Segment] = field(default_factory=list)
     segmentations: int = 0
@@ -409,6 +412,9 @@ def _verdict(ex: Explanation, engine: Engine, parse: _Parse, b: Belief, where: B
         return
     ex.status = "incomplete"
     ex.next_steps = list(dict.fromkeys(nxt))
+    if not acts:
+        loops = all(bl.loops for cfg in last for bl in engine.options(cfg, b)[1])
+        ex.stopped = "diverged" if loops and nxt else "stuck"
     ex.why = _decisions(engine, last, b)
     # the next action may be impossible wherever the trace can have got to: then the run is stuck here
     worlds = where.worlds() if where is not None else b.worlds()

@@ -8,9 +8,9 @@ from fractions import Fraction
 from typing import Union
 
 from .. import core as C
-from ..numbers import zero_of
+from ..numbers import one_of, zero_of
 from .chain import Chain, quotient
-from .markov import INF, MDP, Number, expected_reward, reach
+from .markov import INF, MDP, Number, can_reach, expected_reward, reach
 from .traces import HLStat, TraceProb, hl_statistics, hl_trace_distribution, top_traces
 
 Num = Union[Fraction, float]
@@ -51,6 +51,9 @@ class Analysis:
     hl_stats: list[HLStat] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     strategy_note: str | None = None
+    # runs that never end: they loop without acting, or act for ever where no end can be reached;
+    # termination + stuck + diverged + unexplored = 1 (for each strategy of the agent)
+    diverged: Value = 0
 
 
 def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
@@ -85,6 +88,7 @@ def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = Tru
     stuck_v = value(stuck)
     unexplored = value(frontier) if frontier else zero_of(exact)
     absorbing = term | stuck | frontier
+    diverged = _diverged(mdp, absorbing, det, exact)
     if frontier:
         expected: Value = None
         notes.append("the expected number of actions is unknown: a bound was hit before every run ended")
@@ -117,11 +121,29 @@ def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = Tru
         strategy_note=None
         if det
         else "distributions and traces are for the random strategy (each option equally likely)",
+        diverged=diverged,
     )
     if hl and chain.engine.mapping is not None:
         an.hl_traces, an.hl_mass = hl_trace_distribution(chain, rnd)
         an.hl_stats = hl_statistics(chain, rnd, max_length)
     return an
+
+
+def _diverged(mdp: MDP, ends: set[int], det: bool, exact: bool) -> Value:
+    """The probability of a run that never ends: one that reaches a state from which no end
+    (terminated, stuck, or the unexplored part) can be reached, such as a loop that takes no action.
+    In a finite chain every other run reaches an end with probability 1, so this is what
+    termination, stuck and unexplored leave of 1."""
+    never = set(range(mdp.n)) - can_reach(mdp, ends)
+    if not never:
+        return zero_of(exact)
+    if det:
+        return reach(mdp, never, "dtmc", exact)[0]
+    # the agent's strategies: diverging is avoiding every end, 1 - the chance of reaching one
+    one = one_of(exact)
+    lo = reach(mdp, ends, "max", exact)[0]
+    hi = reach(mdp, ends, "min", exact)[0]
+    return Interval(max(one - lo, zero_of(exact)), max(one - hi, zero_of(exact)))
 
 
 def _finite_or_none(v: Number) -> Num | None:

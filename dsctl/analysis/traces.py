@@ -14,7 +14,7 @@ from typing import Literal, Union
 from .. import core as C
 from ..numbers import zero_of
 from ..semantics.machine import Event
-from .chain import Chain, Transition
+from .chain import BLOCKED, Chain, Transition
 from .markov import MDP, backward_closure, reach
 
 Num = Union[Fraction, float]
@@ -24,7 +24,7 @@ Num = Union[Fraction, float]
 class TraceProb:
     trace: list[C.GroundAction]
     probability: Num
-    status: Literal["terminated", "stuck"]
+    status: Literal["terminated", "stuck", "diverged"]
 
 
 @dataclass
@@ -66,7 +66,7 @@ def completion_bounds(chain: Chain) -> list[float]:
             if mass < 1.0 - 1e-15:
                 succ.append((sink, 1.0 - mass))
             m.choices[s].append((succ, 0))
-    ends = {chain.term, chain.stuck} | set(chain.frontier)
+    ends = {chain.term, chain.stuck} | set(chain.frontier) | _idle_loops(chain)
     h = reach(m, ends, "max", exact=False)
     return [min(1.0, float(x)) for x in h[:n]]
 
@@ -80,6 +80,7 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
     if k <= 0:
         return [], zero
     bound = completion_bounds(chain)
+    idle = _idle_loops(chain)
     start: dict[int, Num] = {}
     for t, p, _ in chain.trans[0][0].outcomes:
         start[t] = start.get(t, zero) + p
@@ -112,7 +113,7 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
             share: Num = Fraction(1, len(ts)) if exact else 1.0 / len(ts)
             for tr in ts:
                 for t, p, a in tr.outcomes:
-                    label: object = a if a is not None else (("terminated",) if t == chain.term else ("stuck",))
+                    label: object = a if a is not None else (_end_label(chain, t, idle),)
                     d = ext.setdefault(label, {})
                     d[t] = d.get(t, zero) + m * p * share
         for label, d in ext.items():
@@ -125,6 +126,23 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
     # equally likely traces in a fixed order (by their actions), whatever order the search met them in
     done.sort(key=lambda t: (-round(float(t.probability), 12), [str(a) for a in t.trace]))
     return done, total
+
+
+def _idle_loops(chain: Chain) -> set[int]:
+    """The states where the program loops for ever without acting (a transition to itself)."""
+    return {
+        s for s, ts in enumerate(chain.trans) if len(ts) == 1 and ts[0].option is BLOCKED and ts[0].outcomes[0][0] == s
+    }
+
+
+def _end_label(chain: Chain, t: int, idle: set[int]) -> str:
+    """How a run ends when it takes no further action into ``t``: it terminates, is stuck, or loops
+    there for ever without acting (a state whose only transition is to itself without an action)."""
+    if t == chain.term:
+        return "terminated"
+    if t in idle:
+        return "diverged"
+    return "stuck"
 
 
 def _visits(
@@ -222,7 +240,7 @@ def hl_trace_distribution(
         seen += 1
         visits, forever = _visits(chain, rnd, entry, inner)
         if forever:
-            key = (prefix, "never ends")
+            key = (prefix, "diverged")
             results[key] = results.get(key, zero) + forever
         exits: dict[tuple[C.GroundAction, ...], dict[int, Num]] = {}
         for s, v in visits.items():

@@ -41,7 +41,11 @@ class Loader:
         return all(_stamp(k) == s for k, s in self.stamps.items())
 
     def _key(self, path: str | Path) -> str:
-        return str(Path(path).resolve())
+        try:
+            return str(Path(path).resolve())
+        except (OSError, RuntimeError):  # a symbolic link loop: said plainly when the file is read
+            plain = not_a_file(Path(path))
+            raise InputError(error("E002", f"{path} {plain or 'cannot be looked up'}")) from None
 
     def diagnostics(self) -> list[Diagnostic]:
         """Every diagnostic of every file read, each file once, in the order they were read."""
@@ -88,6 +92,10 @@ class Loader:
             exists = target.is_file()
         except OSError:  # a name the file system cannot even look up (too long, ...)
             exists = False
+        plain = not_a_file(target)
+        if plain is not None:
+            loaded.diagnostics.append(error("E004", f"'{d.target}' {plain}", d.span))
+            return None
         if not exists:
             near = difflib.get_close_matches(Path(d.target).name, [p.name for p in base.glob("*")], n=1)
             loaded.diagnostics.append(
@@ -103,6 +111,18 @@ class Loader:
             loaded.diagnostics.append(error("E004", f"'{d.target}' is not a .{kind} file", d.span))
             return None
         sub = self.load(target, kind)
+        if sub.syntax is None and _foreign(sub, self.sources):
+            # not a dsctl file at all (perhaps not the file meant): name it, but quote none of it
+            sub.diagnostics = []
+            loaded.diagnostics.append(
+                error(
+                    "E004",
+                    f"'{d.target}' is not a dsctl {_KIND_NAME[kind]}: it does not parse from its first statement",
+                    d.span,
+                    notes=[f"it was read from {target}"],
+                )
+            )
+            return None
         if sub.definition is None:
             loaded.diagnostics.append(error("E005", f"'{d.target}' has errors (shown above)", d.span))
         return sub
@@ -194,6 +214,75 @@ class Loader:
         return self.require(path, "bat")  # type: ignore[return-value]
 
 
+_KIND_NAME = {"bat": "theory", "golog": "program", "map": "mapping", "trace": "trace"}
+
+
+def not_a_file(target: Path) -> str | None:
+    """Why ``target`` cannot be read as a file, said plainly: a folder, a symbolic link that loops
+    or leads nowhere; None otherwise (also when it does not exist: that has its own message)."""
+    import errno
+    import os
+
+    try:
+        os.stat(target)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            return "is a symbolic link that leads back to itself (a loop)"
+        if os.path.islink(target):
+            return "is a symbolic link to a file that does not exist"
+        return None
+    if target.is_dir():
+        return "is a folder, not a file"
+    return None
+
+
+def _foreign(sub: Loaded, sources: SourceMap) -> bool:
+    """A file that fails to parse already in its first statement: not dsctl source."""
+    errors = [e for e in sub.diagnostics if e.is_error and e.span is not None]
+    if not errors or errors[0].code in ("E107",):
+        return False
+    text = sources.text_of(sub.path) or ""
+    first_end = _first_statement_end(text)
+    return errors[0].span.start < first_end  # type: ignore[union-attr]
+
+
+def _first_statement_end(text: str) -> int:
+    """Where the first ';' outside comments and strings is (the end of the text if none)."""
+    i, n = 0, len(text)
+    while i < n:
+        if text.startswith("//", i) or text[i] == "#":
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+        elif text.startswith("/*", i):
+            j = text.find("*/", i + 2)
+            i = n if j < 0 else j + 2
+        elif text[i] == '"':
+            j = text.find('"', i + 1)
+            i = n if j < 0 else j + 1
+        elif text[i] == ";":
+            return i
+        else:
+            i += 1
+    return n
+
+
+def _names_a_file(source: str) -> bool:
+    """Text that is meant as a file name rather than an inline trace: it names a folder or a
+    symbolic link, ends in .trace or .json, or has a '/' and no parenthesis (an inline trace of
+    actions with arguments always has one)."""
+    s = source.strip()
+    if not s or "\n" in s:
+        return False
+    try:
+        if Path(s).is_dir() or Path(s).is_symlink():
+            return True
+    except OSError:
+        return False
+    if s.endswith((".trace", ".json")):
+        return True
+    return "/" in s and "(" not in s and not s.startswith(("[", "<", "⟨"))
+
+
 def _stamp(path: str) -> bytes | None:
     try:
         return hashlib.sha256(Path(path).read_bytes()).digest()
@@ -212,6 +301,9 @@ def load_trace(
         is_file = False
     if is_file:
         res = parse_file(p, "trace", sources)
+    elif _names_a_file(source):
+        plain = not_a_file(p)
+        raise InputError(error("E002", f"{source} {plain}" if plain else f"no such trace file: {source}"))
     else:
         res = parse_text(source, "trace", "<trace>", sources)
     if res.tree is None:

@@ -20,6 +20,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Union
 
+from ..diagnostics import printable
 from ..numbers import one_of
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -30,7 +31,7 @@ if TYPE_CHECKING:  # pragma: no cover
 Num = Union[Fraction, float, int]
 
 FORMATS = ("prism", "drn", "dot")
-LABELS = ("terminated", "stuck", "unexplored")
+LABELS = ("terminated", "stuck", "diverged", "unexplored")
 REWARD = "actions"
 
 
@@ -132,6 +133,8 @@ def _from_chain(chain: Chain) -> _Model:
                 note = "pick the true initial world"
             elif all(t == chain.term for t, _, _ in tr.outcomes):
                 note = "terminate"
+            elif not acts and all(t == s for t, _, _ in tr.outcomes):
+                note = "loops for ever without acting"
             elif not acts:
                 note = "stuck" if tr.option.action is None else f"{tr.option.describe()} (not possible)"
             else:
@@ -140,7 +143,13 @@ def _from_chain(chain: Chain) -> _Model:
                 _Choice(_merge([(t, p) for t, p, _ in tr.outcomes], f"state {s}: {note}"), 1 if acts else 0, note)
             )
         choices.append(out)
-    labels = {"terminated": {chain.term}, "stuck": {chain.stuck}, "unexplored": set(chain.frontier)}
+    # where the program loops for ever without acting: its one transition, to itself, takes no action
+    idle = {
+        s
+        for s, ts in enumerate(chain.trans)
+        if len(ts) == 1 and all(t == s and a is None for t, _, a in ts[0].outcomes)
+    }
+    labels = {"terminated": {chain.term}, "stuck": {chain.stuck}, "diverged": idle, "unexplored": set(chain.frontier)}
     return _Model(choices, labels, 0, _chain_title(chain))
 
 
@@ -165,7 +174,8 @@ def _model_of(chain: Chain) -> _Model:
 
 def _chain_title(chain: Chain) -> list[str]:
     eng = chain.engine
-    name = Path(eng.program.path).name if getattr(eng.program, "path", None) else "program"
+    # comment lines: a file name from input must not end the comment or act on a terminal
+    name = printable(Path(eng.program.path).name) if getattr(eng.program, "path", None) else "program"
     kind = "a Markov chain" if chain.deterministic else "a Markov decision process (the program has choices)"
     rep = f"{eng.rep.name} representation, {'exact rationals' if chain.exact else 'floats'}"
     lines = [
@@ -445,12 +455,13 @@ def to_dot(chain: Chain) -> str:
 
 def export(chain: Chain, fmt: str) -> str:
     """The chain in ``fmt``: "prism", "drn" or "dot"."""
+    # the only text from input is in comments and quoted DOT strings: shown, never acted on
     if fmt == "prism":
-        return to_prism(chain)
+        return printable(to_prism(chain), lines=True)
     if fmt == "drn":
-        return to_drn(chain)
+        return printable(to_drn(chain), lines=True)
     if fmt == "dot":
-        return to_dot(chain)
+        return printable(to_dot(chain), lines=True)
     raise ValueError(f"unknown export format {fmt!r} (expected one of {', '.join(FORMATS)})")
 
 

@@ -11,18 +11,28 @@ from collections.abc import Iterable, Sequence
 
 from .. import core as C
 from ..diagnostics import Diagnostic
-from ..numbers import to_json
+from ..numbers import long_numbers, to_json
 from ..semantics.belief import Belief
 
 SCHEMA_VERSION = 1
 
 
+# json escapes the C0 controls itself; these others a terminal would act on too (DEL, C1 controls,
+# bidirectional overrides, zero-width marks): written as \\u escapes, which read back the same
+_JSON_ACTIVE = {
+    c: f"\\u{c:04x}"
+    for c in (0x7F, *range(0x80, 0xA0), 0x061C, *range(0x200B, 0x2010), *range(0x2028, 0x202F), *range(0x2066, 0x206A))
+} | {0xFEFF: "\\ufeff"}
+
+
 def dumps(obj: object) -> str:
-    """Indented for reading; very large results (long traces) on one line, which is much faster."""
-    text = json.dumps(obj, ensure_ascii=False, separators=(",", ":"))
-    if len(text) > 2_000_000:
-        return text
-    return json.dumps(obj, indent=2, ensure_ascii=False)
+    """Indented for reading; very large results (long traces) on one line, which is much faster.
+    Numbers of any size; no character that a terminal would act on."""
+    with long_numbers():
+        text = json.dumps(obj, ensure_ascii=False, separators=(",", ":"))
+        if len(text) <= 2_000_000:
+            text = json.dumps(obj, indent=2, ensure_ascii=False)
+    return text.translate(_JSON_ACTIVE)
 
 
 def belief_json(b: Belief) -> list[dict[str, object]]:
@@ -140,6 +150,7 @@ def analysis_json(an: object) -> dict[str, object]:
         "transitions": an.transitions,
         "termination_probability": _val(an.termination),
         "stuck_probability": _val(an.stuck),
+        "diverged_probability": _val(an.diverged),
         "expected_actions": _val(an.expected_actions),
         "length_distribution": {str(k): to_json(v) for k, v in sorted(an.length_distribution.items())},
         "length_tail": to_json(an.length_tail),
@@ -199,6 +210,7 @@ def explanation_json(ex: object) -> dict[str, object]:
     return {
         "schema": SCHEMA_VERSION,
         "status": ex.status,
+        "stopped": ex.stopped,
         "program": ex.program,
         "mapping": ex.mapping,
         "trace": [str(a) for a in ex.trace],

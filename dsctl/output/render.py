@@ -5,19 +5,38 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from fractions import Fraction
+from typing import Any
 
 from rich.console import Console
+from rich.segment import Segment
 from rich.table import Table
 from rich.text import Text
 
 from .. import core as C
-from ..diagnostics import Diagnostic, format_diagnostic
+from ..diagnostics import Diagnostic, format_diagnostic, printable
 from ..numbers import prob, short
 from ..semantics.belief import Belief
 from ..semantics.world import World, atom_str
 from ..sources import SourceMap
 
 SEVERITY_STYLE = {"error": "bold red", "warning": "yellow", "note": "cyan"}
+
+
+class SafeConsole(Console):
+    """A console for text that came from input: strings are never read as markup (style with Text
+    or ``style=``), and every character a terminal would act on is shown as an escape (\\x1b), in
+    strings and in Text alike."""
+
+    def render_str(self, text: str, **kw: Any) -> Text:
+        kw["markup"] = False
+        return super().render_str(printable(text, lines=True), **kw)
+
+    def render(self, renderable: Any, options: Any = None) -> Iterable[Segment]:
+        for seg in super().render(renderable, options):
+            if seg.control is None and not seg.text.isprintable() and seg.text != "\n":
+                yield Segment(printable(seg.text, lines=True), seg.style, seg.control)
+            else:
+                yield seg
 
 
 def make_console(color: bool | None, width: int | None, stderr: bool = False) -> Console:
@@ -27,7 +46,7 @@ def make_console(color: bool | None, width: int | None, stderr: bool = False) ->
     stream = sys.stderr if stderr else sys.stdout
     if width is None and not os.environ.get("COLUMNS") and not stream.isatty():
         width = 100  # files and pipes get 100 columns, the width the output is laid out for
-    return Console(
+    return SafeConsole(
         stderr=stderr,
         no_color=color is False,
         force_terminal=True if color else None,
@@ -317,20 +336,22 @@ def run(
         t.row(*row)
     t.render(console)
     status = {
-        "terminated": "[green]terminated[/]",
-        "stuck": "[red]stuck[/]",
-        "diverged": "[red]runs for ever without acting[/]",
-        "limit": "[yellow]stopped at the action limit[/]",
+        "terminated": ("terminated", "green"),
+        "stuck": ("stuck", "red"),
+        "diverged": ("runs for ever without acting", "red"),
+        "limit": ("stopped at the action limit", "yellow"),
     }[r.status]
     n = len(r.steps)
     done = f"after {n} action{'s' if n != 1 else ''}"
     if r.status == "diverged":
         console.print(
-            f"[red]diverged[/] {done}: the program loops for ever without acting; probability of this "
-            f"run {short(r.probability)}"
+            Text.assemble(
+                ("diverged", "red"),
+                f" {done}: the program loops for ever without acting; probability of this run {short(r.probability)}",
+            )
         )
     else:
-        console.print(f"{status} {done}; probability of this run {short(r.probability)}")
+        console.print(Text.assemble(status, f" {done}; probability of this run {short(r.probability)}"))
     if r.reason and r.status != "diverged":
         console.print(f"  {r.reason}", style="red" if r.status == "stuck" else "")
     if hl:
@@ -429,8 +450,11 @@ def analysis(console: Console, an: object, program: str) -> None:
     )
     if an.bound_hit:
         console.print(
-            f"[yellow]bound hit ({an.bound_hit}):[/] the numbers below cover only the runs within it; "
-            f"probability of reaching unexplored states: {_value(an.unexplored)}"
+            Text.assemble(
+                (f"bound hit ({an.bound_hit}):", "yellow"),
+                " the numbers below cover only the runs within it; "
+                f"probability of reaching unexplored states: {_value(an.unexplored)}",
+            )
         )
     t = Table(box=None, show_header=False, pad_edge=False)
     t.add_column(style="bold")
@@ -448,6 +472,7 @@ def analysis(console: Console, an: object, program: str) -> None:
     else:
         t.add_row("termination probability", _value(an.termination))
         t.add_row("stuck probability", _value(an.stuck))
+    t.add_row("diverged probability", _value(an.diverged) + ("  (runs that never end)" if an.diverged else ""))
     ex = an.expected_actions
     t.add_row("expected number of actions", "unknown (bound hit)" if an.bound_hit and ex is None else _value(ex))
     console.print(t)
@@ -485,7 +510,10 @@ def analysis(console: Console, an: object, program: str) -> None:
     t.add_column("trace", overflow="fold")
     for tp in an.traces:
         status = "" if tp.status == "terminated" else f" [{tp.status}]"
-        t.add_row(short(tp.probability), str(len(tp.trace)), "⟨" + trace_str(tp.trace, pretty=False) + "⟩" + status)
+        cell = Text("⟨" + trace_str(tp.trace, pretty=False) + "⟩")
+        if status:
+            cell.append(status, style="red" if tp.status == "stuck" else "yellow")
+        t.add_row(short(tp.probability), str(len(tp.trace)), cell)
     console.print(t)
 
 
@@ -510,7 +538,12 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         console.print(
             Text.assemble(
                 ("verdict: incomplete", style),
-                f" — the {n} actions are a valid beginning of a run, but the program would go on",
+                f" — the {n} actions are a valid beginning of a run, but the program "
+                + {
+                    None: "would go on",
+                    "stuck": "cannot go on: it is stuck",
+                    "diverged": "cannot go on: it loops for ever without acting",
+                }[ex.stopped],
             )
         )
         console.print(f"  next it would: {', '.join(ex.next_steps) if ex.next_steps else 'nothing'}")
@@ -575,7 +608,11 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         if ex.hl_states:
             console.print(Text.assemble(("high-level state after z_h  ", "bold"), world_str(ex.hl_states[-1])))
         if ex.segmentations > 1:
-            console.print(f"[yellow]ambiguous:[/] {ex.segmentations} segmentations explain the trace; the others:")
+            console.print(
+                Text.assemble(
+                    ("ambiguous:", "yellow"), f" {ex.segmentations} segmentations explain the trace; the others:"
+                )
+            )
             for alt in ex.alternatives:
                 console.print(
                     "  "
@@ -640,7 +677,7 @@ def verification(console: Console, v: object) -> None:
         f"states in their refinements; {rep}"
     )
     if v.errors:
-        console.print("[bold red]the exploration stopped: the theories break a rule of the semantics[/]")
+        console.print("the exploration stopped: the theories break a rule of the semantics", style="bold red")
         diagnostics(console, v.errors, v.sources)
     elif v.bounded:
         margin = f"; the smallest belief margin above θ seen is {short(v.margin)}" if v.margin is not None else ""

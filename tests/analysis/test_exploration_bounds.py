@@ -15,7 +15,8 @@ def test_a_refinement_that_runs_for_ever_is_analysed(tmp_path: Path) -> None:
     (tmp_path / "loop.golog").write_text(f'mapping "{BROKEN / "robot-sonar-only.map"}";\ngoto(far)\n')
     code, an = dsctl_json("run", str(tmp_path / "loop.golog"), "--enumerate")
     assert code == 0 and an["termination_probability"] == 0 and an["expected_actions"] is None
-    assert an["hl_traces"] == [{"trace": [], "probability": 1.0, "status": "never ends"}]
+    assert an["hl_traces"] == [{"trace": [], "probability": 1.0, "status": "diverged"}]
+    assert an["diverged_probability"] == 1.0
 
 
 def test_cut_off_values_come_with_what_they_may_still_become(tmp_path: Path) -> None:
@@ -55,6 +56,7 @@ def test_a_silent_loop_runs_for_ever(tmp_path: Path) -> None:
     (tmp_path / "s.golog").write_text(f'theory "{TOGGLE}";\nwhile ¬Know(On) do nil done\n')
     _, an = dsctl_json("run", str(tmp_path / "s.golog"), "--enumerate")
     assert an["termination_probability"] == 0 and an["stuck_probability"] == 0 and an["expected_actions"] is None
+    assert an["diverged_probability"] == 1 and [t["status"] for t in an["traces"]] == ["diverged"]
     _, r = dsctl_json("run", str(tmp_path / "s.golog"), "--seed", "1")
     assert r["runs"][0]["status"] == "diverged"
 

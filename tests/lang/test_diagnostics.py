@@ -795,12 +795,17 @@ def assert_formatted(d: Diagnostic, source_line: str, sources: SourceMap) -> Non
     assert (m["sev"], m["code"], m["msg"]) == (d.severity, d.code, d.message)
     gutter, sep, src = out[1].partition(" | ")
     assert sep and gutter.strip() == str(span_of(d).line), out[1]
-    assert src == visible(source_line), (src, source_line)
     caret = out[2]
     assert caret.startswith(" " * (len(gutter) + 1) + "| "), caret
     col = caret.index("^") - (len(gutter) + len(sep))
-    assert col == span_of(d).column - 1, (out[1], caret)
     assert set(caret[caret.index("^") + 1 :]) <= {"~"}
+    line = visible(source_line)
+    if len(line) <= 160:
+        assert src == line, (src, source_line)
+        assert col == span_of(d).column - 1, (out[1], caret)
+    else:  # a long line: the part around the caret, the caret under the same character
+        assert src.strip("…") in line and len(src) <= 162, src
+        assert src[col] == line[span_of(d).column - 1], (out[1], caret)
 
 
 FORMAT_CASES = [c for c in CASES if not c.xfail and c.trace is None]

@@ -18,13 +18,16 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from dsctl.cli import main
 from dsctl.diagnostics import Diagnostic, InputError, format_diagnostic
 from dsctl.lang.loader import Loader, check_paths, load_trace
 from dsctl.lang.parse import KIND_OF_SUFFIX, parse_text
 from tests.conftest import DOMAINS
+from tests.hostile import HOSTILE, assert_inert
 
 DOMAIN_FILES = sorted(p for p in DOMAINS.rglob("*") if p.is_file() and p.suffix in KIND_OF_SUFFIX)
 TEXTS = {p: p.read_text(encoding="utf-8") for p in DOMAIN_FILES}
@@ -126,7 +129,9 @@ def mutate(draw: st.DrawFn, text: str) -> str:
     """One to three random edits of ``text``: deletions, insertions of characters, tokens or lines of
     other domain files, duplicated lines, swapped tokens, renamed names and changed numbers."""
     for _ in range(draw(st.integers(1, 3))):
-        op = draw(st.sampled_from(["delete", "char", "token", "dupline", "splice", "swap", "rename", "number"]))
+        op = draw(
+            st.sampled_from(["delete", "char", "token", "dupline", "splice", "swap", "rename", "number", "hostile"])
+        )
         n = len(text)
         if op == "delete" and n:
             i = draw(st.integers(0, n - 1))
@@ -138,6 +143,11 @@ def mutate(draw: st.DrawFn, text: str) -> str:
         elif op == "token":
             i = draw(st.integers(0, n))
             text = text[:i] + draw(st.sampled_from(TOKENS)) + text[i:]
+        elif op == "hostile":  # escape codes, markup, a huge number: in a comment, a string or anywhere
+            i = draw(st.integers(0, n))
+            evil = draw(st.sampled_from(HOSTILE + ["9" * 5000, "\ufeff"]))
+            wrap = draw(st.sampled_from(["{}", "// {}\n", '"{}"', "/* {} */"]))
+            text = text[:i] + wrap.format(evil) + text[i:]
         elif op == "splice":  # a line of another domain file (of any kind), inserted at a line break
             lines = text.splitlines(keepends=True)
             k = draw(st.integers(0, len(lines)))
@@ -168,7 +178,9 @@ def mutate(draw: st.DrawFn, text: str) -> str:
             else:
                 m = toks[draw(st.integers(0, len(toks) - 1))]
                 if op == "number":
-                    new = draw(st.one_of(st.integers(0, 40).map(str), st.sampled_from(["0.5", ".25", "1.0", "0"])))
+                    new = draw(
+                        st.one_of(st.integers(0, 40).map(str), st.sampled_from(["0.5", ".25", "1.0", "0", "9" * 5000]))
+                    )
                 else:
                     others = sorted({t.group() for t in toks})
                     new = draw(st.one_of(st.sampled_from(others), st.from_regex(r"\A[A-Za-z][a-z0-9']{0,3}\Z")))
@@ -275,6 +287,38 @@ def test_mutated_domain_file_checks_without_crashing(case: tuple[Path, str]) -> 
                 load_trace(str(target), _robot_theory())  # type: ignore[arg-type]
             except InputError as exc:
                 assert exc.diagnostics and all(isinstance(d, Diagnostic) for d in exc.diagnostics)
+
+
+# ---------------------------------------------------------------- (d) the command line on hostile mutations
+
+_COMMANDS = {
+    "bat": [["check"], ["show"]],
+    "golog": [["check"], ["run", "--seed", "1", "--max-actions", "30"], ["run", "--enumerate", "--max-states", "300"]],
+    "map": [["check"], ["verify-mapping", "--max-pairs", "20", "--max-states", "300"]],
+    "trace": [["check"]],
+}
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mutated_file(), st.integers(0, 2), st.booleans())
+def test_hostile_mutations_through_the_command_line(case: tuple[Path, str], which: int, colour: bool) -> None:
+    # every command on a mutated domain file (hostile text among the mutations): an answer or a
+    # diagnostic, never an internal error (exit 70), and nothing that acts on a terminal
+    path, text = case
+    kind = KIND_OF_SUFFIX[path.suffix]
+    with tempfile.TemporaryDirectory() as tmp:
+        for p, t in TEXTS.items():
+            copy = Path(tmp) / "domains" / p.relative_to(DOMAINS)
+            copy.parent.mkdir(parents=True, exist_ok=True)
+            copy.write_text(t, encoding="utf-8")
+        target = Path(tmp) / "domains" / path.relative_to(DOMAINS)
+        target.write_text(text, encoding="utf-8")
+        cmds = _COMMANDS[kind]
+        args = cmds[which % len(cmds)]
+        res = CliRunner().invoke(main, (["--color"] if colour else []) + [args[0], str(target)] + args[1:])
+        assert res.exit_code != 70, (args, res.output[-2000:])
+        assert res.exit_code in (0, 1, 2), (args, res.exit_code, res.output[-2000:])
+        assert_inert(res.output, colour=colour)
 
 
 # ---------------------------------------------------------------- (c) random text never crashes the parser

@@ -3,13 +3,16 @@ turned into diagnostics that say what was expected."""
 
 from __future__ import annotations
 
+import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from lark.exceptions import UnexpectedInput, VisitError
 
-from ...diagnostics import InputError, error
+from ...diagnostics import Diagnostic, InputError, error
+from ...numbers import MAX_LITERAL_DIGITS
 from ...sources import SourceMap
 from .. import syntax as S
 from .builder import Builder, wrap_file
@@ -28,8 +31,13 @@ def kind_of(path: str | Path) -> str | None:
 def parse_text(text: str, kind: str, path: str = "<input>", sources: SourceMap | None = None) -> ParseResult:
     """Parse ``text`` as ``kind`` (bat, golog, map or trace); never raises on bad input. The text is
     added to ``sources``, for diagnostics that quote it."""
+    if text.startswith("\ufeff"):
+        text = text[1:]  # a UTF-8 byte order mark, as some editors write: not part of the text
     if sources is not None:
         sources.add(path, text)
+    too_long = _too_long_number(text, path)
+    if too_long is not None:
+        return ParseResult(None, [too_long])
     if kind == "trace" and text.lstrip().startswith("["):
         return parse_json_trace(text, path, parse_text)
     if kind == "trace":
@@ -39,6 +47,7 @@ def parse_text(text: str, kind: str, path: str = "<input>", sources: SourceMap |
     builder = Builder(path)
     old = sys.getrecursionlimit()
     sys.setrecursionlimit(max(old, 20_000))
+    tree = None
     try:
         tree = lark_parser(kind).parse(text)
         node = builder.transform(tree)
@@ -48,13 +57,14 @@ def parse_text(text: str, kind: str, path: str = "<input>", sources: SourceMap |
     except (RecursionError, VisitError) as exc:
         if isinstance(exc, VisitError) and not isinstance(exc.orig_exc, RecursionError):
             raise exc.orig_exc from exc  # pragma: no cover - a bug in the transformer
+        span, depth = _deepest(tree, path)
         return ParseResult(
             None,
             [
                 error(
                     "E106",
-                    "the file nests too deeply for dsctl to read",
-                    S.Span(path, 1, 1, 1, 2),
+                    "this nests too deeply for dsctl to read" + (f" (nested {depth:,} deep here)" if depth else ""),
+                    span,
                     hint="split deeply nested formulas or programs into definitions or procedures",
                 )
             ],
@@ -63,6 +73,44 @@ def parse_text(text: str, kind: str, path: str = "<input>", sources: SourceMap |
         sys.setrecursionlimit(old)
     result = wrap_file(kind, path, node)
     return ParseResult(result, builder.diagnostics)
+
+
+_LONG_NUMBER = re.compile(rf"\d{{{MAX_LITERAL_DIGITS + 1},}}")
+
+
+def _too_long_number(text: str, path: str) -> Diagnostic | None:
+    """A number literal longer than dsctl reads, located (before parsing: reading it is the cost)."""
+    m = _LONG_NUMBER.search(text)
+    if m is None:
+        return None
+    line = text.count("\n", 0, m.start()) + 1
+    col = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+    return error(
+        "E107",
+        f"this number has {m.end() - m.start():,} digits; dsctl reads numbers of at most {MAX_LITERAL_DIGITS:,}",
+        S.Span(path, line, col, line, col + 1, m.start(), m.start() + 1),
+    )
+
+
+def _deepest(tree: Any, path: str) -> tuple[S.Span, int]:
+    """Where a parse tree nests deepest (found without recursion), and how deep: the place to point
+    at when the tree is too deep to build syntax from; the start of the file without a tree."""
+    best: tuple[int, Any] = (0, None)
+    stack = [(tree, 0)] if tree is not None else []
+    while stack:
+        node, d = stack.pop()
+        children = getattr(node, "children", None)
+        if children is None:
+            continue
+        meta = getattr(node, "meta", None)
+        if d > best[0] and meta is not None and not getattr(meta, "empty", True):
+            best = (d, meta)
+        stack.extend((c, d + 1) for c in children)
+    meta = best[1]
+    if meta is None:
+        return S.Span(path, 1, 1, 1, 2), 0
+    span = S.Span(path, meta.line, meta.column, meta.line, meta.column + 1, meta.start_pos, meta.start_pos + 1)
+    return span, best[0]
 
 
 def read_source(path: str | Path) -> str:
@@ -76,6 +124,10 @@ def read_source(path: str | Path) -> str:
     except UnicodeDecodeError as exc:
         raise InputError(error("E002", f"{p} is not UTF-8 text ({exc.reason} at byte {exc.start})")) from None
     except OSError as exc:
+        import errno
+
+        if exc.errno == errno.ELOOP:
+            raise InputError(error("E002", f"{p} is a symbolic link that leads back to itself (a loop)")) from None
         raise InputError(error("E002", f"cannot read {p}: {exc.strerror}")) from None
 
 

@@ -8,6 +8,7 @@ from typing import Any
 from lark import Token, Transformer, v_args
 
 from ...diagnostics import Diagnostic, error, warning
+from ...numbers import decimal_of
 from .. import syntax as S
 
 # ---------------------------------------------------------------- positions
@@ -32,7 +33,8 @@ def _tok_span(path: str, tok: Token) -> S.Span:
 
 
 def read_number(text: str) -> int | Fraction:
-    return Fraction(text) if "." in text else int(text)
+    """A number literal exactly, however many digits (the parser refuses more than MAX_LITERAL_DIGITS)."""
+    return decimal_of(text)
 
 
 def _minus(tok: Any) -> bool:

@@ -9,13 +9,16 @@ from fractions import Fraction
 from typing import Any
 
 from ...diagnostics import Diagnostic, error
+from ...numbers import decimal_of, int_of
 from .. import syntax as S
 from .builder import read_number
 from .result import ParseResult
 
 _TRACE_SKIP = re.compile(r"(?:\s+|//[^\n]*|#[^\n]*|/\*.*?\*/)*", re.S)
 _TRACE_ACTION = re.compile(r"([^\W\d]\w*'*)\s*(?:\(([^()]*)\))?")
-_TRACE_VALUE = re.compile(r"\s*(?:([-−]?\s*(?:\d+(?:\.\d+)?|\.\d+))|([^\W\d]\w*'*))\s*\Z")
+# Matched against an argument with its blanks stripped: one quantifier over blanks only (between a
+# minus and its digits), so that a failing match stays linear in the argument's length.
+_TRACE_VALUE = re.compile(r"(?:([-−]?\s*(?:\d+(?:\.\d+)?|\.\d+))|([^\W\d]\w*'*))\Z")
 
 
 def fast_trace(text: str, path: str) -> S.TraceFile | None:
@@ -46,11 +49,11 @@ def fast_trace(text: str, path: str) -> S.TraceFile | None:
         args: list[int | Fraction | str] = []
         if m.group(2) is not None and m.group(2).strip():
             for part in m.group(2).split(","):
-                v = _TRACE_VALUE.match(part)
+                v = _TRACE_VALUE.match(part.strip())
                 if not v:
                     return None
                 if v.group(1) is not None:
-                    num = v.group(1).replace("−", "-").replace(" ", "")
+                    num = "".join(v.group(1).replace("−", "-").split())
                     args.append(read_number(num.lstrip("-")) * (-1 if num.startswith("-") else 1))
                 else:
                     args.append(v.group(2))
@@ -62,13 +65,26 @@ def fast_trace(text: str, path: str) -> S.TraceFile | None:
     return S.TraceFile(path, tuple(actions))
 
 
+def _json_float(text: str) -> Fraction:
+    """A JSON number with a point or an exponent, exactly; exponents past 1000 are refused (the
+    number 10**exponent would have to be built)."""
+    mantissa, _, exp = text.lower().partition("e")
+    if exp and abs(int(exp)) > 1000:
+        raise ValueError(f"the exponent of {text[:40]} is too large")
+    neg = mantissa.startswith("-")
+    value = decimal_of(mantissa.lstrip("-")) * (-1 if neg else 1)
+    return Fraction(value) * Fraction(10) ** int(exp or 0)
+
+
 def parse_json_trace(text: str, path: str, parse_text: Callable[[str, str, str], ParseResult]) -> ParseResult:
     """A JSON list of actions; an action written as text is read by ``parse_text``."""
     try:
-        data = json.loads(text)
+        data = json.loads(text, parse_int=int_of, parse_float=_json_float)
     except json.JSONDecodeError as exc:
         span = S.Span(path, exc.lineno, exc.colno, exc.lineno, exc.colno + 1, exc.pos, exc.pos + 1)
         return ParseResult(None, [error("E105", f"this JSON trace does not parse: {exc.msg}", span)])
+    except (ValueError, RecursionError) as exc:
+        return ParseResult(None, [error("E105", f"this JSON trace cannot be read: {exc}", S.Span(path, 1, 1, 1, 2))])
     if not isinstance(data, list):
         return ParseResult(None, [error("E105", "a JSON trace must be a list of actions")])
     actions: list[S.TraceAction] = []
@@ -83,10 +99,10 @@ def parse_json_trace(text: str, path: str, parse_text: Callable[[str, str, str],
         elif isinstance(item, list) and item and isinstance(item[0], str):
             args: list[Any] = []
             for v in item[1:]:
-                if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+                if isinstance(v, bool) or not isinstance(v, (int, Fraction, str)):
                     diags.append(error("E105", f"entry {i} of the JSON trace has an argument that is not a value"))
                     break
-                args.append(Fraction(str(v)) if isinstance(v, float) else v)
+                args.append(v)
             else:
                 actions.append(S.TraceAction(item[0], tuple(args)))
         else:

@@ -1,0 +1,38 @@
+"""The ``dsctl`` command: the command line of cli.py, entered so that Ctrl-C at any moment, even while
+Python is still importing dsctl and its libraries, ends with "interrupted" and exit status 130
+(128 + SIGINT), never a traceback. Only the standard library is imported before the guard."""
+
+from __future__ import annotations
+
+import sys
+
+
+def interrupted() -> None:
+    try:
+        sys.stderr.write("interrupted\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):  # stderr closed: the exit status still says it
+        pass
+    raise SystemExit(130)
+
+
+def main() -> None:
+    try:
+        import click
+
+        from .cli import main as command_line
+
+        try:
+            rv = command_line.main(standalone_mode=False)
+        except click.exceptions.Abort:  # click's name for a KeyboardInterrupt outside a command
+            interrupted()
+        except click.ClickException as exc:
+            exc.show()
+            raise SystemExit(exc.exit_code) from None
+        raise SystemExit(rv if isinstance(rv, int) else 0)
+    except KeyboardInterrupt:
+        interrupted()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
