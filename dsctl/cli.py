@@ -649,8 +649,8 @@ def export(
     """Write PROGRAM's Markov chain (a decision process if it has choices) for Storm or PRISM, or as a
     Graphviz graph.
 
-    Labels: "terminated", "stuck" (and "unexplored" when --max-states cuts the exploration); the
-    reward structure "actions" counts actions. For example, with Storm:
+    Labels: "terminated", "stuck", "diverged" (loops for ever without acting) and "unexplored" (when
+    --max-states cuts the exploration); the reward structure "actions" counts actions. For example, with Storm:
     storm --prism robot.prism --prop 'P=? [F "terminated"]'  (Pmin=? / Pmax=? for a program with choices).
     """
     from .analysis.chain import explore

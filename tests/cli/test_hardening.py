@@ -34,11 +34,20 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _cpu(fn: object, *args: object) -> float:
+    """The least CPU time of three calls, without the garbage collector (whose passes grow with
+    everything the test process holds, not with the input)."""
+    import gc
+
     best = float("inf")
-    for _ in range(3):
-        t = time.process_time()
-        fn(*args)  # type: ignore[operator]
-        best = min(best, time.process_time() - t)
+    gc.collect()
+    gc.disable()
+    try:
+        for _ in range(3):
+            t = time.process_time()
+            fn(*args)  # type: ignore[operator]
+            best = min(best, time.process_time() - t)
+    finally:
+        gc.enable()
     return best
 
 
@@ -52,13 +61,14 @@ def _traces(n: int) -> list[str]:
 
 
 def test_trace_reader_is_linear_in_its_input() -> None:
-    # Doubling a one-line trace of about 1 MB at most about doubles the work (a generous ratio: the
-    # reader used to be quadratic on an argument of blanks, about 30 s of CPU for 100 KB).
-    for small, big in zip(_traces(500_000), _traces(1_000_000)):
+    # Four times the input (one line of about 1 MB) takes about four times the work: at most 8 times,
+    # a generous ratio (linear gives 4, quadratic 16). The reader used to be quadratic on an argument
+    # of blanks: about 30 s of CPU for 100 KB.
+    for small, big in zip(_traces(250_000), _traces(1_000_000)):
         assert len(big) > 990_000
         t_small = _cpu(parse_text, small, "trace", "<linear>.trace")
         t_big = _cpu(parse_text, big, "trace", "<linear>.trace")
-        assert t_big <= 3 * t_small + 0.05, (big[:20], t_small, t_big)
+        assert t_big <= 8 * t_small + 0.05, (big[:20], t_small, t_big)
 
 
 def test_padded_trace_reads_its_values() -> None:
