@@ -134,12 +134,11 @@ def _diverged(mdp: MDP, ends: set[int], det: bool, exact: bool) -> Value:
     (terminated, stuck, or the unexplored part) can be reached, such as a loop that takes no action.
     In a finite chain every other run reaches an end with probability 1, so this is what
     termination, stuck and unexplored leave of 1."""
-    never = set(range(mdp.n)) - can_reach(mdp, ends)
-    if not never:
-        return zero_of(exact)
     if det:
-        return reach(mdp, never, "dtmc", exact)[0]
-    # the agent's strategies: diverging is avoiding every end, 1 - the chance of reaching one
+        never = set(range(mdp.n)) - can_reach(mdp, ends)
+        return reach(mdp, never, "dtmc", exact)[0] if never else zero_of(exact)
+    # the agent's strategies: diverging is avoiding every end, 1 - the chance of reaching one (a
+    # strategy may cycle for ever even where an end can always be reached)
     one = one_of(exact)
     lo = reach(mdp, ends, "max", exact)[0]
     hi = reach(mdp, ends, "min", exact)[0]

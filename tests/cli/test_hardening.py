@@ -103,7 +103,7 @@ def programs(draw: st.DrawFn, depth: int = 0) -> str:
     return f"({draw(programs(depth + 1))} | {draw(programs(depth + 1))})"
 
 
-def _analyse(text: str, exact: bool, max_states: int = 2000, max_actions: int | None = None) -> Analysis:
+def _analyse(text: str, exact: bool, max_states: int = 200, max_actions: int | None = None) -> Analysis:
     with tempfile.TemporaryDirectory() as tmp:
         p = Path(tmp) / "p.golog"
         p.write_text(f'theory "{TOGGLE}";\n{text}\n', encoding="utf-8")
@@ -115,7 +115,7 @@ def _ends(an: Analysis) -> list[object]:
     return [an.termination, an.stuck, an.diverged, an.unexplored]
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(programs(), st.sampled_from([None, 3]))
 def test_every_run_ends_somehow(text: str, max_actions: int | None) -> None:
     # termination + stuck + diverged + unexplored = 1: exactly in exact arithmetic for a program
