@@ -13,6 +13,7 @@ import tempfile
 import time
 from fractions import Fraction
 from pathlib import Path
+from typing import Any
 
 import pytest
 from click.testing import CliRunner
@@ -24,6 +25,7 @@ from dsctl.analysis.statistics import Analysis, Interval, analyse
 from dsctl.cli import main
 from dsctl.lang.loader import Loader
 from dsctl.lang.parse import parse_text
+from dsctl.lang.syntax import TraceFile
 from dsctl.numbers import int_of
 from dsctl.semantics.engine import Engine
 from tests.hostile import HOSTILE, assert_inert
@@ -73,8 +75,8 @@ def test_trace_reader_is_linear_in_its_input() -> None:
 
 def test_padded_trace_reads_its_values() -> None:
     res = parse_text("<sonar(  3  ), move( − 1 ,\t0 )>", "trace", "<padded>.trace")
-    assert res.tree is not None
-    assert [(a.name, a.args) for a in res.tree.actions] == [("sonar", (3,)), ("move", (-1, 0))]  # type: ignore[attr-defined]
+    assert isinstance(res.tree, TraceFile)
+    assert [(a.name, a.args) for a in res.tree.actions] == [("sonar", (3,)), ("move", (-1, 0))]
 
 
 # ---------------------------------------------------------------- no lost probability: diverged runs
@@ -111,7 +113,7 @@ def _analyse(text: str, exact: bool, max_states: int = 200, max_actions: int | N
         return analyse(explore(engine, max_states=max_states, max_actions=max_actions), top=3)
 
 
-def _ends(an: Analysis) -> list[object]:
+def _ends(an: Analysis) -> list[Any]:
     return [an.termination, an.stuck, an.diverged, an.unexplored]
 
 
@@ -122,11 +124,11 @@ def test_every_run_ends_somehow(text: str, max_actions: int | None) -> None:
     # without choices; for each strategy of the agent otherwise, so the minima and maxima bracket 1
     an = _analyse(text, exact=True, max_actions=max_actions)
     if not an.has_choices:
-        assert sum(_ends(an), Fraction(0)) == 1, (text, _ends(an))  # type: ignore[arg-type]
+        assert sum(_ends(an), Fraction(0)) == 1, (text, _ends(an))
         fl = _analyse(text, exact=False, max_actions=max_actions)
-        assert math.isclose(sum(_ends(fl)), 1.0, abs_tol=1e-9)  # type: ignore[arg-type]
+        assert math.isclose(sum(_ends(fl)), 1.0, abs_tol=1e-9)
     else:
-        vals = [v if isinstance(v, Interval) else Interval(v, v) for v in _ends(an)]  # type: ignore[arg-type]
+        vals = [v if isinstance(v, Interval) else Interval(v, v) for v in _ends(an)]
         for i, v in enumerate(vals):
             assert 0 <= v.min <= v.max <= 1
             others = [w for j, w in enumerate(vals) if j != i]
