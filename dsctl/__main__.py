@@ -1,6 +1,6 @@
 """``python -m dsctl``."""
 
-from .cli import main
+from .start import main
 
 if __name__ == "__main__":  # not again in a worker process, which imports this module under another name
     main()

@@ -5,6 +5,8 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Literal, Union
 
+from ..numbers import int_text
+
 Value = Union[int, Fraction, float, str, bool, "GroundAction"]
 SortKind = Literal[
     "enum", "int", "real", "action", "bool", "unknown"
@@ -97,7 +99,7 @@ def format_value(v: object) -> str:
         return "true" if v else "false"
     if isinstance(v, Fraction):
         if v.denominator == 1:
-            return str(v.numerator)
+            return int_text(v.numerator)
         d = v.denominator
         while d % 2 == 0:
             d //= 2
@@ -105,9 +107,11 @@ def format_value(v: object) -> str:
             d //= 5
         if d == 1:
             return _decimal(v)
-        return f"{v.numerator}/{v.denominator}"
+        return f"{int_text(v.numerator)}/{int_text(v.denominator)}"
     if isinstance(v, float):
         return f"{v:g}"
+    if isinstance(v, int):
+        return int_text(v)  # any size: str() refuses more than 4300 digits outside a command
     return str(v)
 
 
@@ -116,10 +120,10 @@ def _decimal(v: Fraction) -> str:
     v = abs(v)
     whole = v.numerator // v.denominator
     rest = v - whole
-    digits = ""
+    digits = []
     while rest:
         rest *= 10
         d = rest.numerator // rest.denominator
-        digits += str(d)
+        digits.append(str(d))
         rest -= d
-    return f"{sign}{whole}.{digits}"
+    return f"{sign}{int_text(whole)}.{''.join(digits)}"
