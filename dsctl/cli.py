@@ -259,6 +259,23 @@ def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
 @click.option("--top", type=click.IntRange(0), default=5, show_default=True, help="How many traces to list.")
 @click.option("--no-refine", is_flag=True, help="Run a high-level program on its own theory, without its mapping.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write a self-contained HTML report (timeline and beliefs; with --enumerate the length "
+    "distribution and the most likely traces).",
+)
+@click.option(
+    "--csv",
+    "csv_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write the belief of every world at every step of the run as CSV.",
+)
 @click.pass_obj
 @guarded
 def run(
@@ -281,6 +298,8 @@ def run(
     top: int,
     no_refine: bool,
     as_json: bool,
+    html_out: Path | None,
+    csv_out: Path | None,
 ) -> None:
     """Run PROGRAM: one sampled run by default, many with --samples, or all of them exactly with
     --enumerate.
@@ -311,6 +330,8 @@ def run(
         raise InputError(error("E010", "--jobs and --cluster exclude each other: the cluster has its own workers"))
     if solver != "dsctl" and not enum:
         raise InputError(error("E010", "--solver storm solves the chain of --enumerate"))
+    if csv_out is not None and (enum or samples is not None or sharded):
+        raise InputError(error("E010", "--csv writes the beliefs of one run: it takes no --enumerate or --samples"))
     prog, _ = _load_program(state, program, mapping)
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
     out = state.out()
@@ -330,6 +351,10 @@ def run(
             from .analysis.storm import solve_with_storm
 
             an = solve_with_storm(chain, an)
+        if html_out is not None:
+            from .output.html import analysis_report
+
+            _write(state, html_out, analysis_report(an, str(program)), "HTML report")
         if as_json:
             click.echo(jsonout.dumps(jsonout.analysis_json(an)))
         else:
@@ -342,6 +367,18 @@ def run(
 
         rng = random.Random(seed)
         r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit)
+        if html_out is not None or csv_out is not None:
+            from .output import timeline
+
+            tl = timeline.from_run(r, noise=_run_noise(engine, r))
+            if html_out is not None:
+                from .output.html import run_report
+
+                _write(state, html_out, run_report(r, tl, str(program), seed), "HTML report")
+            if csv_out is not None:
+                from .output.csvout import beliefs_csv
+
+                _write(state, csv_out, beliefs_csv(tl), "beliefs")
         if as_json:
             click.echo(jsonout.dumps(jsonout.single_run_json(r, seed)))
         else:
@@ -374,6 +411,10 @@ def run(
                 world=w,
                 progress=(lambda i, t: bar.update(task, completed=i)) if bar is not None else None,
             )
+        if html_out is not None:
+            from .output.html import samples_report
+
+            _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
         if as_json:
             click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
         else:
@@ -394,10 +435,36 @@ def run(
             max_actions=limit,
             progress=(lambda i: bar.update(task, completed=i)) if bar is not None else None,
         )
+    if html_out is not None:
+        from .output.html import samples_report
+
+        _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
     if as_json:
         click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
     else:
         render.samples(out, summary, top)
+
+
+def _write(state: State, path: Path, text: str, what: str) -> None:
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise InputError(error("E003", f"cannot write {path}: {exc.strerror or exc}")) from None
+    state.err().print(f"wrote {what} to {path}", markup=False, highlight=False)
+
+
+def _run_noise(engine: Any, r: Any) -> dict[int, str]:
+    """The noisy steps of a sampled run, judged as explain judges them."""
+    from .analysis.explain import noise_of
+
+    out: dict[int, str] = {}
+    before = r.initial_belief
+    for st in r.steps:
+        text = noise_of(engine.model, st.action, before)
+        if text:
+            out[st.index] = text
+        before = st.belief
+    return out
 
 
 def _intents(engine: Any) -> dict[str, list[str]]:
@@ -439,10 +506,35 @@ def explain() -> None:
     "as usually meant (exists, on the right).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the explanation as JSON.")
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write a self-contained HTML report: z_h over z_l, the belief per world per step, "
+    "where the robot actually was, noise and misreads.",
+)
+@click.option(
+    "--csv",
+    "csv_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write the belief of every world at every step as CSV.",
+)
 @click.pass_obj
 @guarded
 def explain_trace_cmd(
-    state: State, trace: str, program: Path | None, mapping: Path | None, exact: bool, free_vars: str, as_json: bool
+    state: State,
+    trace: str,
+    program: Path | None,
+    mapping: Path | None,
+    exact: bool,
+    free_vars: str,
+    as_json: bool,
+    html_out: Path | None,
+    csv_out: Path | None,
 ) -> None:
     """Explain TRACE (a .trace file, or the actions inline: 'sonar(3), move(-1,0), ...').
 
@@ -498,6 +590,18 @@ def explain_trace_cmd(
         name = trace if Path(trace).is_file() else "the trace"
     except OSError:
         name = "the trace"
+    if html_out is not None or csv_out is not None:
+        from .output import timeline
+
+        tl = timeline.from_explanation(ex, misreads=timeline.misreads(ex, model))
+        if html_out is not None:
+            from .output.html import explanation_report
+
+            _write(state, html_out, explanation_report(ex, tl, name), "HTML report")
+        if csv_out is not None:
+            from .output.csvout import beliefs_csv
+
+            _write(state, csv_out, beliefs_csv(tl), "beliefs")
     if as_json:
         click.echo(jsonout.dumps(jsonout.explanation_json(ex)))
     else:
@@ -569,6 +673,14 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     help="List every violation found (by default one per kind and high-level action, with a count).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the verdict and violations as JSON.")
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write a self-contained HTML report with each violation's witness as a timeline.",
+)
 @click.pass_obj
 @guarded
 def verify_mapping_cmd(
@@ -582,6 +694,7 @@ def verify_mapping_cmd(
     free_vars: str,
     list_all: bool,
     as_json: bool,
+    html_out: Path | None,
 ) -> None:
     """Prove or refute that MAPPING is a sound and complete abstraction of its low-level theory.
 
@@ -633,6 +746,16 @@ def verify_mapping_cmd(
             click.echo(jsonout.dumps(jsonout.verification_input_error_json(str(mapping), exc.diagnostics)))
             raise SystemExit(2) from None
         raise InputError(exc.diagnostics) from None
+    if html_out is not None:
+        from .output.html import verification_report
+        from .output.timeline import witness_timeline
+
+        _write(
+            state,
+            html_out,
+            verification_report(v, [witness_timeline(m, x.ll_trace) for x in v.violations]),
+            "HTML report",
+        )
     if as_json:
         click.echo(jsonout.dumps(jsonout.verification_json(v)))
     else:

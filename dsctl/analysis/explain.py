@@ -463,6 +463,9 @@ def _noise(model: Model, a: C.GroundAction, before: Belief) -> str | None:
     return f"went off (in the most likely world {where}: {tops[0].pretty()}: {short(best)}, this one: {short(mine)})"
 
 
+noise_of = _noise  # for other stages that judge noise as explanations do
+
+
 def _segment(
     ex: Explanation, engine: Engine, parse: _Parse, trace: list[C.GroundAction], beliefs: list[Belief], n_ok: int
 ) -> None:
