@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from fractions import Fraction
+from typing import Any
 
 from rich.console import Console
 from rich.table import Table
@@ -21,21 +22,59 @@ from ..sources import SourceMap
 SEVERITY_STYLE = {"error": "bold red", "warning": "yellow", "note": "cyan"}
 
 
+class _StripTrailing:
+    """A text stream that drops the spaces at the end of each line written through it: tables pad
+    their cells, and a file or pipe should not keep that padding."""
+
+    def __init__(self, stream: Any):
+        self.stream = stream
+        self.partial = ""
+
+    def write(self, s: str) -> int:
+        text = self.partial + s
+        *lines, self.partial = text.split("\n")
+        if lines:
+            self.stream.write("".join(line.rstrip(" ") + "\n" for line in lines))
+        return len(s)
+
+    def flush(self) -> None:
+        if self.partial:
+            self.stream.write(self.partial)
+            self.partial = ""
+        self.stream.flush()
+
+    def isatty(self) -> bool:
+        return False
+
+    def fileno(self) -> int:
+        return int(self.stream.fileno())
+
+    @property
+    def encoding(self) -> str:
+        return str(getattr(self.stream, "encoding", "utf-8"))
+
+
 def make_console(color: bool | None, width: int | None, stderr: bool = False) -> Console:
+    """A console for stdout (or stderr). Colour follows --color/--no-color, then NO_COLOR (any
+    value but empty turns colour off), then whether the stream is a terminal. On a file or pipe,
+    lines are not wrapped and keep no trailing spaces; tables are laid out for 100 columns."""
     import os
     import sys
 
     stream = sys.stderr if stderr else sys.stdout
-    if width is None and not os.environ.get("COLUMNS") and not stream.isatty():
+    tty = stream.isatty()
+    if color is None and os.environ.get("NO_COLOR"):
+        color = False
+    if width is None and not os.environ.get("COLUMNS") and not tty:
         width = 100  # files and pipes get 100 columns, the width the output is laid out for
     return Console(
-        stderr=stderr,
+        file=stream if tty or color else _StripTrailing(stream),  # type: ignore[arg-type]
         no_color=color is False,
         force_terminal=True if color else None,
         color_system="auto" if color is not False else None,
         width=width,
         highlight=False,
-        soft_wrap=False,
+        soft_wrap=not tty,
     )
 
 
