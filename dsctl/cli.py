@@ -276,6 +276,28 @@ def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
     metavar="FILE",
     help="Also write the belief of every world at every step of the run as CSV.",
 )
+@click.option("--online", is_flag=True, help="Run against a robot or simulator: --executor performs each action.")
+@click.option(
+    "--executor",
+    default=None,
+    metavar="CMD",
+    help="With --online: the command that performs the actions (JSON lines on its standard input and "
+    "output; see docs/cli.md), e.g. 'python -m dsctl.sim domains/robot/robot.bat'.",
+)
+@click.option(
+    "--timeout",
+    type=click.FloatRange(0, min_open=True),
+    default=30.0,
+    show_default=True,
+    help="With --online: seconds to wait for each answer of the executor.",
+)
+@click.option(
+    "--trace-out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="With --online: write the trace (as far as it got) to FILE, for 'dsctl explain trace'.",
+)
 @click.pass_obj
 @guarded
 def run(
@@ -300,6 +322,10 @@ def run(
     as_json: bool,
     html_out: Path | None,
     csv_out: Path | None,
+    online: bool,
+    executor: str | None,
+    timeout: float,
+    trace_out: Path | None,
 ) -> None:
     """Run PROGRAM: one sampled run by default, many with --samples, or all of them exactly with
     --enumerate.
@@ -312,6 +338,11 @@ def run(
     or --cluster, each run draws from its own generator (seeded from --seed and the run's number), so
     the runs can be spread over processes or machines with the same result, and the summary adds 95%
     confidence intervals (Wilson's for probabilities, Student's t for the mean run length).
+
+    With --online --executor CMD the program runs against a robot or simulator: each action goes to
+    CMD as a JSON line, CMD answers nature's choice (the reading, the real move), and the belief is
+    progressed by it. Exit status 0 when the run terminates, 1 when it gets stuck or the executor
+    fails (the error names the step; --trace-out keeps the trace so far).
     """
     import random
 
@@ -321,6 +352,28 @@ def run(
 
     if enum and (samples is not None or world is not None or seed is not None):
         raise InputError(error("E010", "--enumerate analyses every run: it takes no --samples, --world or --seed"))
+    if online or executor is not None:
+        if not online or executor is None:
+            raise InputError(error("E010", "--online and --executor go together: --online --executor CMD"))
+        if (
+            enum
+            or samples is not None
+            or world is not None
+            or jobs is not None
+            or precision is not None
+            or cluster is not None
+        ):
+            raise InputError(
+                error(
+                    "E010",
+                    "--online runs against the executor: it takes no --enumerate, --samples, --world, --jobs, --precision or --cluster",
+                )
+            )
+        return _run_online(
+            state, program, mapping, executor, timeout, trace_out, choice, seed, max_actions, as_json, no_refine, exact
+        )
+    if trace_out is not None:
+        raise InputError(error("E010", "--trace-out writes the trace of an --online run"))
     sharded = jobs is not None or precision is not None or cluster is not None
     if sharded and enum:
         raise InputError(error("E010", "--jobs, --precision and --cluster are for sampling, not for --enumerate"))
@@ -445,6 +498,82 @@ def run(
         render.samples(out, summary, top)
 
 
+def _run_online(
+    state: State,
+    program: Path,
+    mapping: Path | None,
+    executor: str,
+    timeout: float,
+    trace_out: Path | None,
+    choice: str,
+    seed: int | None,
+    max_actions: int | None,
+    as_json: bool,
+    no_refine: bool,
+    exact: bool,
+) -> None:
+    from .online import Executor, OnlineStep, printable, run_online, trace_text
+    from .output import jsonout, render
+    from .semantics.engine import Engine
+
+    prog, _ = _load_program(program, mapping)
+    engine = Engine(prog, refine=not no_refine, exact=exact, representation="beliefs")
+    out = state.out()
+    if not as_json:
+        out.print(f"online run of {program}, actions performed by: {printable(executor)}", markup=False)
+
+    def step(st: OnlineStep) -> None:
+        if as_json:
+            click.echo(
+                jsonout.line(
+                    {
+                        "step": st.index,
+                        "action": jsonout.ground(st.action),
+                        "hl_action": st.tag.pretty() if st.tag is not None else None,
+                        "events": list(st.events),
+                        "belief": jsonout.belief_json(st.belief),
+                    }
+                )
+            )
+            return
+        for ev in st.events:
+            out.print(f"   z_h: {ev}", markup=False, style="bold")
+        out.print(f"{st.index:4}  {st.action.pretty():16}  {render.belief_inline(st.belief, 4)}", markup=False)
+
+    ex = Executor(executor, timeout)
+    end: dict[str, object] | None = None
+    try:
+        r = run_online(engine, ex, strategy="first" if choice == "random" and seed is None else choice,
+                       max_actions=max_actions if max_actions is not None else 1000, seed=seed, on_step=step)  # fmt: skip
+        end = {"end": r.status, "steps": len(r.steps)}
+    finally:
+        ex.close(end)
+    if trace_out is not None:
+        _write(state, trace_out, trace_text(r, str(program)), "the trace")
+    if as_json:
+        click.echo(
+            jsonout.line(
+                {
+                    "status": r.status,
+                    "reason": r.reason,
+                    "steps": len(r.steps),
+                    "trace": [jsonout.ground(a) for a in r.trace],
+                    "hl_trace": [a.pretty() for a in r.hl_trace],
+                }
+            )
+        )
+    else:
+        n = len(r.steps)
+        style = "bold green" if r.status == "terminated" else "bold red"
+        out.print(f"{r.status} after {n} action{'s' if n != 1 else ''}", style=style, markup=False)
+        if r.reason:
+            out.print(f"  {printable(r.reason)}", markup=False)
+        if engine.mapping is not None:
+            out.print("z_h = ⟨" + ", ".join(a.pretty() for a in r.hl_trace) + "⟩", markup=False)
+    if r.status != "terminated":
+        raise SystemExit(1)
+
+
 def _write(state: State, path: Path, text: str, what: str) -> None:
     try:
         path.write_text(text, encoding="utf-8")
@@ -471,6 +600,20 @@ def _intents(engine: Any) -> dict[str, list[str]]:
     from .analysis.explain import refinement_intents
 
     return refinement_intents(engine)
+
+
+@main.command(context_settings={**CONTEXT, "ignore_unknown_options": True})
+@click.argument("args", nargs=-1, type=click.UNPROCESSED)
+def simulate(args: tuple[str, ...]) -> None:
+    """A simulator executor for --online: THEORY [--world ATOMS] [--seed N] [--log].
+
+    Keeps a true world (drawn from the initial belief unless given), answers each action it reads
+    with nature's choice sampled from the theory in that world, and moves the world on:
+    dsctl run domains/robot/goto.golog --online --executor 'dsctl simulate domains/robot/robot.bat'
+    """
+    from .sim import main as sim_main
+
+    raise SystemExit(sim_main(list(args)))
 
 
 # ---------------------------------------------------------------- explain

@@ -26,6 +26,11 @@ def dumps(obj: object) -> str:
     return json.dumps(obj, indent=2, ensure_ascii=False)
 
 
+def line(obj: object) -> str:
+    """One JSON object on one line (for JSON-lines streams)."""
+    return json.dumps(obj, ensure_ascii=False, separators=(",", ":"))
+
+
 def belief_json(b: Belief) -> list[dict[str, object]]:
     out = []
     for w in b.worlds():
