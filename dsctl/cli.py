@@ -1,7 +1,14 @@
 """The command line: load files, run the stages, render, and turn outcomes into exit codes.
 
-Exit status: 0 success, 1 when the input has errors (or a mapping is not an abstraction), 2 for
-usage errors and unreadable files. ``--debug`` shows Python tracebacks; otherwise there are none.
+Exit status, one for each class of outcome (docs/cli.md):
+  0  success: the answer is yes (checked without errors, a mapping that is an abstraction, a trace
+     that is a run or the beginning of one, a run that terminated)
+  1  the answer is no, or the input is wrong (errors in a file or a trace, an impossible trace, a
+     mapping that is not an abstraction, an --online run that got stuck or whose executor failed)
+  2  usage: the command line is wrong (options, a file that does not exist or cannot be read)
+  70 an internal error: a bug in dsctl
+With --json every error is a JSON object on standard output. ``--debug`` shows Python tracebacks;
+otherwise there are none.
 """
 
 from __future__ import annotations
@@ -37,10 +44,33 @@ class State:
         return make_console(self.color, self.width, stderr=True)
 
 
+EXIT_OK, EXIT_NO, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 70
+
+
+def _wants_json() -> bool:
+    ctx = click.get_current_context(silent=True)
+    return bool(ctx is not None and ctx.params.get("as_json"))
+
+
+def json_error(exit_code: int, message: str, diagnostics: list[Any] | None = None) -> str:
+    """An error as the JSON object --json prints on standard output."""
+    from .output import jsonout
+
+    kind = {EXIT_NO: "input", EXIT_USAGE: "usage", EXIT_INTERNAL: "internal"}.get(exit_code, "error")
+    obj = {
+        "schema": jsonout.SCHEMA_VERSION,
+        "error": {"kind": kind, "exit_code": exit_code, "message": message, "diagnostics": diagnostics or []},
+    }
+    return jsonout.dumps(obj)
+
+
 def _fail(state: State, exc: DsctlError) -> NoReturn:
     from .output import render
 
-    render.diagnostics(state.err(), exc.diagnostics, state.sources)
+    if _wants_json():
+        click.echo(json_error(exc.exit_code, str(exc), [d.to_json() for d in exc.diagnostics]))
+    else:
+        render.diagnostics(state.err(), exc.diagnostics, state.sources)
     raise SystemExit(exc.exit_code)
 
 
@@ -67,18 +97,40 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
         except Exception as exc:  # a bug in dsctl: say so plainly, without a traceback
             if state.debug:
                 raise
+            if _wants_json():
+                click.echo(json_error(EXIT_INTERNAL, f"internal error: {type(exc).__name__}: {exc}"))
+                raise SystemExit(EXIT_INTERNAL) from None
             state.err().print(f"dsctl: internal error: {type(exc).__name__}: {exc}", markup=False)
             state.err().print(
                 "This is a bug in dsctl. Run the command again with --debug for the traceback.", markup=False
             )
-            raise SystemExit(70) from None
+            raise SystemExit(EXIT_INTERNAL) from None
 
     wrapper.__name__ = fn.__name__
     wrapper.__doc__ = fn.__doc__
     return wrapper
 
 
-@click.group(context_settings=CONTEXT)
+class _Group(click.Group):
+    """With --json anywhere on the command line, usage errors too are a JSON object on stdout."""
+
+    def main(self, args: Any = None, prog_name: str | None = None, complete_var: str | None = None,
+             standalone_mode: bool = True, **extra: Any) -> Any:  # fmt: skip
+        argv = list(sys.argv[1:] if args is None else args)
+        if "--json" not in argv or not standalone_mode:
+            return super().main(argv, prog_name, complete_var, standalone_mode, **extra)
+        try:
+            return super().main(argv, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.exceptions.Exit as exc:
+            sys.exit(exc.exit_code)
+        except click.ClickException as exc:
+            click.echo(json_error(EXIT_USAGE, exc.format_message()))
+            sys.exit(EXIT_USAGE)
+        except click.exceptions.Abort:
+            sys.exit(130)
+
+
+@click.group(cls=_Group, context_settings=CONTEXT)
 @click.version_option(__version__, "-V", "--version", prog_name="dsctl")
 @click.option("--debug", is_flag=True, help="Show Python tracebacks for errors.")
 @click.option("--color/--no-color", default=None, help="Force or suppress colour (default: colour on terminals).")
@@ -143,7 +195,7 @@ def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -
             line += ": ok"
         out.print(line, style="bold red" if any(d.is_error for d in diags) else "bold")
     if any(d.is_error for d in diags):
-        raise SystemExit(1)
+        raise SystemExit(EXIT_NO)
 
 
 # ---------------------------------------------------------------- show
@@ -165,7 +217,7 @@ def show(state: State, file: Path) -> None:
     res = parse_file(file, sources=state.sources)
     if res.tree is None:
         render.diagnostics(state.err(), res.diagnostics, state.sources)
-        raise SystemExit(1)
+        raise SystemExit(EXIT_NO)
     click.echo(format_file(res.tree), nl=False)
 
 
@@ -571,7 +623,7 @@ def _run_online(
         if engine.mapping is not None:
             out.print("z_h = ⟨" + ", ".join(a.pretty() for a in r.hl_trace) + "⟩", markup=False)
     if r.status != "terminated":
-        raise SystemExit(1)
+        raise SystemExit(EXIT_NO)
 
 
 def _write(state: State, path: Path, text: str, what: str) -> None:
@@ -687,6 +739,8 @@ def explain_trace_cmd(
     the true world is; noisy steps are marked. With a mapping, the trace is cut into the
     high-level actions it refines (against the refined program when PROGRAM is high-level, against
     any sequence of refinements otherwise), and ambiguity or the first unexplained step is reported.
+    Exit status 0 for complete and incomplete, 1 for impossible (or errors in the trace), 2 for
+    usage errors.
     """
     from .analysis.explain import any_refinement, explain_trace
     from .lang.loader import Loader, load_trace
@@ -749,6 +803,8 @@ def explain_trace_cmd(
         click.echo(jsonout.dumps(jsonout.explanation_json(ex)))
     else:
         render.explanation(state.out(), ex, name)
+    if ex.status == "impossible":
+        raise SystemExit(EXIT_NO)
 
 
 # ---------------------------------------------------------------- verify-mapping
@@ -908,7 +964,7 @@ def verify_mapping_cmd(
     if v.errors:
         raise SystemExit(2)
     if not v.ok:
-        raise SystemExit(3)
+        raise SystemExit(3)  # verify-mapping's own code: no violation within a bound (not proved)
 
 
 # ---------------------------------------------------------------- export

@@ -149,7 +149,7 @@ def test_cli_writes_reports(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> 
     out = tmp_path / "e.html"
     res = r.invoke(main, ["explain", "trace", "domains/robot/z_l.trace", "--program", "domains/robot/goto.golog",
                           "--html", str(out), "--csv", str(tmp_path / "e.csv")])  # fmt: skip
-    assert res.exit_code == 0, res.output
+    assert res.exit_code == 1, res.output  # the paper's trace is impossible for goto.golog
     assert "impossible" in out.read_text() and (tmp_path / "e.csv").read_text().startswith("actions,")
     res = r.invoke(main, ["run", "domains/robot/robot.golog", "--enumerate", "--html", str(tmp_path / "a.html")])
     assert res.exit_code == 0 and 'id="len"' in (tmp_path / "a.html").read_text()

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .. import core as C
-from ..diagnostics import Diagnostic, DsctlError, InputError, error
+from ..diagnostics import NOTE, Diagnostic, DsctlError, InputError, error
 from ..sources import SourceMap
 from . import syntax as S
 from .check import check_mapping, check_program, check_theory, check_trace
@@ -179,6 +179,7 @@ class Loader:
     # ------------------------------------------------------------ conveniences that raise
 
     def require(self, path: str | Path, kind: str) -> object:
+        _expect_kind(path, kind)
         loaded = self.load(path, kind)
         if loaded.definition is None:
             raise DsctlError(self.diagnostics() or [error("E005", f"{path} has errors")])
@@ -245,12 +246,108 @@ def load_trace(
     else:
         res = parse_text(source, "trace", "<trace>", sources)
     if res.tree is None:
-        raise InputError(res.diagnostics)
+        raise DsctlError(res.diagnostics)  # the input is wrong: exit status 1
     assert isinstance(res.tree, S.TraceFile)
     steps, diags = check_trace(res.tree, theory)
     if any(d.is_error for d in diags):
-        raise InputError(diags)
+        raise DsctlError(diags)
     return steps
+
+
+WHAT = {"bat": "a theory", "golog": "a program", "map": "a mapping", "trace": "a trace"}
+
+
+def _expect_kind(path: str | Path, kind: str) -> None:
+    """A usage error, saying what to do instead, when a command is given the wrong kind of file."""
+    got = kind_of(path)
+    if got is None or got == kind:
+        return
+    hint = None
+    if kind == "golog" and got == "bat":
+        progs = _programs_naming(Path(path))
+        hint = "for example: dsctl run " + progs[0] if progs else 'a program names its theory:  theory "…";'
+        raise InputError(error("E006", f"{path} is a theory, not a program: run a program that names it", hint=hint))
+    elif kind == "golog" and got == "map":
+        hint = "run the high-level program with --map " + str(path)
+    elif kind == "golog" and got == "trace":
+        hint = f"explain it: dsctl explain trace {path} --program PROGRAM"
+    raise InputError(
+        error("E006", f"{path} is {WHAT.get(got, got)}, not {WHAT.get(kind, kind)}: {_verb(kind)}", hint=hint)
+    )
+
+
+def _verb(kind: str) -> str:
+    return {"golog": "this command runs a program", "map": "this command needs a mapping"}.get(
+        kind, f"this command needs {WHAT.get(kind, kind)}"
+    )
+
+
+def _programs_naming(theory: Path, limit: int = 3) -> list[str]:
+    """The programs next to a theory that name it (by the text of their theory line)."""
+    out = []
+    try:
+        for p in sorted(theory.parent.glob("*.golog")):
+            try:
+                head = p.read_text(encoding="utf-8", errors="replace")[:4000]
+            except OSError:
+                continue
+            if f'"{theory.name}"' in head:
+                out.append(str(p))
+            if len(out) >= limit:
+                break
+    except OSError:
+        return []
+    return out
+
+
+def trace_checks(loader: Loader) -> list[Diagnostic]:
+    """The traces among the loaded files, checked against the theory they are about when the other
+    files name exactly one (the low-level theory of a mapping, a program's theory, or a theory);
+    otherwise a note that only their syntax was checked."""
+    traces = [loader.files[k] for k in loader.order if loader.files[k].kind == "trace" and loader.files[k].syntax]
+    if not traces:
+        return []
+    theories: list[C.TheoryDef] = []
+    for k in loader.order:
+        d = loader.files[k].definition
+        th = (
+            d.low
+            if isinstance(d, C.MappingDef)
+            else (d.mapping.low if d.mapping is not None else d.theory)
+            if isinstance(d, C.ProgramDef)
+            else d
+            if isinstance(d, C.TheoryDef)
+            else None
+        )
+        if th is not None and all(th is not t for t in theories):
+            theories.append(th)
+    # a theory that another one refines to (a mapping's high-level theory) is not the traces' theory
+    highs = {
+        id(loader.files[k].definition.high)
+        for k in loader.order
+        if isinstance(loader.files[k].definition, C.MappingDef)
+    }  # type: ignore[union-attr]
+    lows = [t for t in theories if id(t) not in highs]
+    out: list[Diagnostic] = []
+    for t in traces:
+        assert isinstance(t.syntax, S.TraceFile)
+        if len(lows) == 1:
+            _, diags = check_trace(t.syntax, lows[0])
+            out.extend(diags)
+        else:
+            why = "no theory was given" if not lows else f"{len(lows)} theories were given"
+            out.append(
+                Diagnostic(
+                    NOTE,
+                    "N001",
+                    f"{t.path}: only its syntax was checked ({why}): a trace does not name its theory",
+                    None,
+                    (),
+                    f"give its theory or program too: dsctl check THEORY.bat {t.path}",
+                    (),
+                )
+            )
+    return out
 
 
 def model_checks(theory: C.TheoryDef, max_instances: int = 5000) -> list[Diagnostic]:
@@ -309,6 +406,8 @@ def check_paths(
     for p in paths:
         loader.load(p)
     diags = loader.diagnostics()
+    if not any(d.is_error for d in diags):
+        diags.extend(trace_checks(loader))
     if deep:
         for key in loader.order:
             ld = loader.files[key]

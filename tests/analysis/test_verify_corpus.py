@@ -120,8 +120,9 @@ def verify(path: Path) -> Result:
 
 def explain(actions: list[str], mapping: Path) -> dict:
     code, out = invoke("explain", "trace", ", ".join(actions), "--map", str(mapping), "--json")
-    assert code == 0, out
-    return json.loads(out)
+    ex = json.loads(out)
+    assert code == (1 if ex.get("status") == "impossible" else 0), out  # 1: the trace is impossible
+    return ex
 
 
 def compact(s: str) -> str:

@@ -163,7 +163,7 @@ def test_explain_verdicts_on_the_paper() -> None:
 )
 def test_explain_impossible_for_each_reason(trace: str, index: int, kind: str) -> None:
     code, ex = dsctl_json("explain", "trace", trace, "--program", f"{ROBOT}/robot.golog")
-    assert code == 0
+    assert code == 1  # impossible: the answer is no
     assert ex["status"] == "impossible"
     assert (ex["failure"]["index"], ex["failure"]["kind"]) == (index, kind)
     assert len(ex["steps"]) == index

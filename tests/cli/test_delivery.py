@@ -25,8 +25,9 @@ HL_TRACE = ["goto(mailroom)", "pick(letter)", "goto(office)", "drop(letter)"]
 
 def run_json(*args: object) -> dict:
     code, out = dsctl(*args, "--json")
-    assert code == 0, out
-    return json.loads(out)
+    data = json.loads(out)
+    assert code == (1 if data.get("status") == "impossible" else 0), out  # 1: an impossible trace
+    return data
 
 
 # ---------------------------------------------------------------- check and exact analysis
@@ -299,7 +300,7 @@ def test_segmentation(case: Case) -> None:
 
 def test_render_impossible_trace() -> None:
     code, out = dsctl("explain", "trace", DELIVERY / "z_slip.trace", *HL)
-    assert code == 0 and "impossible at step 2" in out
+    assert code == 1 and "impossible at step 2" in out
 
 
 def test_long_inline_trace() -> None:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from dsctl.diagnostics import Diagnostic, InputError, error, format_diagnostic, visible
+from dsctl.diagnostics import Diagnostic, DsctlError, InputError, error, format_diagnostic, visible
 from dsctl.lang.check import check_theory
 from dsctl.lang.loader import Loader, check_paths, load_trace
 from dsctl.lang.parse import parse_text
@@ -704,8 +704,9 @@ def run_case(case: Case, folder: Path, sources: SourceMap | None = None) -> list
         (folder / name).write_text(text, encoding="utf-8")
     if case.trace is not None:
         theory = Loader(sources=sources).theory(folder / case.top)
-        with pytest.raises(InputError) as info:
+        with pytest.raises(DsctlError) as info:  # the input is wrong: exit status 1, not a usage error
             load_trace(case.trace, theory, sources)
+        assert info.value.exit_code == 1
         return info.value.diagnostics
     _, diags = check_paths([str(folder / case.top)], sources=sources)
     return diags
@@ -819,7 +820,7 @@ def test_format_diagnostic_shape_trace_and_hint() -> None:
     case = next(c for c in CASES if c.id == "trace-unknown-action")
     theory = Loader().theory(DOMAINS / "robot" / "robot.bat")
     sources = SourceMap()
-    with pytest.raises(InputError) as info:
+    with pytest.raises(DsctlError) as info:
         load_trace(case.trace, theory, sources)  # type: ignore[arg-type]
     d = info.value.diagnostics[0]
     assert_formatted(d, case.trace, sources)  # type: ignore[arg-type]

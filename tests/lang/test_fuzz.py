@@ -21,7 +21,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dsctl.diagnostics import Diagnostic, InputError, format_diagnostic
+from dsctl.diagnostics import Diagnostic, DsctlError, InputError, format_diagnostic
 from dsctl.lang.loader import Loader, check_paths, load_trace
 from dsctl.lang.parse import KIND_OF_SUFFIX, parse_text
 from tests.conftest import DOMAINS
@@ -266,15 +266,17 @@ def test_mutated_domain_file_checks_without_crashing(case: tuple[Path, str]) -> 
         for d in diags:
             assert isinstance(d, Diagnostic)
             assert d.severity in ("error", "warning", "note")
-            assert re.fullmatch(r"[EW]\d{3}", d.code), d.code
+            assert re.fullmatch(r"[EWN]\d{3}", d.code), d.code
             format_diagnostic(d)
         if kind == "trace":
             # By path: given inline, a long trace is taken for a file name (xfail trace-long-inline in
             # test_diagnostics.py).
             try:
                 load_trace(str(target), _robot_theory())  # type: ignore[arg-type]
-            except InputError as exc:
-                assert exc.diagnostics and all(isinstance(d, Diagnostic) for d in exc.diagnostics)
+            except DsctlError as exc:
+                assert (
+                    exc.exit_code == 1 and exc.diagnostics and all(isinstance(d, Diagnostic) for d in exc.diagnostics)
+                )
 
 
 # ---------------------------------------------------------------- (c) random text never crashes the parser
