@@ -322,11 +322,8 @@ def trace_checks(loader: Loader) -> list[Diagnostic]:
         if th is not None and all(th is not t for t in theories):
             theories.append(th)
     # a theory that another one refines to (a mapping's high-level theory) is not the traces' theory
-    highs = {
-        id(loader.files[k].definition.high)
-        for k in loader.order
-        if isinstance(loader.files[k].definition, C.MappingDef)
-    }  # type: ignore[union-attr]
+    maps = [d for d in (loader.files[k].definition for k in loader.order) if isinstance(d, C.MappingDef)]
+    highs = {id(m.high) for m in maps}  # type: ignore[union-attr]
     lows = [t for t in theories if id(t) not in highs]
     out: list[Diagnostic] = []
     for t in traces:

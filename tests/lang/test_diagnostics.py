@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from dsctl.diagnostics import Diagnostic, DsctlError, InputError, error, format_diagnostic, visible
+from dsctl.diagnostics import Diagnostic, DsctlError, error, format_diagnostic, visible
 from dsctl.lang.check import check_theory
 from dsctl.lang.loader import Loader, check_paths, load_trace
 from dsctl.lang.parse import parse_text

@@ -21,7 +21,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dsctl.diagnostics import Diagnostic, DsctlError, InputError, format_diagnostic
+from dsctl.diagnostics import Diagnostic, DsctlError, format_diagnostic
 from dsctl.lang.loader import Loader, check_paths, load_trace
 from dsctl.lang.parse import KIND_OF_SUFFIX, parse_text
 from tests.conftest import DOMAINS
