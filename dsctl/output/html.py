@@ -426,7 +426,7 @@ def bars_svg(dist: Mapping[int, float], key: str, tips: dict[str, str], label: s
 def analysis_report(an: object, program: str) -> str:
     """The HTML report of ``run --enumerate``: the numbers, the length distribution, the most likely
     traces and high-level traces."""
-    from ..analysis.chain import Analysis, Interval
+    from ..analysis.statistics import Analysis, Interval
 
     assert isinstance(an, Analysis)
     tips: dict[str, str] = {}

@@ -16,7 +16,7 @@ from dsctl.cli import main
 from dsctl.online import Executor, run_online, value_from_json
 from dsctl.semantics.engine import Engine
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SIM = f"{sys.executable} -m dsctl.sim domains/robot/robot.bat"
 
 

@@ -16,7 +16,7 @@ from click.testing import CliRunner
 from dsctl.cli import main
 from dsctl.output.render import make_console
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 ROBOT = "domains/robot"
 
 

@@ -21,7 +21,7 @@ from dsctl import api
 from dsctl.cli import main
 from dsctl.output import csvout, html, timeline
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 ROBOT = ROOT / "domains/robot"
 
 
