@@ -26,10 +26,13 @@ import random
 from pathlib import Path
 
 from . import core
-from .analysis.chain import Chain, explore
+from .analysis import chain as _chain
+from .analysis import sampling as _sampling
+from .analysis import statistics as _statistics
+from .analysis.chain import Chain
 from .analysis.explain import Explanation, any_refinement, explain_trace
-from .analysis.sampling import Run, SampleSummary, sample_many, sample_run
-from .analysis.statistics import Analysis, analyse
+from .analysis.sampling import Run, SampleSummary
+from .analysis.statistics import Analysis
 from .analysis.verify import Verification, verify_mapping
 from .core import GroundAction, MappingDef, ProgramDef, TheoryDef
 from .diagnostics import Diagnostic, DsctlError, InputError, ModelError, format_diagnostic
@@ -64,6 +67,7 @@ __all__ = [
     "check",
     "core",
     "explain",
+    "engine",
     "explore",
     "format_diagnostic",
     "load_mapping",
@@ -98,11 +102,28 @@ def load_program(path: str | Path, free_vars: str = "forall", loader: Loader | N
 
 
 def load_mapping(path: str | Path, free_vars: str = "forall", loader: Loader | None = None) -> MappingDef:
+    """A checked .map file, with its high- and low-level theories (see :func:`load_program` on loaders)."""
     return _loader(loader, free_vars).mapping(path)
 
 
 def load_theory(path: str | Path, free_vars: str = "forall", loader: Loader | None = None) -> TheoryDef:
+    """A checked .bat file (see :func:`load_program` on loaders)."""
     return _loader(loader, free_vars).theory(path)
+
+
+def engine(program: ProgramDef | Engine, **options: object) -> Engine:
+    """The engine that runs ``program`` (what :func:`load_program` returns); an engine is passed
+    through unchanged. ``options`` go to :class:`Engine` (``exact``, ``representation``, ``refine``).
+    Every function below that runs a program takes either."""
+    if isinstance(program, Engine):
+        if options:
+            raise TypeError(f"engine options {sorted(options)} given with a ready engine: give them to Engine()")
+        return program
+    if not isinstance(program, ProgramDef):
+        raise TypeError(
+            f"expected a program (what api.load_program returns) or an Engine, got {type(program).__name__}"
+        )
+    return Engine(program, **options)  # type: ignore[arg-type]
 
 
 def check(*paths: str | Path) -> list[Diagnostic]:
@@ -110,15 +131,45 @@ def check(*paths: str | Path) -> list[Diagnostic]:
     return check_paths([str(p) for p in paths])[1]
 
 
-def run(program: ProgramDef, seed: int | None = None, **kw: object) -> Run:
-    """One sampled run (see :func:`dsctl.semantics.sampling.sample_run` for the options)."""
-    return sample_run(Engine(program), random.Random(seed), **kw)  # type: ignore[arg-type]
+def run(program: ProgramDef | Engine, seed: int | None = None, **kw: object) -> Run:
+    """One sampled run of ``program``, seeded; ``kw``: ``world`` (the true initial world, default drawn
+    from the initial belief), ``strategy`` ("random", "first", "last"), ``max_actions``."""
+    return _sampling.sample_run(engine(program), random.Random(seed), **kw)  # type: ignore[arg-type]
+
+
+def sample_run(program: ProgramDef | Engine, rng: random.Random | None = None, **kw: object) -> Run:
+    """One sampled run with the random generator ``rng`` (see :func:`run`)."""
+    return _sampling.sample_run(engine(program), rng or random.Random(), **kw)  # type: ignore[arg-type]
+
+
+def sample_many(program: ProgramDef | Engine, n: int, seed: int | None = None, **kw: object) -> SampleSummary:
+    """``n`` sampled runs of ``program`` aggregated: outcomes, lengths, the most frequent traces; ``kw``
+    as for :func:`run`, and ``progress`` (called with the number of runs done)."""
+    return _sampling.sample_many(engine(program), n, seed, **kw)  # type: ignore[arg-type]
+
+
+def explore(program: ProgramDef | Engine, **kw: object) -> Chain:
+    """The Markov chain (a decision process if the program has choices) of every run of ``program``;
+    ``kw``: ``max_states``, ``max_actions``, ``progress``."""
+    return _chain.explore(engine(program), **kw)  # type: ignore[arg-type]
+
+
+def analyse(what: ProgramDef | Engine | Chain, **kw: object) -> Analysis:
+    """The exact analysis (``dsctl run --enumerate``) of a program, an engine or an explored chain:
+    termination and stuck probabilities, expected length, length distribution, the most likely traces;
+    ``kw``: ``top``, ``max_length``."""
+    chain = what if isinstance(what, Chain) else explore(what)
+    return _statistics.analyse(chain, **kw)  # type: ignore[arg-type]
 
 
 def explain(
     trace: str, program: ProgramDef | None = None, mapping: MappingDef | None = None, exact: bool = False
 ) -> Explanation:
-    """Explain a trace (text in the paper's notation, or a file path) against a program and/or mapping."""
+    """Explain a trace (text in the paper's notation, or a file path) against a program and/or mapping
+    (what :func:`load_program` and :func:`load_mapping` return): its verdict, beliefs, noise and
+    high-level reading, as ``dsctl explain trace`` prints it."""
+    if program is not None and not isinstance(program, ProgramDef):
+        raise TypeError(f"expected a program (what api.load_program returns), got {type(program).__name__}")
     from .diagnostics import error
 
     if program is None and mapping is None:

@@ -181,9 +181,22 @@ def describe_decision(d: Decision, view: View, sources: SourceMap | None = None)
         else:
             shown = ", ".join(_world_weight(view.belief, w) for w in failing[:4]) + (" …" if len(failing) > 4 else "")
             parts.append(f"Know({cond_text(k.arg, sources)}) fails ({deg}): it is false in {shown}")
+    for node in _degrees(d.cond)[:3]:  # the degrees of belief the condition compares: B(phi) = .31
+        try:
+            v = view.value(node, d.env)
+        except (ModelError, KeyError, TypeError):
+            continue  # mentions a variable bound inside the condition
+        name = "B" if isinstance(node, C.Bel) else "E"
+        parts.append(f"{name}({cond_text(node.arg, sources)}) = {short(v)}")  # type: ignore[arg-type]
     if parts:
         out += ": " + "; ".join(parts)
     return out
+
+
+def _degrees(e: C.Expr) -> list[C.Bel | C.Expect]:
+    if isinstance(e, (C.Bel, C.Expect)):
+        return [e]
+    return [k for c in C.children(e) for k in _degrees(c)]
 
 
 def _world_weight(b: Belief, w: World) -> str:

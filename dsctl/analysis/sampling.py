@@ -59,6 +59,12 @@ class Run:
     hl_final: World | None = None
     notes: list[str] = field(default_factory=list)
 
+    def __repr__(self) -> str:
+        return (
+            f"Run({self.status} after {len(self.steps)} actions, probability {self.probability:.4g}: "
+            f"{_short_trace([a.pretty() for a in self.trace])})"
+        )
+
     @property
     def trace(self) -> list[C.GroundAction]:
         return [s.action for s in self.steps]
@@ -70,6 +76,11 @@ class Run:
             if ev.kind == "end":
                 out.append(ev.hl)
         return out
+
+
+def _short_trace(actions: Sequence[str], n: int = 6) -> str:
+    shown = ", ".join(actions[:n])
+    return f"⟨{shown}{', …' if len(actions) > n else ''}⟩"
 
 
 def choose(options: list[Option], strategy: str, rng: random.Random) -> Option:
@@ -184,6 +195,16 @@ class SampleSummary:
     outcomes: list[tuple[int, str, Number]] = field(default_factory=list)  # (trace id, status, probability)
     trace_ids: list[tuple[str, ...]] = field(default_factory=list)  # the distinct traces, by first occurrence
     intervals: Intervals | None = None  # confidence intervals: only for runs seeded one by one (analysis.shards)
+
+    def __repr__(self) -> str:
+        """A summary, never every run: the outcomes, the mean length and the most frequent trace."""
+        st = ", ".join(f"{k} {v}" for k, v in sorted(self.status.items()) if v)
+        top = self.traces.most_common(1)
+        common = f", most frequent trace ({top[0][1]} runs): {_short_trace(top[0][0])}" if top else ""
+        return (
+            f"SampleSummary({self.runs} runs, seed {self.seed}: {st}; mean length {self.mean_length():.2f}, "
+            f"{len(self.traces)} distinct traces{common})"
+        )
 
     @property
     def termination_rate(self) -> float:

@@ -750,4 +750,6 @@ def _cycle_hint(chain: Chain, s: int) -> str | None:
 
 
 def verify_mapping(mapping: C.MappingDef, **kw: object) -> Verification:
+    """Whether ``mapping`` (what api.load_mapping returns) is a sound and complete abstraction, with
+    the violations and their witnesses; ``kw``: exact, max_pairs, max_depth, max_states."""
     return Verifier(mapping, **kw).run()  # type: ignore[arg-type]

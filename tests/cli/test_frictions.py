@@ -132,3 +132,14 @@ def test_piped_output_has_no_trailing_spaces_and_no_hard_wrap() -> None:
     # the reason is one line, longer than 100 columns, not cut in two
     because = [line for line in lines if line.startswith("  because ")]
     assert because and len(because[0]) > 100 and because[0].endswith("(.181)")
+
+
+def test_decisions_print_the_degree_of_belief_they_compare() -> None:
+    code, out = dsctl(
+        "--no-color", "explain", "trace", "grasp(ok), sense(no)", "--program", "domains/gripper/retry.golog"
+    )
+    # after a grasp and a negative reading: B(Holding) = .8·.1 / (.8·.1 + .2·.9) = 4/13
+    assert code == 0 and "because B(Holding) < 0.95 is true: B(Holding) = 0.3077" in out
+    code, out = dsctl("--no-color", "explain", "trace", "grasp(ok), sense(no)", "--program", "domains/gripper/retry.golog",
+                      "--exact")  # fmt: skip
+    assert "B(Holding) = 4/13" in out
