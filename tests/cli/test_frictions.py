@@ -143,3 +143,17 @@ def test_decisions_print_the_degree_of_belief_they_compare() -> None:
     code, out = dsctl("--no-color", "explain", "trace", "grasp(ok), sense(no)", "--program", "domains/gripper/retry.golog",
                       "--exact")  # fmt: skip
     assert "B(Holding) = 4/13" in out
+
+
+def test_shell_completion_works_as_documented() -> None:
+    doc = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
+    assert "_DSCTL_COMPLETE=bash_source dsctl" in doc
+    exe = Path(sys.executable).parent / "dsctl"  # the installed command, whose name the variable is made of
+    if not exe.exists():
+        pytest.skip(f"dsctl is not installed as a command next to {sys.executable}")
+    env = dict(os.environ, _DSCTL_COMPLETE="bash_source")
+    script = subprocess.run([exe], env=env, capture_output=True, text=True).stdout
+    assert "_dsctl_completion" in script
+    env = dict(os.environ, _DSCTL_COMPLETE="bash_complete", COMP_WORDS="dsctl mon", COMP_CWORD="1")
+    out = subprocess.run([exe], env=env, capture_output=True, text=True).stdout
+    assert "monitor" in out
