@@ -596,7 +596,7 @@ def _run_online(
     ex = Executor(executor, timeout)
     end: dict[str, object] | None = None
     try:
-        r = run_online(engine, ex, strategy="first" if choice == "random" and seed is None else choice,
+        r = run_online(engine, ex, strategy=choice,
                        max_actions=max_actions if max_actions is not None else 1000, seed=seed, on_step=step)  # fmt: skip
         end = {"end": r.status, "steps": len(r.steps)}
     finally:
