@@ -45,7 +45,7 @@ h1{font-size:1.3em;margin:0 0 .4em} h2{font-size:1.1em;margin:1.4em 0 .4em}
 svg text{font:12px system-ui,sans-serif} svg .mono{font-family:ui-monospace,Menlo,Consolas,monospace}
 .legend span{display:inline-block;margin-right:1.2em} .sw{display:inline-block;width:12px;height:12px;
 vertical-align:middle;margin-right:4px;border:1px solid #999}
-#info{position:sticky;bottom:0;background:#fffff4;border:1px solid #cc9;padding:.4em .8em;white-space:pre-wrap;
+#info{background:#fffff4;border:1px solid #cc9;padding:.4em .8em;white-space:pre-wrap;
 font:12px ui-monospace,Menlo,Consolas,monospace;min-height:3.2em;margin-top:.6em}
 table{border-collapse:collapse;margin:.4em 0} td,th{padding:2px 8px;text-align:left;vertical-align:top}
 th{border-bottom:1px solid #bbb} td.num{text-align:right;font-variant-numeric:tabular-nums}
@@ -113,7 +113,7 @@ BAND_COLOURS = ("#d9ecff", "#ffe7c7", "#dff3d8", "#f1ddf7", "#fff3b0", "#d7f0ef"
 def timeline_svg(t: Timeline, tips: dict[str, str], key: str = "t") -> str:
     """The timeline as SVG: the z_h band above the z_l actions, noise and misread markers, and the
     heat strip of the belief with the actual world outlined. Tips (hover texts) go into ``tips``."""
-    n = len(t.columns) + 1 + (t.failure_index is not None)  # the initial belief comes first
+    n = len(t.columns) + 1 + (t.failure_index is not None) + len(t.rest)  # the initial belief comes first
     cw = max(18, min(44, 1000 // max(n, 1)))
     heat_top = TOP_BAND + LABELS + MARKS
     width = LEFT + n * cw + 90  # room for the last action's label, written upwards
@@ -227,12 +227,26 @@ def timeline_svg(t: Timeline, tips: dict[str, str], key: str = "t") -> str:
         tips[f"{key}-fail"] = f"step {t.failure_index} ({t.failure_action}) cannot happen here"
         out.append(
             f'<g id="{esc(key)}-fail" data-tip="{esc(key)}-fail"><rect x="{x}" y="2" width="{cw - 1}" '
-            f'height="{height - 4}" fill="#fdecec" stroke="#c62828" stroke-width="2"/>'
+            f'height="{height - 4}" fill="#fdecec" fill-opacity="0.5" stroke="#c62828" stroke-width="2"/>'
             f'<text x="{x + cw / 2}" y="{heat_top + 14}" text-anchor="middle" fill="#c62828" font-size="16" '
             f'font-weight="bold">✗</text><text x="{x + cw / 2 + 4}" y="{TOP_BAND + LABELS - 4}" '
             f'transform="rotate(-60 {x + cw / 2 + 4} {TOP_BAND + LABELS - 4})" class="mono" fill="#c62828">'
             f"{esc(t.failure_index)} {esc(_fit(t.failure_action or '', 150))}</text>"
             f"<title>{esc(tips[f'{key}-fail'])}</title></g>"
+        )
+    if t.failure_index is not None and t.rest:
+        tips[f"{key}-rest"] = "not explained: the trace cannot happen after step " + str(t.failure_index)
+        out.append(f'<g id="{esc(key)}-rest" data-tip="{esc(key)}-rest" fill="#999">')
+        for k, act in enumerate(t.rest, t.failure_index + 1):
+            x = x_of(k) + cw / 2 + 4
+            y = TOP_BAND + LABELS - 4
+            out.append(
+                f'<text x="{x}" y="{y}" transform="rotate(-60 {x} {y})" class="mono">{k} {esc(_fit(act, 150))}</text>'
+            )
+        xr = x_of(t.failure_index + 1)
+        out.append(
+            f'<text x="{xr + 4}" y="{heat_top + 14}" class="dim">not explained after the impossible step</text>'
+            f"<title>{esc(tips[f'{key}-rest'])}</title></g>"
         )
     out.append(
         f'<text x="{LEFT}" y="{height - 8}" class="dim">columns: the belief after each step (hover for exact values); '

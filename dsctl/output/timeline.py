@@ -53,6 +53,7 @@ class Timeline:
     rows: list[str]  # the worlds drawn as rows of the heat strip, most believed first, then OTHER
     failure_index: int | None = None
     failure_action: str | None = None
+    rest: list[str] = field(default_factory=list)  # the actions after an impossible one, not explained
 
     def heat(self) -> list[list[float]]:
         """``heat()[r][c]``: the belief in row ``r`` after step ``c`` ("other" sums the rest)."""
@@ -164,6 +165,7 @@ def from_explanation(ex: object, *, top: int = 8, misreads: dict[int, str] | Non
         rows,
         f.index if f is not None else None,
         ex.trace[f.index].pretty() if f is not None and f.index < len(ex.trace) else None,
+        [a.pretty() for a in ex.trace[f.index + 1 :]] if f is not None else [],
     )
 
 

@@ -294,3 +294,10 @@ def test_report_in_a_headless_browser(tmp_path: Path, refined: object) -> None:
         assert len(rows) > 3, f"no {name} in the screenshot"
     assert verdict.min() < near.min() < noise.min() < certain.min()
     assert abs(int(near.min()) - int(far.min())) < 3  # the two high-level actions side by side
+
+
+def test_actions_after_an_impossible_step_are_shown_unexplained(paper: object) -> None:
+    t = timeline.from_explanation(paper)
+    assert t.rest[:2] == ["sonar(3)", "move(1, 1)"] and len(t.rest) == 19 - 8
+    svg = html.timeline_svg(t, {})
+    assert 'id="t-rest"' in svg and "18 sonar(7)" in svg
