@@ -569,7 +569,7 @@ def _run_online(
     from .output import jsonout, render
     from .semantics.engine import Engine
 
-    prog, _ = _load_program(program, mapping)
+    prog, _ = _load_program(state, program, mapping)
     engine = Engine(prog, refine=not no_refine, exact=exact, representation="beliefs")
     out = state.out()
     if not as_json:
@@ -673,7 +673,7 @@ def simulate(args: tuple[str, ...]) -> None:
 
 
 def _explain_engines(
-    program: Path | None, mapping: Path | None, exact: bool, free_vars: str
+    state: State, program: Path | None, mapping: Path | None, exact: bool, free_vars: str
 ) -> tuple[Any, Any, Any, Any]:
     """For explain and monitor: the engine of the program the verdict is about, the segmenter (any
     sequence of refinements) that reads a low-level trace as high-level actions, the low-level
@@ -875,7 +875,7 @@ def monitor(
     end = None
     try:
         for lineno, line in _lines(stream, follow and actions != "-"):
-            act = _action_of(line, lineno, low, model)
+            act = _action_of(line, lineno, low, model, state.sources)
             if act is None:
                 continue
             st = mon.step(act)
@@ -931,14 +931,14 @@ def _lines(stream: Any, follow: bool) -> Any:
         yield n, line
 
 
-def _action_of(line: str, lineno: int, low: Any, model: Any) -> Any:
+def _action_of(line: str, lineno: int, low: Any, model: Any, sources: Any) -> Any:
     from .lang.loader import load_trace
 
     text = line.split("//", 1)[0].strip().rstrip(",")
     if not text:
         return None
     try:
-        steps = load_trace(text, low)
+        steps = load_trace(text, low, sources)
     except DsctlError as exc:
         raise DsctlError([d for d in exc.diagnostics] or [error("E600", f"line {lineno}: not an action")]) from None
     if len(steps) != 1:

@@ -85,7 +85,7 @@ def value_from_json(x: object, sort: C.Sort) -> C.Value:
         raise ValueError(f"{json.dumps(x)[:60]} is not a value")
     if v not in sort:
         raise ValueError(f"{C.format_value(v) if not isinstance(v, str) else v} is not a value of {sort.describe()}")
-    return v  # type: ignore[return-value]
+    return v
 
 
 def action_message(index: int, opt: Option) -> dict[str, object]:

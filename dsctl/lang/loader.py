@@ -323,7 +323,7 @@ def trace_checks(loader: Loader) -> list[Diagnostic]:
             theories.append(th)
     # a theory that another one refines to (a mapping's high-level theory) is not the traces' theory
     maps = [d for d in (loader.files[k].definition for k in loader.order) if isinstance(d, C.MappingDef)]
-    highs = {id(m.high) for m in maps}  # type: ignore[union-attr]
+    highs = {id(m.high) for m in maps}
     lows = [t for t in theories if id(t) not in highs]
     out: list[Diagnostic] = []
     for t in traces:

@@ -462,7 +462,7 @@ def analysis_report(an: object, program: str) -> str:
         body.append(f'<p class="note">bound hit ({esc(an.bound_hit)}): the numbers cover only the runs within it</p>')
     body.append("</div>")
     body.append('<h2>Run length</h2><div class="scroll" id="lengths">')
-    body.append(bars_svg({k: float(v) for k, v in an.length_distribution.items()}, "len", tips))  # type: ignore[arg-type]
+    body.append(bars_svg({k: float(v) for k, v in an.length_distribution.items()}, "len", tips))
     body.append("</div>")
     if an.hl_traces:
         body.append('<h2>High-level traces</h2><table id="hl"><tr><th>probability</th><th>ends</th><th>z_h</th></tr>')

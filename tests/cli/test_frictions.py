@@ -98,18 +98,10 @@ def test_internal_errors_exit_70(monkeypatch: pytest.MonkeyPatch) -> None:
     ],
 )
 def test_with_json_every_error_is_a_json_object_on_stdout(args: list[str], code: int, kind: str) -> None:
-    res = CliRunner(mix_stderr=False).invoke(main, [*args, "--json"]) if _mix_stderr() else None
-    if res is None:
-        res = CliRunner().invoke(main, [*args, "--json"])
+    res = CliRunner().invoke(main, [*args, "--json"])  # result.stdout holds standard output alone
     assert res.exit_code == code
     obj = json.loads(res.stdout)
     assert obj["error"]["kind"] == kind and obj["error"]["exit_code"] == code and obj["error"]["message"]
-
-
-def _mix_stderr() -> bool:
-    import inspect
-
-    return "mix_stderr" in inspect.signature(CliRunner.__init__).parameters
 
 
 def test_run_on_a_theory_says_to_run_a_program() -> None:

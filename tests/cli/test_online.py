@@ -7,6 +7,7 @@ import json
 import sys
 from fractions import Fraction
 from pathlib import Path
+from typing import Any
 
 import pytest
 from click.testing import CliRunner
@@ -66,7 +67,7 @@ def test_the_belief_is_progressed_exactly_by_the_answers(tmp_path: Path) -> None
     expl = api.explain(", ".join(str(a) for a in r.trace), prog, exact=True)
     assert expl.status == "complete"
 
-    def rows(steps: list) -> list[dict[str, object]]:  # type: ignore[type-arg]
+    def rows(steps: list[Any]) -> list[dict[str, object]]:
         return [{str(w): p for w, p in s.belief.rows()} for s in steps]
 
     assert rows(expl.steps) == rows(r.steps)
