@@ -1,7 +1,14 @@
 """The command line: load files, run the stages, render, and turn outcomes into exit codes.
 
-Exit status: 0 success, 1 when the input has errors (or a mapping is not an abstraction), 2 for
-usage errors and unreadable files. ``--debug`` shows Python tracebacks; otherwise there are none.
+Exit status, one for each class of outcome (docs/cli.md):
+  0  success: the answer is yes (checked without errors, a mapping that is an abstraction, a trace
+     that is a run or the beginning of one, a run that terminated)
+  1  the answer is no, or the input is wrong (errors in a file or a trace, an impossible trace, a
+     mapping that is not an abstraction, an --online run that got stuck or whose executor failed)
+  2  usage: the command line is wrong (options, a file that does not exist or cannot be read)
+  70 an internal error: a bug in dsctl
+With --json every error is a JSON object on standard output. ``--debug`` shows Python tracebacks;
+otherwise there are none.
 """
 
 from __future__ import annotations
@@ -38,10 +45,33 @@ class State:
         return make_console(self.color, self.width, stderr=True)
 
 
+EXIT_OK, EXIT_NO, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 70
+
+
+def _wants_json() -> bool:
+    ctx = click.get_current_context(silent=True)
+    return bool(ctx is not None and ctx.params.get("as_json"))
+
+
+def json_error(exit_code: int, message: str, diagnostics: list[Any] | None = None) -> str:
+    """An error as the JSON object --json prints on standard output."""
+    from .output import jsonout
+
+    kind = {EXIT_NO: "input", EXIT_USAGE: "usage", EXIT_INTERNAL: "internal"}.get(exit_code, "error")
+    obj = {
+        "schema": jsonout.SCHEMA_VERSION,
+        "error": {"kind": kind, "exit_code": exit_code, "message": message, "diagnostics": diagnostics or []},
+    }
+    return jsonout.dumps(obj)
+
+
 def _fail(state: State, exc: DsctlError) -> NoReturn:
     from .output import render
 
-    render.diagnostics(state.err(), exc.diagnostics, state.sources)
+    if _wants_json():
+        click.echo(json_error(exc.exit_code, str(exc), [d.to_json() for d in exc.diagnostics]))
+    else:
+        render.diagnostics(state.err(), exc.diagnostics, state.sources)
     raise SystemExit(exc.exit_code)
 
 
@@ -77,11 +107,14 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
         except Exception as exc:  # a bug in dsctl: say so plainly, without a traceback
             if state.debug:
                 raise
+            if _wants_json():
+                click.echo(json_error(EXIT_INTERNAL, f"internal error: {type(exc).__name__}: {exc}"))
+                raise SystemExit(EXIT_INTERNAL) from None
             state.err().print(f"dsctl: internal error: {type(exc).__name__}: {exc}", markup=False)
             state.err().print(
                 "This is a bug in dsctl. Run the command again with --debug for the traceback.", markup=False
             )
-            raise SystemExit(70) from None
+            raise SystemExit(EXIT_INTERNAL) from None
         finally:
             sys.setrecursionlimit(old_limit)
 
@@ -90,7 +123,28 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
-@click.group(context_settings=CONTEXT)
+class _Group(click.Group):
+    """With --json anywhere on the command line, usage errors too are a JSON object on stdout."""
+
+    def main(self, args: Any = None, prog_name: str | None = None, complete_var: str | None = None,
+             standalone_mode: bool = True, **extra: Any) -> Any:  # fmt: skip
+        argv = list(sys.argv[1:] if args is None else args)
+        if "--json" not in argv:
+            return super().main(argv, prog_name, complete_var, standalone_mode, **extra)
+        try:
+            return super().main(argv, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.exceptions.Exit as exc:
+            sys.exit(exc.exit_code)
+        except click.ClickException as exc:
+            click.echo(json_error(EXIT_USAGE, exc.format_message()))
+            sys.exit(EXIT_USAGE)
+        except click.exceptions.Abort:
+            from .start import interrupted
+
+            interrupted()
+
+
+@click.group(cls=_Group, context_settings=CONTEXT)
 @click.version_option(__version__, "-V", "--version", prog_name="dsctl")
 @click.option("--debug", is_flag=True, help="Show Python tracebacks for errors.")
 @click.option("--color/--no-color", default=None, help="Force or suppress colour (default: colour on terminals).")
@@ -158,7 +212,7 @@ def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -
             line += ": ok"
         out.print(line, style="bold red" if any(d.is_error for d in diags) else "bold")
     if any(d.is_error for d in diags):
-        raise SystemExit(1)
+        raise SystemExit(EXIT_NO)
 
 
 # ---------------------------------------------------------------- show
@@ -180,7 +234,7 @@ def show(state: State, file: Path) -> None:
     res = parse_file(file, sources=state.sources)
     if res.tree is None:
         render.diagnostics(state.err(), res.diagnostics, state.sources)
-        raise SystemExit(1)
+        raise SystemExit(EXIT_NO)
     from .diagnostics import printable
 
     click.echo(printable(format_file(res.tree), lines=True), nl=False)
@@ -276,6 +330,45 @@ def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
 @click.option("--top", type=click.IntRange(0), default=5, show_default=True, help="How many traces to list.")
 @click.option("--no-refine", is_flag=True, help="Run a high-level program on its own theory, without its mapping.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write a self-contained HTML report (timeline and beliefs; with --enumerate the length "
+    "distribution and the most likely traces).",
+)
+@click.option(
+    "--csv",
+    "csv_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write the belief of every world at every step of the run as CSV.",
+)
+@click.option("--online", is_flag=True, help="Run against a robot or simulator: --executor performs each action.")
+@click.option(
+    "--executor",
+    default=None,
+    metavar="CMD",
+    help="With --online: the command that performs the actions (JSON lines on its standard input and "
+    "output; see docs/cli.md), e.g. 'python -m dsctl.sim domains/robot/robot.bat'.",
+)
+@click.option(
+    "--timeout",
+    type=click.FloatRange(0, min_open=True),
+    default=30.0,
+    show_default=True,
+    help="With --online: seconds to wait for each answer of the executor.",
+)
+@click.option(
+    "--trace-out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="With --online: write the trace (as far as it got) to FILE, for 'dsctl explain trace'.",
+)
 @click.pass_obj
 @guarded
 def run(
@@ -298,6 +391,12 @@ def run(
     top: int,
     no_refine: bool,
     as_json: bool,
+    html_out: Path | None,
+    csv_out: Path | None,
+    online: bool,
+    executor: str | None,
+    timeout: float,
+    trace_out: Path | None,
 ) -> None:
     """Run PROGRAM: one sampled run by default, many with --samples, or all of them exactly with
     --enumerate.
@@ -310,6 +409,11 @@ def run(
     or --cluster, each run draws from its own generator (seeded from --seed and the run's number), so
     the runs can be spread over processes or machines with the same result, and the summary adds 95%
     confidence intervals (Wilson's for probabilities, Student's t for the mean run length).
+
+    With --online --executor CMD the program runs against a robot or simulator: each action goes to
+    CMD as a JSON line, CMD answers nature's choice (the reading, the real move), and the belief is
+    progressed by it. Exit status 0 when the run terminates, 1 when it gets stuck or the executor
+    fails (the error names the step; --trace-out keeps the trace so far).
     """
     import random
 
@@ -319,6 +423,28 @@ def run(
 
     if enum and (samples is not None or world is not None or seed is not None):
         raise InputError(error("E010", "--enumerate analyses every run: it takes no --samples, --world or --seed"))
+    if online or executor is not None:
+        if not online or executor is None:
+            raise InputError(error("E010", "--online and --executor go together: --online --executor CMD"))
+        if (
+            enum
+            or samples is not None
+            or world is not None
+            or jobs is not None
+            or precision is not None
+            or cluster is not None
+        ):
+            raise InputError(
+                error(
+                    "E010",
+                    "--online runs against the executor: it takes no --enumerate, --samples, --world, --jobs, --precision or --cluster",
+                )
+            )
+        return _run_online(
+            state, program, mapping, executor, timeout, trace_out, choice, seed, max_actions, as_json, no_refine, exact
+        )
+    if trace_out is not None:
+        raise InputError(error("E010", "--trace-out writes the trace of an --online run"))
     sharded = jobs is not None or precision is not None or cluster is not None
     if sharded and enum:
         raise InputError(error("E010", "--jobs, --precision and --cluster are for sampling, not for --enumerate"))
@@ -328,6 +454,8 @@ def run(
         raise InputError(error("E010", "--jobs and --cluster exclude each other: the cluster has its own workers"))
     if solver != "dsctl" and not enum:
         raise InputError(error("E010", "--solver storm solves the chain of --enumerate"))
+    if csv_out is not None and (enum or samples is not None or sharded):
+        raise InputError(error("E010", "--csv writes the beliefs of one run: it takes no --enumerate or --samples"))
     prog, _ = _load_program(state, program, mapping)
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
     out = state.out()
@@ -347,6 +475,10 @@ def run(
             from .analysis.storm import solve_with_storm
 
             an = solve_with_storm(chain, an)
+        if html_out is not None:
+            from .output.html import analysis_report
+
+            _write(state, html_out, analysis_report(an, str(program)), "HTML report")
         if as_json:
             click.echo(jsonout.dumps(jsonout.analysis_json(an)))
         else:
@@ -359,6 +491,18 @@ def run(
 
         rng = random.Random(seed)
         r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit)
+        if html_out is not None or csv_out is not None:
+            from .output import timeline
+
+            tl = timeline.from_run(r, noise=_run_noise(engine, r))
+            if html_out is not None:
+                from .output.html import run_report
+
+                _write(state, html_out, run_report(r, tl, str(program), seed), "HTML report")
+            if csv_out is not None:
+                from .output.csvout import beliefs_csv
+
+                _write(state, csv_out, beliefs_csv(tl), "beliefs")
         if as_json:
             click.echo(jsonout.dumps(jsonout.single_run_json(r, seed)))
         else:
@@ -391,6 +535,10 @@ def run(
                 world=w,
                 progress=(lambda i, t: bar.update(task, completed=i)) if bar is not None else None,
             )
+        if html_out is not None:
+            from .output.html import samples_report
+
+            _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
         if as_json:
             click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
         else:
@@ -411,10 +559,112 @@ def run(
             max_actions=limit,
             progress=(lambda i: bar.update(task, completed=i)) if bar is not None else None,
         )
+    if html_out is not None:
+        from .output.html import samples_report
+
+        _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
     if as_json:
         click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
     else:
         render.samples(out, summary, top)
+
+
+def _run_online(
+    state: State,
+    program: Path,
+    mapping: Path | None,
+    executor: str,
+    timeout: float,
+    trace_out: Path | None,
+    choice: str,
+    seed: int | None,
+    max_actions: int | None,
+    as_json: bool,
+    no_refine: bool,
+    exact: bool,
+) -> None:
+    from .online import Executor, OnlineStep, printable, run_online, trace_text
+    from .output import jsonout, render
+    from .semantics.engine import Engine
+
+    prog, _ = _load_program(state, program, mapping)
+    engine = Engine(prog, refine=not no_refine, exact=exact, representation="beliefs")
+    out = state.out()
+    if not as_json:
+        out.print(f"online run of {program}, actions performed by: {printable(executor)}", markup=False)
+
+    def step(st: OnlineStep) -> None:
+        if as_json:
+            click.echo(
+                jsonout.line(
+                    {
+                        "step": st.index,
+                        "action": jsonout.ground(st.action),
+                        "hl_action": st.tag.pretty() if st.tag is not None else None,
+                        "events": list(st.events),
+                        "belief": jsonout.belief_json(st.belief),
+                    }
+                )
+            )
+            return
+        for ev in st.events:
+            out.print(f"   z_h: {ev}", markup=False, style="bold")
+        out.print(f"{st.index:4}  {st.action.pretty():16}  {render.belief_inline(st.belief, 4)}", markup=False)
+
+    ex = Executor(executor, timeout)
+    end: dict[str, object] | None = None
+    try:
+        r = run_online(engine, ex, strategy=choice,
+                       max_actions=max_actions if max_actions is not None else 1000, seed=seed, on_step=step)  # fmt: skip
+        end = {"end": r.status, "steps": len(r.steps)}
+    finally:
+        ex.close(end)
+    if trace_out is not None:
+        _write(state, trace_out, trace_text(r, str(program)), "the trace")
+    if as_json:
+        click.echo(
+            jsonout.line(
+                {
+                    "status": r.status,
+                    "reason": r.reason,
+                    "steps": len(r.steps),
+                    "trace": [jsonout.ground(a) for a in r.trace],
+                    "hl_trace": [a.pretty() for a in r.hl_trace],
+                }
+            )
+        )
+    else:
+        n = len(r.steps)
+        style = "bold green" if r.status == "terminated" else "bold red"
+        out.print(f"{r.status} after {n} action{'s' if n != 1 else ''}", style=style, markup=False)
+        if r.reason:
+            out.print(f"  {printable(r.reason)}", markup=False)
+        if engine.mapping is not None:
+            out.print("z_h = ⟨" + ", ".join(a.pretty() for a in r.hl_trace) + "⟩", markup=False)
+    if r.status != "terminated":
+        raise SystemExit(EXIT_NO)
+
+
+def _write(state: State, path: Path, text: str, what: str) -> None:
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise InputError(error("E003", f"cannot write {path}: {exc.strerror or exc}")) from None
+    state.err().print(f"wrote {what} to {path}", markup=False, highlight=False)
+
+
+def _run_noise(engine: Any, r: Any) -> dict[int, str]:
+    """The noisy steps of a sampled run, judged as explain judges them."""
+    from .analysis.explain import noise_of
+
+    out: dict[int, str] = {}
+    before = r.initial_belief
+    for st in r.steps:
+        text = noise_of(engine.model, st.action, before)
+        if text:
+            out[st.index] = text
+        before = st.belief
+    return out
 
 
 def _intents(engine: Any) -> dict[str, list[str]]:
@@ -423,7 +673,65 @@ def _intents(engine: Any) -> dict[str, list[str]]:
     return refinement_intents(engine)
 
 
+@main.command(context_settings={**CONTEXT, "ignore_unknown_options": True})
+@click.argument("args", nargs=-1, type=click.UNPROCESSED)
+def simulate(args: tuple[str, ...]) -> None:
+    """A simulator executor for --online: THEORY [--world ATOMS] [--seed N] [--log].
+
+    Keeps a true world (drawn from the initial belief unless given), answers each action it reads
+    with nature's choice sampled from the theory in that world, and moves the world on:
+    dsctl run domains/robot/goto.golog --online --executor 'dsctl simulate domains/robot/robot.bat'
+    """
+    from .sim import main as sim_main
+
+    raise SystemExit(sim_main(list(args)))
+
+
 # ---------------------------------------------------------------- explain
+
+
+def _explain_engines(
+    state: State, program: Path | None, mapping: Path | None, exact: bool, free_vars: str
+) -> tuple[Any, Any, Any, Any]:
+    """For explain and monitor: the engine of the program the verdict is about, the segmenter (any
+    sequence of refinements) that reads a low-level trace as high-level actions, the low-level
+    model, and the low-level theory."""
+    from .analysis.explain import any_refinement
+    from .lang.loader import Loader
+    from .semantics.engine import Engine
+    from .semantics.model import Model
+
+    loader = Loader(free_vars=free_vars, sources=state.sources)
+    prog = loader.program(program) if program is not None else None
+    m = loader.mapping(mapping) if mapping is not None else (prog.mapping if prog is not None else None)
+    engine = segmenter = None
+    if prog is not None:
+        if m is not None and prog.mapping is None and m.high is prog.theory:
+            from dataclasses import replace
+
+            prog = replace(prog, mapping=m)
+        elif m is not None and prog.mapping is not None and prog.mapping is not m:
+            raise InputError(error("E311", f"{program} already names the mapping {prog.mapping.path}"))
+        elif m is not None and m.low is not prog.theory and m.high is not prog.theory:
+            raise InputError(
+                error(
+                    "E312",
+                    f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
+                    f"the program runs on {prog.theory.path}",
+                )
+            )
+        low = prog.mapping.low if prog.mapping is not None else prog.theory
+    else:
+        assert m is not None
+        low = m.low
+    model = Model(low)
+    if prog is not None:
+        engine = Engine(prog, exact=exact, representation="beliefs", model=model)
+        if m is not None and engine.mapping is None:
+            segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)
+    else:
+        segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)  # type: ignore[arg-type]
+    return engine, segmenter, model, low
 
 
 @main.group(context_settings=CONTEXT)
@@ -456,10 +764,35 @@ def explain() -> None:
     "as usually meant (exists, on the right).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the explanation as JSON.")
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write a self-contained HTML report: z_h over z_l, the belief per world per step, "
+    "where the robot actually was, noise and misreads.",
+)
+@click.option(
+    "--csv",
+    "csv_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write the belief of every world at every step as CSV.",
+)
 @click.pass_obj
 @guarded
 def explain_trace_cmd(
-    state: State, trace: str, program: Path | None, mapping: Path | None, exact: bool, free_vars: str, as_json: bool
+    state: State,
+    trace: str,
+    program: Path | None,
+    mapping: Path | None,
+    exact: bool,
+    free_vars: str,
+    as_json: bool,
+    html_out: Path | None,
+    csv_out: Path | None,
 ) -> None:
     """Explain TRACE (a .trace file, or the actions inline: 'sonar(3), move(-1,0), ...').
 
@@ -469,45 +802,16 @@ def explain_trace_cmd(
     the true world is; noisy steps are marked. With a mapping, the trace is cut into the
     high-level actions it refines (against the refined program when PROGRAM is high-level, against
     any sequence of refinements otherwise), and ambiguity or the first unexplained step is reported.
+    Exit status 0 for complete and incomplete, 1 for impossible (or errors in the trace), 2 for
+    usage errors.
     """
-    from .analysis.explain import any_refinement, explain_trace
-    from .lang.loader import Loader, load_trace
+    from .analysis.explain import explain_trace
+    from .lang.loader import load_trace
     from .output import jsonout, render
-    from .semantics.engine import Engine
-    from .semantics.model import Model
 
     if program is None and mapping is None:
         raise InputError(error("E011", "explain trace needs --program, --map, or both"))
-    loader = Loader(free_vars=free_vars, sources=state.sources)
-    prog = loader.program(program) if program is not None else None
-    m = loader.mapping(mapping) if mapping is not None else (prog.mapping if prog is not None else None)
-    engine = segmenter = None
-    if prog is not None:
-        if m is not None and prog.mapping is None and m.high is prog.theory:
-            from dataclasses import replace
-
-            prog = replace(prog, mapping=m)
-        elif m is not None and prog.mapping is not None and prog.mapping is not m:
-            raise InputError(error("E311", f"{program} already names the mapping {prog.mapping.path}"))
-        elif m is not None and m.low is not prog.theory and m.high is not prog.theory:
-            raise InputError(
-                error(
-                    "E312",
-                    f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
-                    f"the program runs on {prog.theory.path}",
-                )
-            )
-        low = prog.mapping.low if prog.mapping is not None else prog.theory
-    else:
-        assert m is not None
-        low = m.low
-    model = Model(low)
-    if prog is not None:
-        engine = Engine(prog, exact=exact, representation="beliefs", model=model)
-        if m is not None and engine.mapping is None:
-            segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)
-    else:
-        segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)  # type: ignore[arg-type]
+    engine, segmenter, model, low = _explain_engines(state, program, mapping, exact, free_vars)
     steps = load_trace(trace, low, state.sources)
     ground = [model.ground(act, args) for act, args in steps]
     ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model)
@@ -515,10 +819,193 @@ def explain_trace_cmd(
         name = trace if Path(trace).is_file() else "the trace"
     except OSError:
         name = "the trace"
+    if html_out is not None or csv_out is not None:
+        from .output import timeline
+
+        tl = timeline.from_explanation(ex, misreads=timeline.misreads(ex, model))
+        if html_out is not None:
+            from .output.html import explanation_report
+
+            _write(state, html_out, explanation_report(ex, tl, name), "HTML report")
+        if csv_out is not None:
+            from .output.csvout import beliefs_csv
+
+            _write(state, csv_out, beliefs_csv(tl), "beliefs")
     if as_json:
         click.echo(jsonout.dumps(jsonout.explanation_json(ex)))
     else:
         render.explanation(state.out(), ex, name)
+    if ex.status == "impossible":
+        raise SystemExit(EXIT_NO)
+
+
+# ---------------------------------------------------------------- monitor
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("program", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("actions", default="-", metavar="[FILE]")
+@click.option(
+    "--map",
+    "mapping",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Read the actions as high-level actions through this mapping (if the program does not name one).",
+)
+@click.option("--follow", "-f", is_flag=True, help="Keep reading FILE as it grows, like tail -f (until Ctrl-C).")
+@click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
+@click.option(
+    "--free-vars",
+    type=click.Choice(["forall", "exists"]),
+    default="forall",
+    show_default=True,
+    help="How axioms read variables free on the right only (see explain trace --help).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object per line: each step, then the verdict.")
+@click.pass_obj
+@guarded
+def monitor(
+    state: State,
+    program: Path,
+    actions: str,
+    mapping: Path | None,
+    follow: bool,
+    exact: bool,
+    free_vars: str,
+    as_json: bool,
+) -> None:
+    """Follow a robot's run as it happens: read its actions with their outcomes (nature's choices:
+    'sonar(3)', 'move(-1, 0)'), one per line, from FILE or standard input as they arrive.
+
+    After each action: the belief, what the program would do next and why, and the high-level
+    actions z_h begun and ended beside z_l. The first action that no run of the program allows is
+    flagged with the reason, and monitoring stops there. Blank lines and // comments are skipped.
+    Exit status 0 when the actions are a run of the program or the beginning of one, 1 when one is
+    impossible (or a line is not an action of the theory), 2 for usage errors.
+    """
+    from .analysis.monitor import Monitor
+    from .output import jsonout, render
+
+    engine, segmenter, model, low = _explain_engines(state, program, mapping, exact, free_vars)
+    mon = Monitor(engine, model, segmenter)
+    out = state.out()
+    stream = _open_actions(actions)
+    end = None
+    try:
+        for lineno, line in _lines(stream, follow and actions != "-"):
+            act = _action_of(line, lineno, low, model, state.sources)
+            if act is None:
+                continue
+            st = mon.step(act)
+            if as_json:
+                click.echo(jsonout.line(_monitor_json(st)))
+            else:
+                _monitor_print(out, st, render)
+            if st.failure is not None:
+                break
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if stream is not sys.stdin:
+            stream.close()
+    end = mon.end()
+    if as_json:
+        click.echo(
+            jsonout.line({"status": end.status, "steps": end.steps, "hl_events": end.hl_events, "next": end.next_steps})
+        )
+    else:
+        for ev in end.hl_events:
+            out.print(f"      z_h: {ev}", markup=False)
+        style = {"complete": "bold green", "incomplete": "bold yellow", "impossible": "bold red"}[end.status]
+        out.print(f"{end.status} after {end.steps} action{'s' if end.steps != 1 else ''}", style=style, markup=False)
+        if end.next_steps:
+            out.print(f"  next it would: {', '.join(end.next_steps)}", markup=False)
+    if end.status == "impossible":
+        raise SystemExit(EXIT_NO)
+
+
+def _open_actions(path: str) -> Any:
+    if path == "-":
+        return sys.stdin
+    try:
+        return open(path, encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise InputError(error("E002", f"cannot read {path}: {exc.strerror or exc}")) from None
+
+
+def _lines(stream: Any, follow: bool) -> Any:
+    """The lines of ``stream`` as they arrive; with ``follow``, wait for more at the end (tail -f)."""
+    import time
+
+    n = 0
+    while True:
+        line = stream.readline()
+        if not line:
+            if not follow:
+                return
+            time.sleep(0.2)
+            continue
+        n += 1
+        yield n, line
+
+
+def _action_of(line: str, lineno: int, low: Any, model: Any, sources: Any) -> Any:
+    from .lang.loader import load_trace
+
+    text = line.split("//", 1)[0].strip().rstrip(",")
+    if not text:
+        return None
+    try:
+        steps = load_trace(text, low, sources)
+    except DsctlError as exc:
+        raise DsctlError([d for d in exc.diagnostics] or [error("E600", f"line {lineno}: not an action")]) from None
+    if len(steps) != 1:
+        raise DsctlError(error("E603", f"line {lineno}: one action per line, got {len(steps)}: {text[:60]}"))
+    act, args = steps[0]
+    return model.ground(act, args)
+
+
+def _monitor_json(st: Any) -> dict[str, object]:
+    from .output import jsonout
+
+    obj: dict[str, object] = {"step": st.index, "action": jsonout.ground(st.action)}
+    if st.failure is not None:
+        f = st.failure
+        obj["failure"] = {"index": f.index, "kind": f.kind, "reason": f.reason, "details": f.details}
+        return obj
+    obj.update(
+        {
+            "belief": jsonout.belief_json(st.belief),
+            "hl_events": st.hl_events,
+            "hl_action": st.hl_action,
+            "next": st.next_steps,
+            "because": st.why,
+        }
+    )
+    if st.unexplained is not None:
+        obj["unexplained"] = st.unexplained.reason
+    return obj
+
+
+def _monitor_print(out: Any, st: Any, render: Any) -> None:
+    from rich.text import Text
+
+    for ev in st.hl_events:
+        out.print(f"      z_h: {ev}", markup=False, style="bold")
+    if st.failure is not None:
+        f = st.failure
+        out.print(Text.assemble((f"{st.index:4}  {st.action.pretty()}  impossible: ", "bold red"), f.reason))
+        for d in f.details:
+            out.print(f"        because {d}" if f.kind == "program" else f"        {d}", markup=False)
+        return
+    hl = f"[{st.hl_action}]" if st.hl_action else ""
+    out.print(
+        f"{st.index:4}  {st.action.pretty():14} {hl:14} {render.belief_inline(st.belief, 4)}"
+        f"   next: {', '.join(st.next_steps) or 'nothing'}",
+        markup=False,
+    )
+    if st.unexplained is not None:
+        out.print(f"        unexplained: {st.unexplained.reason}", markup=False, style="yellow")
 
 
 # ---------------------------------------------------------------- verify-mapping
@@ -586,6 +1073,14 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     help="List every violation found (by default one per kind and high-level action, with a count).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the verdict and violations as JSON.")
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write a self-contained HTML report with each violation's witness as a timeline.",
+)
 @click.pass_obj
 @guarded
 def verify_mapping_cmd(
@@ -599,6 +1094,7 @@ def verify_mapping_cmd(
     free_vars: str,
     list_all: bool,
     as_json: bool,
+    html_out: Path | None,
 ) -> None:
     """Prove or refute that MAPPING is a sound and complete abstraction of its low-level theory.
 
@@ -650,6 +1146,16 @@ def verify_mapping_cmd(
             click.echo(jsonout.dumps(jsonout.verification_input_error_json(str(mapping), exc.diagnostics)))
             raise SystemExit(2) from None
         raise InputError(exc.diagnostics) from None
+    if html_out is not None:
+        from .output.html import verification_report
+        from .output.timeline import witness_timeline
+
+        _write(
+            state,
+            html_out,
+            verification_report(v, [witness_timeline(m, x.ll_trace) for x in v.violations]),
+            "HTML report",
+        )
     if as_json:
         click.echo(jsonout.dumps(jsonout.verification_json(v)))
     else:
@@ -659,7 +1165,7 @@ def verify_mapping_cmd(
     if v.errors:
         raise SystemExit(2)
     if not v.ok:
-        raise SystemExit(3)
+        raise SystemExit(3)  # verify-mapping's own code: no violation within a bound (not proved)
 
 
 # ---------------------------------------------------------------- export
