@@ -89,22 +89,10 @@ class Belief:
 
     def progress(self, model: Model, a: C.GroundAction) -> Belief:
         """The belief after the agent did ``a`` and observed its oi class (DESIGN.md 1.2)."""
-        act = model.theory.actions[a.name]
-        agent_args = model.agent_args(a)
-        cls = model.oi_class(a)
         new_support: set[World] = set()
         acc: dict[World, Number] = {}
         for s in self.ordered():
-            # the agent does the action in every world it considers possible: its instances' likelihoods
-            # must sum to 1 there too (model.nature checks that)
-            if act.nature_params:
-                model.nature(act, agent_args, s)
-            for b in cls:
-                if not model.poss(b, s):
-                    continue
-                p = model.likelihood(b, s)
-                if p == 0:
-                    continue
+            for b, p in model.observed(a, s):
                 s2 = model.do(b, s)
                 new_support.add(s2)
                 if self.weights is not None:

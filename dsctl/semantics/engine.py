@@ -15,6 +15,8 @@ from .. import core as C
 from ..diagnostics import ModelError, error
 from ..sources import SourceMap
 from .belief import Belief, View
+from .compile import CompiledView, Tables
+from .ground import GroundModel
 from .machine import Blocked, Config, Event, Machine, Option
 from .model import Model, model_error_with
 from .world import World
@@ -44,15 +46,21 @@ class Engine:
         representation: str = "auto",
         max_depth: int = 64,
         model: Model | None = None,
+        reference: bool = False,
     ):
         self.program = program
         self.sources = program.sources  # the texts the program was read from, for quoting its conditions
         self.machine = Machine(program, refine=refine, max_depth=max_depth)
         if model is not None and model.theory is not self.machine.theory:
             raise ValueError("the model is of another theory")
-        self.model = model or Model(self.machine.theory)
+        # the grounded model and compiled conditions, or (``reference``) the general evaluator they
+        # are tested against
+        self.reference = reference
+        make = Model if reference else GroundModel
+        self.model = model or make(self.machine.theory)
         self.mapping = self.machine.mapping
-        self.hl_model = Model(self.mapping.high) if self.mapping is not None else None
+        self.hl_model = make(self.mapping.high) if self.mapping is not None else None
+        self.tables = None if reference else Tables(self.model)
         self.exact = exact
         if representation == "auto":
             # the support abstraction is exact for a program without choices whose conditions are
@@ -117,7 +125,9 @@ class Engine:
         return got
 
     def view(self, b: Belief) -> View:
-        return View(self.model, b)
+        if self.tables is None:
+            return View(self.model, b)
+        return CompiledView(self.model, b, self.tables)
 
     # ------------------------------------------------------------ steps
 

@@ -29,6 +29,7 @@ class Model:
         self._inst: dict[tuple[str, tuple[C.Value, ...]], tuple[C.GroundAction, ...]] = {}
         self._nature: dict[tuple[str, tuple[C.Value, ...], World], tuple[tuple[C.GroundAction, Fraction], ...]] = {}
         self._all: list[C.GroundAction] | None = None
+        self._observed: dict[tuple[C.GroundAction, World], tuple[tuple[C.GroundAction, Fraction], ...]] = {}
         self._fluent_order = sorted(theory.fluents)
         self._functional = frozenset(f.name for f in theory.fluents.values() if f.functional)
         self.empty_world = self.world(frozenset())
@@ -353,6 +354,27 @@ class Model:
                 )
             got = tuple((g, p) for g, p in weighted if p > 0)
             self._nature[key] = got
+        return got
+
+    def observed(self, a: C.GroundAction, s: World) -> tuple[tuple[C.GroundAction, Fraction], ...]:
+        """What the agent may have done in world ``s`` when it did ``a`` and observed its oi class:
+        the possible actions of the class with positive likelihood there, and their likelihoods.
+        The agent does the action in every world it considers possible, so its instances'
+        likelihoods must sum to 1 there too (``nature`` checks that)."""
+        key = (a, s)
+        got = self._observed.get(key)
+        if got is None:
+            act = self.theory.actions[a.name]
+            if act.nature_params:
+                self.nature(act, self.agent_args(a), s)
+            out = []
+            for b in self.oi_class(a):
+                if self.poss(b, s):
+                    p = self.likelihood(b, s)
+                    if p != 0:
+                        out.append((b, p))
+            got = tuple(out)
+            self._observed[key] = got
         return got
 
     # ------------------------------------------------------------ the initial belief
