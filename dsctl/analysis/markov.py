@@ -4,6 +4,7 @@ algebra and value iteration), with the graph precomputations that make both well
 
 from __future__ import annotations
 
+import heapq
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -127,50 +128,73 @@ def almost_surely(mdp: MDP, targets: set[int], mode: str) -> set[int]:
 def _solve_exact(rows: dict[int, dict[int, Fraction]], rhs: dict[int, Fraction]) -> dict[int, Fraction]:
     """Solve  x_i = sum_j rows[i][j] x_j + rhs[i]  over the states in ``rows`` (a contraction), by
     sparse Gaussian elimination in rationals."""
-    # (I - A) x = b
-    eq: dict[int, dict[int, Fraction]] = {}
-    b: dict[int, Fraction] = {}
+    return _eliminate(rows, rhs, Fraction(0))  # type: ignore[arg-type, return-value]
+
+
+def _eliminate(rows: dict[int, dict[int, Number]], rhs: dict[int, Number], zero: Number) -> dict[int, Number]:
+    """Sparse Gaussian elimination of  (I - A) x = b,  fewest occurrences first (small fill-in), in
+    the arithmetic of ``zero``: rationals, or floats for small systems (I - A of a substochastic A
+    needs no pivoting)."""
+    eq: dict[int, dict[int, Number]] = {}
+    b: dict[int, Number] = {}
     for i, row in rows.items():
         r = {j: -p for j, p in row.items() if p}
-        r[i] = r.get(i, Fraction(0)) + 1
+        r[i] = r.get(i, zero) + 1
         eq[i] = r
-        b[i] = rhs.get(i, Fraction(0))
+        b[i] = rhs.get(i, zero)
     cols: dict[int, set[int]] = {}
     for i, r in eq.items():
         for j in r:
             cols.setdefault(j, set()).add(i)
     order: list[int] = []
     remaining = set(eq)
+    # the variable with the fewest occurrences first, from a heap of (occurrences, variable) whose
+    # stale entries are skipped
+    heap = [(len(cols.get(k, ())), k) for k in remaining]
+    heapq.heapify(heap)
     while remaining:
-        # eliminate the variable with the fewest occurrences first (keeps fill-in small)
-        i = min(remaining, key=lambda k: (len(cols.get(k, ())), k))
+        c, i = heapq.heappop(heap)
+        if i not in remaining:
+            continue
+        now = len(cols.get(i, ()))
+        if now != c:
+            heapq.heappush(heap, (now, i))
+            continue
         remaining.discard(i)
         order.append(i)
         piv_row = eq[i]
-        piv = piv_row.get(i, Fraction(0))
+        piv = piv_row.get(i, zero)
         if piv == 0:
             raise ArithmeticError("singular system")
         inv = 1 / piv
         piv_row = {j: v * inv for j, v in piv_row.items()}
+        piv_row[i] = zero + 1  # exactly (in floats v * (1 / v) need not be 1)
         eq[i] = piv_row
         b[i] *= inv
         for k in list(cols.get(i, ())):
             if k == i or k not in remaining:
                 continue
             rk = eq[k]
-            f = rk.get(i)
+            f = rk.pop(i, None)
             if not f:
                 continue
+            cols[i].discard(k)
             for j, v in piv_row.items():
-                nv = rk.get(j, Fraction(0)) - f * v
+                if j == i:
+                    continue
+                nv = rk.get(j, zero) - f * v
                 if nv:
                     rk[j] = nv
-                    cols.setdefault(j, set()).add(k)
+                    col = cols.setdefault(j, set())
+                    if k not in col:
+                        col.add(k)
+                        if j in remaining:
+                            heapq.heappush(heap, (len(col), j))
                 else:
                     rk.pop(j, None)
                     cols.get(j, set()).discard(k)
             b[k] -= f * b[i]
-    x: dict[int, Fraction] = {}
+    x: dict[int, Number] = {}
     for i in reversed(order):
         r = eq[i]
         val = b[i]
@@ -186,29 +210,29 @@ def _solve_float(rows: dict[int, dict[int, float]], rhs: dict[int, float]) -> di
     n = len(idx)
     if n == 0:
         return {}
+
+    if n <= SMALL:
+        # no numpy or BLAS for a small system: their import costs more than the solve
+        return {s: float(v) for s, v in _eliminate(rows, rhs, 0.0).items()}  # type: ignore[arg-type]
     import numpy as np
+    from scipy.sparse import csr_matrix, identity
+    from scipy.sparse.linalg import spsolve
 
-    if n <= 400:
-        a = np.eye(n)
-        for s, row in rows.items():
-            for t, p in row.items():
-                a[idx[s], idx[t]] -= p
-        bvec = np.array([rhs.get(s, 0.0) for s in rows])
-        sol = np.linalg.solve(a, bvec)
-    else:
-        from scipy.sparse import csr_matrix, identity
-        from scipy.sparse.linalg import spsolve
-
-        ri, ci, vals = [], [], []
-        for s, row in rows.items():
-            for t, p in row.items():
-                ri.append(idx[s])
-                ci.append(idx[t])
-                vals.append(p)
-        mat = identity(n, format="csr") - csr_matrix((vals, (ri, ci)), shape=(n, n))
-        bvec = np.array([rhs.get(s, 0.0) for s in rows])
-        sol = spsolve(mat.tocsc(), bvec)
+    ri, ci, vals = [], [], []
+    for s, row in rows.items():
+        for t, p in row.items():
+            ri.append(idx[s])
+            ci.append(idx[t])
+            vals.append(p)
+    mat = identity(n, format="csr") - csr_matrix((vals, (ri, ci)), shape=(n, n))
+    bvec = np.array([rhs.get(s, 0.0) for s in rows])
+    sol = spsolve(mat.tocsc(), bvec)
     return {s: float(sol[idx[s]]) for s in rows}
+
+
+SMALL = 2000
+"""Systems up to this many unknowns are solved in pure Python (sparse elimination), larger ones by
+scipy's sparse solver."""
 
 
 def _solve(rows: dict[int, dict[int, Number]], rhs: dict[int, Number], exact: bool) -> dict[int, Number]:
@@ -325,6 +349,108 @@ def _distances(mdp: MDP, targets: set[int]) -> dict[int, int]:
                 dist[s] = dist[t] + 1
                 q.append(s)
     return dist
+
+
+def max_reach_float(mdp: MDP, targets: set[int]) -> list[float]:
+    """The maximal probability of reaching ``targets``, in floats, in time linear in the process
+    where it is acyclic: strongly connected components are solved one by one, successors first
+    (Tarjan's order); a state outside every cycle is one maximum of sums, and only a component
+    with a cycle is solved as a small process of its own, its exits folded into a target and a sink
+    with the exits' values."""
+    mdp = absorb(mdp, targets)
+    n = mdp.n
+    h = [0.0] * n
+    for comp in _sccs(mdp):
+        if len(comp) == 1:
+            s = comp[0]
+            if s in targets:
+                h[s] = 1.0
+                continue
+            loops = any(t == s and p for succ, _ in mdp.choices[s] for t, p in succ)
+            if not loops:
+                best = 0.0
+                for succ, _ in mdp.choices[s]:
+                    v = 0.0
+                    for t, p in succ:
+                        v += float(p) * h[t]
+                    if v > best:
+                        best = v
+                h[s] = best
+                continue
+        local = {s: i for i, s in enumerate(comp)}
+        k = len(comp)
+        sub = MDP([[] for _ in range(k + 2)])
+        for s, i in local.items():
+            for succ, _ in mdp.choices[s]:
+                inside: list[tuple[int, Number]] = []
+                win = lose = 0.0
+                for t, p in succ:
+                    j = local.get(t)
+                    if j is not None:
+                        inside.append((j, float(p)))
+                    else:
+                        win += float(p) * h[t]
+                        lose += float(p) * (1.0 - h[t])
+                if win:
+                    inside.append((k, win))
+                if lose:
+                    inside.append((k + 1, lose))
+                sub.choices[i].append((inside, 0))
+        vals = reach(sub, {k}, "max", exact=False)
+        for s, i in local.items():
+            h[s] = float(vals[i])
+    return h
+
+
+def _sccs(mdp: MDP) -> list[list[int]]:
+    """The strongly connected components of the process's graph (edges of positive probability),
+    each after every component it can reach (Tarjan's algorithm, without recursion)."""
+    n = mdp.n
+    succs = [[t for succ, _ in chs for t, p in succ if p] for chs in mdp.choices]
+    index = [-1] * n
+    low = [0] * n
+    on = [False] * n
+    stack: list[int] = []
+    out: list[list[int]] = []
+    counter = 0
+    for root in range(n):
+        if index[root] >= 0:
+            continue
+        work = [(root, 0)]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on[root] = True
+        while work:
+            v, i = work[-1]
+            sv = succs[v]
+            if i < len(sv):
+                work[-1] = (v, i + 1)
+                w = sv[i]
+                if index[w] < 0:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on[w] = True
+                    work.append((w, 0))
+                elif on[w] and index[w] < low[v]:
+                    low[v] = index[w]
+                continue
+            work.pop()
+            if work:
+                u = work[-1][0]
+                if low[v] < low[u]:
+                    low[u] = low[v]
+            if low[v] == index[v]:
+                comp = []
+                while True:
+                    w = stack.pop()
+                    on[w] = False
+                    comp.append(w)
+                    if w == v:
+                        break
+                out.append(comp)
+    return out
 
 
 # ---------------------------------------------------------------- expected rewards

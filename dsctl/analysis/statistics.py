@@ -10,7 +10,7 @@ from typing import Union
 from .. import core as C
 from ..numbers import zero_of
 from .chain import Chain, quotient
-from .markov import INF, MDP, Number, expected_reward, reach
+from .markov import INF, MDP, SMALL, Number, expected_reward, reach
 from .traces import HLStat, TraceProb, hl_statistics, hl_trace_distribution, top_traces
 
 Num = Union[Fraction, float]
@@ -167,6 +167,8 @@ def length_distribution(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[i
 
 
 def _length_distribution_float(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[int, Num], Num]:
+    if len(chain.states) <= SMALL:
+        return _length_distribution_py(chain, rnd, max_length)
     import numpy as np
     from scipy.sparse import csr_matrix
 
@@ -203,3 +205,44 @@ def _length_distribution_float(chain: Chain, rnd: MDP, max_length: int) -> tuple
         if live < 1e-15 or (k >= max_length and live < 1e-12):
             break
     return dist, float(cur.sum())
+
+
+def _length_distribution_py(chain: Chain, rnd: MDP, max_length: int) -> tuple[dict[int, Num], Num]:
+    """The float length distribution of a small chain in pure Python (the same iteration as with
+    sparse matrices: no numpy to import for a chain of a few hundred states)."""
+    absorbing = {chain.term, chain.stuck}
+    frontier = chain.frontier
+    step: list[list[tuple[int, float]]] = []
+    end = [0.0] * len(chain.states)
+    for s in range(len(chain.states)):
+        out: list[tuple[int, float]] = []
+        if s in frontier:
+            out.append((s, 1.0))  # never resolved: stays in the tail
+        else:
+            for succ, _r in rnd.choices[s]:
+                for t, p in succ:
+                    if t in absorbing:
+                        end[s] += float(p)
+                    else:
+                        out.append((t, float(p)))
+        step.append(out)
+    cur: dict[int, float] = {}
+    for t, p, _ in chain.trans[0][0].outcomes:
+        cur[t] = cur.get(t, 0.0) + float(p)
+    dist: dict[int, Num] = {}
+    for k in range(100 * max_length + 1):
+        ended = 0.0
+        for s, m in cur.items():
+            if end[s]:
+                ended += end[s] * m
+        if ended:
+            dist[k] = ended
+        nxt: dict[int, float] = {}
+        for s, m in cur.items():
+            for t, p in step[s]:
+                nxt[t] = nxt.get(t, 0.0) + p * m
+        cur = {s: m for s, m in nxt.items() if m}
+        live = sum(cur.values()) - sum(m for s, m in cur.items() if s in frontier)
+        if live < 1e-15 or (k >= max_length and live < 1e-12):
+            break
+    return dist, sum(cur.values())

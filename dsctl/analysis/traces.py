@@ -15,7 +15,7 @@ from .. import core as C
 from ..numbers import zero_of
 from ..semantics.machine import Event
 from .chain import Chain, Transition
-from .markov import MDP, backward_closure, reach
+from .markov import MDP, backward_closure, max_reach_float
 
 Num = Union[Fraction, float]
 
@@ -67,8 +67,8 @@ def completion_bounds(chain: Chain) -> list[float]:
                 succ.append((sink, 1.0 - mass))
             m.choices[s].append((succ, 0))
     ends = {chain.term, chain.stuck} | set(chain.frontier)
-    h = reach(m, ends, "max", exact=False)
-    return [min(1.0, float(x)) for x in h[:n]]
+    h = max_reach_float(m, ends)
+    return [min(1.0, x) for x in h[:n]]
 
 
 def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[list[TraceProb], Num]:
@@ -87,14 +87,15 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
     def priority(dist: dict[int, Num]) -> float:
         return sum(float(m) * bound[s] for s, m in dist.items())
 
+    # Entries are ordered by their bound to 12 digits, then by their actions' names: equally likely
+    # prefixes are expanded in a fixed order, whatever the last bits of the bounds.
     counter = itertools.count()
-    heap: list[tuple[float, int, tuple[object, ...], dict[int, Num]]] = []
-    heapq.heappush(heap, (-priority(start), next(counter), (), start))
+    heap: list[tuple[float, tuple[str, ...], int, tuple[object, ...], dict[int, Num]]] = []
+    heapq.heappush(heap, (-round(priority(start), 12), (), next(counter), (), start))
     done: list[TraceProb] = []
-    total = zero
     expansions = 0
     while heap and len(done) < k and expansions < max_expansions:
-        _, _, prefix, dist = heapq.heappop(heap)
+        _, names, _, prefix, dist = heapq.heappop(heap)
         if not dist:
             continue
         expansions += 1
@@ -102,7 +103,6 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
             status = prefix[-1][0]
             p = sum(dist.values(), zero)
             done.append(TraceProb(list(prefix[:-1]), p, status))  # type: ignore[arg-type]
-            total += p
             continue
         ext: dict[object, dict[int, Num]] = {}
         for s, m in dist.items():
@@ -117,14 +117,17 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
                     d[t] = d.get(t, zero) + m * p * share
         for label, d in ext.items():
             if isinstance(label, tuple):  # finished: its bound is its probability
-                heapq.heappush(heap, (-float(sum(d.values(), zero)), next(counter), prefix + (label,), d))
+                pr = float(sum(d.values(), zero))
+                name = "~" + label[0]  # (after every action's name)
             else:
                 pr = priority(d)
-                if pr > 0:
-                    heapq.heappush(heap, (-pr, next(counter), prefix + (label,), d))
+                name = str(label)
+                if pr <= 0:
+                    continue
+            heapq.heappush(heap, (-round(pr, 12), names + (name,), next(counter), prefix + (label,), d))
     # equally likely traces in a fixed order (by their actions), whatever order the search met them in
     done.sort(key=lambda t: (-round(float(t.probability), 12), [str(a) for a in t.trace]))
-    return done, total
+    return done, sum((t.probability for t in done), zero)
 
 
 def _visits(
