@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import random
 import subprocess
@@ -79,21 +80,48 @@ def storm_time(chain) -> float | None:  # type: ignore[no-untyped-def]
         return time.perf_counter() - t
 
 
+TARGETS: list[tuple[str, str, bool]] = []
+
+
+def target(what: str, value: float, limit: float, unit: str, at_most: bool = True) -> None:
+    """Record a target of the issue: met, or by how much it is missed."""
+    met = value <= limit if at_most else value >= limit
+    if met:
+        verdict = "met"
+    elif at_most:
+        verdict = f"missed by {value / limit:.2f}x"
+    else:
+        verdict = f"missed by {limit / value:.2f}x"
+    sign = "<=" if at_most else ">="
+    TARGETS.append((what, f"{value:,.3g} {unit} (target {sign} {limit:,.3g} {unit})", met))
+    print(f"  target {what}: {value:,.3g} {unit}, {verdict}", flush=True)
+
+
 def paper(quick: bool) -> None:
-    print("the paper's robot")
+    print("the paper's robot (whole process, best of three)")
+    t, _ = whole(["check", "domains/robot/goto.golog", "domains/robot/robot.golog"])
+    row("check goto.golog robot.golog", "paper", "", t, "")
+    t, _ = whole(["run", "domains/robot/robot.golog", "--seed", "1"])
+    row("run --seed 1 robot.golog", "paper", "", t, "")
     t, out = whole(["run", "domains/robot/robot.golog", "--enumerate", "--json"])
     states = json.loads(out)["states"]
-    row("run --enumerate robot.golog (whole process)", "paper", states, t, "goal < 1 s")
+    row("run --enumerate robot.golog", "paper", states, t, "target < 0.5 s")
+    target("run --enumerate robot.golog", t, 0.5, "s")
     t, out = whole(["run", "domains/robot/goto.golog", "--enumerate", "--json"])
     row("run --enumerate goto.golog, refined", "paper", json.loads(out)["states"], t, "")
+    t, _ = whole(["explain", "trace", "domains/robot/z_l.trace", "--program", "domains/robot/robot.golog"])
+    row("explain trace z_l.trace", "paper", "", t, "target < 0.25 s")
+    target("explain trace of the paper's trace", t, 0.25, "s")
     t, _ = whole(["verify-mapping", "domains/robot/goto.map"])
-    row("verify-mapping goto.map (whole process)", "paper", "", t, "goal < 1 s")
+    row("verify-mapping goto.map", "paper", "", t, "target < 0.4 s")
+    target("verify-mapping goto.map", t, 0.4, "s")
     prog = Loader().program(ROOT / "domains" / "robot" / "robot.golog")
     engine = Engine(prog)
     n = 2000 if quick else 10_000
     sample_many(engine, 200, 1)  # warm the caches as a long session would
     t, _ = timed(lambda: sample_many(engine, n, 2))
-    row("sampling robot.golog (in-process)", f"{n} runs", "", t, f"{n / t:,.0f} runs/s (goal >= 1,000)")
+    row("sampling robot.golog (in-process, --jobs 1)", f"{n} runs", "", t, f"{n / t:,.0f} runs/s")
+    target("sampling the robot in-process at --jobs 1", n / t, 20_000, "runs/s", at_most=False)
     engine2 = Engine(prog)
     rng = random.Random(3)
     t, _ = timed(lambda: [sample_run(engine2, rng) for _ in range(n // 10)])
@@ -102,23 +130,64 @@ def paper(quick: bool) -> None:
     row("run --samples (whole process)", f"{n} runs", "", t, f"{n / t:,.0f} runs/s")
 
 
-def family(name: str, sizes: list[int], make) -> None:  # type: ignore[no-untyped-def]
-    print(f"{name}: exact analysis")
+def one_size(name: str, n: int) -> dict[str, object]:
+    """Explore and analyse one member of a family in this process (a child of the benchmark, so
+    that its peak memory is its own)."""
+    import resource
+
+    with tempfile.TemporaryDirectory() as d:
+        path = getattr(families, name)(n, Path(d))
+        prog = Loader().program(path)
+        t_e, chain = timed(lambda: explore(Engine(prog), max_states=10**7))
+        t_a, an = timed(lambda: analyse(chain, top=1))
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        st = storm_time(chain)
+        return {
+            "states": chain.n_states,
+            "explore": t_e,
+            "analyse": t_a,
+            "expected": float(an.expected_actions),
+            "storm": st,
+            "peak_mb": peak,
+        }
+
+
+def family(name: str, sizes: list[int]) -> None:
+    print(f"{name}: exact analysis (each size in a process of its own)")
+    points = []
     for n in sizes:
-        with tempfile.TemporaryDirectory() as d:
-            path = make(n, Path(d))
-            prog = Loader().program(path)
-            t_e, chain = timed(lambda: explore(Engine(prog)))  # noqa: B023
-            t_a, an = timed(lambda: analyse(chain, top=1))  # noqa: B023
-            st = storm_time(chain)
-            ratio = f"; Storm {st:.3f} s on the exported chain, dsctl/Storm {(t_e + t_a) / st:.1f}" if st else ""
-            row(
-                f"{name} explore + analyse",
-                f"n={n}",
-                chain.n_states,
-                t_e + t_a,
-                f"{chain.n_states / t_e:,.0f} states/s explored; E[actions] {an.expected_actions:.2f}{ratio}",
-            )
+        proc = subprocess.run(
+            [sys.executable, __file__, "--one", name, str(n)], capture_output=True, text=True, cwd=ROOT
+        )
+        if proc.returncode != 0:
+            print(proc.stderr[-2000:])
+            continue
+        r = json.loads(proc.stdout.strip().splitlines()[-1])
+        states, t_e, t_a, st = r["states"], r["explore"], r["analyse"], r["storm"]
+        total = t_e + t_a
+        ratio = f"; Storm {st:.3f} s, dsctl/Storm {total / st:.1f}" if st else ""
+        row(
+            f"{name} explore + analyse",
+            f"n={n}",
+            states,
+            total,
+            f"{states / t_e:,.0f} states/s explored, analysis {t_a:.2f} s, peak {r['peak_mb']:.0f} MB; "
+            f"E[actions] {r['expected']:.2f}{ratio}",
+        )
+        points.append((states, t_e, total, st))
+    big = [p for p in points if p[0] >= 1000]
+    if len(big) >= 2:
+        xs = [math.log(p[0]) for p in big]
+        ys = [math.log(p[1]) for p in big]
+        mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+        slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+        row(f"{name} exploration growth", f"{big[0][0]}-{big[-1][0]}", "", None, f"time ~ states^{slope:.2f}")
+        target(f"{name}: exploration growth exponent", slope, 1.1, "")
+    for states, _t_e, total, st in points:
+        if states >= 10_000 and st:
+            target(f"{name} at {states} states: explore+analyse / Storm DRN build+check", total / st, 10, "x")
+        if states >= 100_000:
+            target(f"{name} at {states} states: explore+analyse", total, 30, "s")
 
 
 def explain_long(quick: bool) -> None:
@@ -181,19 +250,36 @@ def verify_gripper(bounds: list[int]) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes")
+    ap.add_argument("--only", choices=["paper", "corridor", "grid", "explain", "verify"], help="one part only")
+    ap.add_argument("--one", nargs=2, metavar=("FAMILY", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.one:
+        print(json.dumps(one_size(args.one[0], int(args.one[1]))))
+        return
     print(f"dsctl benchmarks, {os.cpu_count()} cores, Python {sys.version.split()[0]}")
-    paper(args.quick)
-    family("corridor", [10, 20, 40] if args.quick else [10, 20, 40, 80, 160], families.corridor)
-    family("grid", [3, 4] if args.quick else [3, 4, 5, 6, 8], families.grid)
-    explain_long(args.quick)
-    verify_places([2, 3] if args.quick else [2, 3, 4, 6, 8])
-    verify_gripper([200] if args.quick else [200, 2000])
+    parts = [args.only] if args.only else ["paper", "corridor", "grid", "explain", "verify"]
+    if "paper" in parts:
+        paper(args.quick)
+    if "corridor" in parts:
+        family("corridor", [10, 40, 160, 640] if args.quick else [10, 40, 160, 640, 1280, 2560, 5600])
+    if "grid" in parts:
+        family("grid", [3, 5, 8] if args.quick else [3, 5, 8, 16, 32, 64])
+    if "explain" in parts:
+        explain_long(args.quick)
+    if "verify" in parts:
+        verify_places([2, 3] if args.quick else [2, 3, 4, 6, 8])
+        verify_gripper([200] if args.quick else [200, 2000])
     print()
     print("| benchmark | size | states | seconds | figure |")
     print("| --- | --- | --- | --- | --- |")
     for r in ROWS:
         print("| " + " | ".join(r) + " |")
+    if TARGETS:
+        print()
+        print("| target | measured | met |")
+        print("| --- | --- | --- |")
+        for what, value, met in TARGETS:
+            print(f"| {what} | {value} | {'yes' if met else 'no'} |")
 
 
 if __name__ == "__main__":
