@@ -366,17 +366,22 @@ def max_reach_float(mdp: MDP, targets: set[int]) -> list[float]:
             if s in targets:
                 h[s] = 1.0
                 continue
-            loops = any(t == s and p for succ, _ in mdp.choices[s] for t, p in succ)
-            if not loops:
-                best = 0.0
-                for succ, _ in mdp.choices[s]:
-                    v = 0.0
-                    for t, p in succ:
+            # one state, perhaps with a self-loop: a choice taken for ever reaches the targets with
+            # its exit value over the mass that leaves (staying for ever reaches nothing)
+            best = 0.0
+            for succ, _ in mdp.choices[s]:
+                v = stay = 0.0
+                for t, p in succ:
+                    if t == s:
+                        stay += float(p)
+                    else:
                         v += float(p) * h[t]
-                    if v > best:
-                        best = v
-                h[s] = best
-                continue
+                if stay:
+                    v = v / (1.0 - stay) if stay < 1.0 else 0.0
+                if v > best:
+                    best = v
+            h[s] = best
+            continue
         local = {s: i for i, s in enumerate(comp)}
         k = len(comp)
         sub = MDP([[] for _ in range(k + 2)])

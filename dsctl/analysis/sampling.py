@@ -139,8 +139,7 @@ def sample_run(
                 status = "stuck"
                 reason = f"{opt.describe()} is not possible in the true world {w}"
                 break
-            a: C.GroundAction = draw(nat, rng)  # type: ignore[assignment]
-            lik = next(p for g, p in nat if g is a)
+            a, lik = engine.draw_nature(nat, rng)
             s_h = _hl_events(engine, opt.events, s_h, notes, len(steps))
             try:
                 belief = engine.progress(belief, a)
@@ -148,7 +147,7 @@ def sample_run(
                 raise with_step(exc, len(steps), a.pretty()) from None
             prob = prob * (lik if engine.exact else float(lik))
             w = engine.model.do(a, w)
-            steps.append(Step(len(steps), a, opt.describe(), lik, opt.tag, opt.events, belief, w, s_h))
+            steps.append(Step(len(steps), a, engine.describe(opt), lik, opt.tag, opt.events, belief, w, s_h))
             config = opt.next
     except ModelError as exc:
         if any(c.startswith("at step ") for d in exc.diagnostics for c in d.context):

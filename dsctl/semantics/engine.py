@@ -8,6 +8,8 @@ that revisiting a state costs a dictionary lookup.
 
 from __future__ import annotations
 
+import bisect
+import random
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -105,12 +107,19 @@ class Engine:
             self.rep_reason = "as asked"
         self._options: dict[tuple[Config, object], tuple[list[Option], list[Blocked]]] = {}
         self._progress: dict[tuple[object, C.GroundAction], Belief] = {}
+        # (keyed by identity, with the object kept so that the identity is never reused)
+        self._cumulative: dict[int, tuple[object, list[float]]] = {}
+        self._described: dict[int, tuple[Option, str]] = {}
+        self._initial: dict[bool, Belief] = {}
 
     # ------------------------------------------------------------ beliefs
 
     def initial_belief(self, support_only: bool | None = None) -> Belief:
         so = self.rep.support_only if support_only is None else support_only
-        return Belief.initial(self.model, exact=self.exact, support_only=so)
+        got = self._initial.get(so)
+        if got is None:
+            got = self._initial[so] = Belief.initial(self.model, exact=self.exact, support_only=so)
+        return got
 
     def initial_worlds(self) -> list[tuple[World, Fraction]]:
         return self.model.initial_belief()
@@ -146,6 +155,28 @@ class Engine:
     def nature(self, option: Option, w: World) -> tuple[tuple[C.GroundAction, Fraction], ...]:
         assert option.action is not None
         return self.model.nature(option.action, option.args, w)
+
+    def draw_nature(
+        self, nat: tuple[tuple[C.GroundAction, Fraction], ...], rng: random.Random
+    ) -> tuple[C.GroundAction, Fraction]:
+        """Nature's pick among ``nat`` for a uniform draw of ``rng``: the first instance whose
+        cumulative likelihood (added up in floats, in order) exceeds it, else the last."""
+        cum = self._cumulative.get(id(nat))
+        if cum is None or cum[0] is not nat:
+            acc = 0.0
+            sums = []
+            for _, p in nat:
+                acc += float(p)
+                sums.append(acc)
+            cum = self._cumulative[id(nat)] = (nat, sums)
+        i = bisect.bisect_right(cum[1], rng.random())
+        return nat[min(i, len(nat) - 1)]
+
+    def describe(self, option: Option) -> str:
+        got = self._described.get(id(option))
+        if got is None or got[0] is not option:
+            got = self._described[id(option)] = (option, option.describe())
+        return got[1]
 
     def hl_initial(self) -> World | None:
         if self.hl_model is None:

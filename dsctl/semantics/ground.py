@@ -237,9 +237,7 @@ def _num(v: C.Value) -> bool:
     return isinstance(v, (int, Fraction)) and not isinstance(v, bool)
 
 
-def _invert(
-    ev: Evaluator, x: C.Expr, val: C.Value, env: Env, w: World, out: list[tuple[C.VarInfo, C.Value]]
-) -> None:
+def _invert(ev: Evaluator, x: C.Expr, val: C.Value, env: Env, w: World, out: list[tuple[C.VarInfo, C.Value]]) -> None:
     if isinstance(x, C.Var):
         out.append((x.var, val))
         return
@@ -347,19 +345,19 @@ class GroundModel(Model):
                 continue  # outside nature's sorts: not an instance
             it = iter(agent_args)
             nit = iter(nat)
-            args = tuple(next(nit) if p.nature else next(it) for p in act.params)
+            args = tuple(next(nit) if q.nature else next(it) for q in act.params)
             found[i] = self.ground(act, args)
-        weighted = []
+        weighted: list[tuple[C.GroundAction, Fraction]] = []
         total = Fraction(0)
         for i in sorted(found):
             g = found[i]
             if self.poss(g, w):
-                p = self.likelihood(g, w)
-                weighted.append((g, p))
-                total += p
+                lik = self.likelihood(g, w)
+                weighted.append((g, lik))
+                total += lik
         if total != 1:
             return None  # let the reference decide (and explain)
-        return tuple((g, p) for g, p in weighted if p > 0)
+        return tuple((g, lik) for g, lik in weighted if lik > 0)
 
     def _instance_order(self, act: C.ActionSig, agent_args: tuple[C.Value, ...]) -> dict[tuple[C.Value, ...], int]:
         """Nature's arguments of each instance, numbered in the reference's order."""
@@ -387,9 +385,10 @@ class GroundModel(Model):
                 pat = _Pattern(params, nature, positive_cases(body, u), u)
         elif th.likelihood is not None and not th.likelihood.outer and th.likelihood.value_var is not None:
             ax = th.likelihood
+            uv = th.likelihood.value_var
             term = C.ActionTerm(act, tuple(C.Var(v) for v in params))
             body = simplify(substitute(ax.body, {ax.action_var: term}))
-            pat = _Pattern(params, nature, simplify(positive_cases(body, ax.value_var)), ax.value_var)
+            pat = _Pattern(params, nature, simplify(positive_cases(body, uv)), uv)
         self._patterns[act.name] = pat
         return pat
 

@@ -183,6 +183,7 @@ class Machine:
         self._refine_units: dict[str, int] = {}
         self._mapped: dict[int, C.Expr] = {}
         self.conditions: list[C.Expr] = []
+        self._support_decidable: tuple[int, bool] | None = None  # (for how many conditions, whether)
         self._may: list[list[bool]] | None = None
         main = self._new_unit("main", "main", ())
         for name, proc in program.procs.items():
@@ -258,7 +259,10 @@ class Machine:
     def support_decidable(self) -> bool:
         """Whether every condition depends only on the support of the belief (then the support
         abstraction is exact)."""
-        return all(C.support_decidable(c) for c in self.conditions)
+        got = self._support_decidable
+        if got is None or got[0] != len(self.conditions):
+            got = self._support_decidable = (len(self.conditions), all(C.support_decidable(c) for c in self.conditions))
+        return got[1]
 
     def _new_unit(self, name: str, kind: UnitKind, params: tuple[C.VarInfo, ...]) -> int:
         u = Unit(name, kind, params)

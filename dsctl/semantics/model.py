@@ -29,6 +29,7 @@ class Model:
         self._inst: dict[tuple[str, tuple[C.Value, ...]], tuple[C.GroundAction, ...]] = {}
         self._nature: dict[tuple[str, tuple[C.Value, ...], World], tuple[tuple[C.GroundAction, Fraction], ...]] = {}
         self._all: list[C.GroundAction] | None = None
+        self._initial: tuple[tuple[World, Fraction], ...] | None = None
         self._observed: dict[tuple[C.GroundAction, World], tuple[tuple[C.GroundAction, Fraction], ...]] = {}
         self._fluent_order = sorted(theory.fluents)
         self._functional = frozenset(f.name for f in theory.fluents.values() if f.functional)
@@ -381,6 +382,11 @@ class Model:
 
     def initial_belief(self) -> list[tuple[World, Fraction]]:
         """The initial worlds with their weights, normalised to sum to 1."""
+        if self._initial is None:
+            self._initial = tuple(self._initial_belief())
+        return list(self._initial)
+
+    def _initial_belief(self) -> list[tuple[World, Fraction]]:
         th = self.theory
         acc: dict[World, Fraction] = {}
         for alt in th.initial:
