@@ -184,3 +184,27 @@ def test_positive_cases_drop_zero_branches() -> None:
         if d.body is not None and d.params:
             cs = cases(d.body)
             assert cs is not None and len(cs) >= 2
+
+
+def _corridor(n: int, folder: Path) -> object:
+    import sys
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import families
+
+    return Loader().program(families.corridor(n, folder))
+
+
+def test_exploration_work_is_linear_in_the_states() -> None:
+    """Counting work, not time: the axioms evaluated (preconditions, likelihoods, successor
+    states, formula tables) per explored state stay bounded as the corridor grows eightfold."""
+    per_state = []
+    for n in (10, 80):
+        with tempfile.TemporaryDirectory() as d:
+            eng = Engine(_corridor(n, Path(d)))  # type: ignore[arg-type]
+            ch = explore(eng)
+            m = eng.model
+            assert eng.tables is not None
+            work = len(m._poss) + len(m._lik) + len(m._do) + eng.tables.evaluations
+            per_state.append(work / (ch.n_states + ch.n_transitions))
+    assert per_state[1] <= 1.5 * per_state[0], per_state
