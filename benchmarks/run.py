@@ -42,25 +42,31 @@ def row(what: str, size: str, states: object, seconds: float | None, figure: str
 
 
 def whole(args: list[str], repeat: int = 3) -> tuple[float, str]:
-    """Best wall time of a whole dsctl process, and its output."""
+    """Best CPU time (user + system) of a whole dsctl process, and its output. CPU time, not wall
+    time: on a machine shared with other work it is what the process itself costs."""
+    import resource
+
     best = float("inf")
     out = ""
     env = dict(os.environ, COLUMNS="100", NO_COLOR="1")
     for _ in range(repeat):
-        t = time.perf_counter()
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         proc = subprocess.run([sys.executable, "-m", "dsctl", *args], cwd=ROOT, capture_output=True, text=True, env=env)
-        best = min(best, time.perf_counter() - t)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        best = min(best, cpu)
         out = proc.stdout
     return best, out
 
 
 def timed(fn, repeat: int = 1):  # type: ignore[no-untyped-def]
+    """Best CPU time of ``fn()`` in this process (single-threaded work: robust to other load)."""
     best = float("inf")
     result = None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.process_time()
         result = fn()
-        best = min(best, time.perf_counter() - t)
+        best = min(best, time.process_time() - t)
     return best, result
 
 
@@ -72,12 +78,12 @@ def storm_time(chain) -> float | None:  # type: ignore[no-untyped-def]
     with tempfile.TemporaryDirectory() as d:
         p = Path(d) / "m.drn"
         p.write_text(to_drn(chain), encoding="utf-8")
-        t = time.perf_counter()
+        c = time.process_time()
         model = stormpy.build_model_from_drn(str(p))
         props = stormpy.parse_properties('P=? [F "terminated"]; R{"actions"}=? [F ("terminated" | "stuck")]')
         for prop in props:
             stormpy.model_checking(model, prop)
-        return time.perf_counter() - t
+        return max(time.process_time() - c, 1e-6)  # CPU time, as for dsctl
 
 
 TARGETS: list[tuple[str, str, bool]] = []
