@@ -13,7 +13,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dsctl.analysis.chain import Chain, analyse, explore
+from dsctl.analysis.chain import Chain, explore
+from dsctl.analysis.statistics import analyse
 from dsctl.diagnostics import ModelError
 from dsctl.lang.loader import Loader
 from dsctl.semantics.engine import Engine
