@@ -85,14 +85,14 @@ class CompiledView(View):
     def expect(self, t: C.Expr, env: Env) -> object:
         b = self.belief
         if b.weights is None:
-            raise ModelError(error("E724", "E(...) needs the weights of the belief", t.span))  # type: ignore[arg-type]
+            raise ModelError(error("E724", "E(...) needs the weights of the belief", t.span))
         tables = self.tables
         row = tables.row(t, env)
         total: Number = 0
         for w in b.ordered():
             v = tables.value(t, env, w, row)
             if isinstance(v, bool) or not isinstance(v, (int, Fraction, float)):
-                raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}", t.span))  # type: ignore[arg-type]
+                raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}", t.span))
             total += b.weights[w] * (v if isinstance(b.weights[w], Fraction) else float(v))
         return total
 

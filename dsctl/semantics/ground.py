@@ -21,6 +21,7 @@ is grounded once per world.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from fractions import Fraction
 from typing import cast
 
@@ -184,7 +185,7 @@ class SolvingEvaluator(Evaluator):
     ``x - z = 1`` gives z, ``abs(x - z) = 1`` gives both values of z. Every value found is checked
     by evaluating the equation, so the solutions are exactly the reference's."""
 
-    def _solve_eq(self, a: C.Expr, b: C.Expr, unbound: list[C.VarInfo], env: Env, w: World):  # type: ignore[no-untyped-def]
+    def _solve_eq(self, a: C.Expr, b: C.Expr, unbound: list[C.VarInfo], env: Env, w: World) -> Iterator[None] | None:
         got = super()._solve_eq(a, b, unbound, env, w)
         if got is not None:
             return got
@@ -194,7 +195,7 @@ class SolvingEvaluator(Evaluator):
                 return self._inverted(x, self.ev(y, env, w), a, b, env, w)
         return None
 
-    def _inverted(self, x: C.Expr, val: C.Value, a: C.Expr, b: C.Expr, env: Env, w: World):  # type: ignore[no-untyped-def]
+    def _inverted(self, x: C.Expr, val: C.Value, a: C.Expr, b: C.Expr, env: Env, w: World) -> Iterator[None]:
         found: list[tuple[C.VarInfo, C.Value]] = []
         _invert(self, x, val, env, w, found)
         tried: list[C.Value] = []

@@ -115,7 +115,7 @@ def _shape(chain: Chain) -> list[object]:
 def _chains(bat: str, golog: str, exact: bool) -> tuple[object, object]:
     with tempfile.TemporaryDirectory() as d:
         prog = _load(bat, golog, Path(d))
-        got = []
+        got: list[object] = []
         for reference in (True, False):
             try:
                 eng = Engine(prog, exact=exact, reference=reference)  # type: ignore[arg-type]
@@ -173,18 +173,30 @@ def test_nature_is_solved_not_enumerated() -> None:
 
 
 def test_positive_cases_drop_zero_branches() -> None:
+    """Θ(u, v, c, d) := if u = v then c elif abs(u - v) = 1 then d else 0 has three cases; for the
+    likelihood axiom only the two of positive value are kept."""
+    from dsctl import core as C
+
     prog = Loader().program(ROOT / "domains/robot/robot.golog")
-    th = prog.theory  # type: ignore[attr-defined]
+    th = prog.theory
+    (theta,) = th.defs.values()
+    assert theta.body is not None
+    cs = cases(theta.body)
+    assert cs is not None and len(cs) == 3
+    assert [isinstance(t, C.Const) and t.value == 0 for _, t in cs] == [False, False, True]
     ax = th.likelihood
-    assert ax is not None
+    assert ax is not None and ax.value_var is not None
     body = simplify(positive_cases(ax.body, ax.value_var))
-    text = repr(body)
-    assert "Const(value=0)" not in text.replace("Const(value=0.", "")
-    # a conditional term becomes its cases: Θ has three, one of which is 0
-    for d in th.definitions.values() if hasattr(th, "definitions") else []:
-        if d.body is not None and d.params:
-            cs = cases(d.body)
-            assert cs is not None and len(cs) >= 2
+
+    def values_of_u(e: C.Expr) -> list[C.Expr]:
+        here = []
+        if isinstance(e, C.Cmp) and e.op == "=" and isinstance(e.left, C.Var) and e.left.var is ax.value_var:
+            here.append(e.right)
+        return here + [x for c in C.children(e) for x in values_of_u(c)]
+
+    rhs = values_of_u(body)
+    assert rhs and not any(isinstance(t, C.Const) and t.value == 0 for t in rhs)
+    assert not any(isinstance(t, (C.IfTerm, C.DefCall)) for t in rhs)
 
 
 def _corridor(n: int, folder: Path) -> object:
