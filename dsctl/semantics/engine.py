@@ -8,6 +8,8 @@ that revisiting a state costs a dictionary lookup.
 
 from __future__ import annotations
 
+import bisect
+import random
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -15,6 +17,8 @@ from .. import core as C
 from ..diagnostics import ModelError, error
 from ..sources import SourceMap
 from .belief import Belief, View
+from .compile import CompiledView, Tables
+from .ground import GroundModel
 from .machine import Blocked, Config, Event, Machine, Option
 from .model import Model, model_error_with
 from .world import World
@@ -44,15 +48,21 @@ class Engine:
         representation: str = "auto",
         max_depth: int = 64,
         model: Model | None = None,
+        reference: bool = False,
     ):
         self.program = program
         self.sources = program.sources  # the texts the program was read from, for quoting its conditions
         self.machine = Machine(program, refine=refine, max_depth=max_depth)
         if model is not None and model.theory is not self.machine.theory:
             raise ValueError("the model is of another theory")
-        self.model = model or Model(self.machine.theory)
+        # the grounded model and compiled conditions, or (``reference``) the general evaluator they
+        # are tested against
+        self.reference = reference
+        make = Model if reference else GroundModel
+        self.model = model or make(self.machine.theory)
         self.mapping = self.machine.mapping
-        self.hl_model = Model(self.mapping.high) if self.mapping is not None else None
+        self.hl_model = make(self.mapping.high) if self.mapping is not None else None
+        self.tables = None if reference else Tables(self.model)
         self.exact = exact
         if representation == "auto":
             # the support abstraction is exact for a program without choices whose conditions are
@@ -97,12 +107,19 @@ class Engine:
             self.rep_reason = "as asked"
         self._options: dict[tuple[Config, object], tuple[list[Option], list[Blocked]]] = {}
         self._progress: dict[tuple[object, C.GroundAction], Belief] = {}
+        # (keyed by identity, with the object kept so that the identity is never reused)
+        self._cumulative: dict[int, tuple[object, list[float]]] = {}
+        self._described: dict[int, tuple[Option, str]] = {}
+        self._initial: dict[bool, Belief] = {}
 
     # ------------------------------------------------------------ beliefs
 
     def initial_belief(self, support_only: bool | None = None) -> Belief:
         so = self.rep.support_only if support_only is None else support_only
-        return Belief.initial(self.model, exact=self.exact, support_only=so)
+        got = self._initial.get(so)
+        if got is None:
+            got = self._initial[so] = Belief.initial(self.model, exact=self.exact, support_only=so)
+        return got
 
     def initial_worlds(self) -> list[tuple[World, Fraction]]:
         return self.model.initial_belief()
@@ -117,7 +134,9 @@ class Engine:
         return got
 
     def view(self, b: Belief) -> View:
-        return View(self.model, b)
+        if self.tables is None:
+            return View(self.model, b)
+        return CompiledView(self.model, b, self.tables)
 
     # ------------------------------------------------------------ steps
 
@@ -136,6 +155,28 @@ class Engine:
     def nature(self, option: Option, w: World) -> tuple[tuple[C.GroundAction, Fraction], ...]:
         assert option.action is not None
         return self.model.nature(option.action, option.args, w)
+
+    def draw_nature(
+        self, nat: tuple[tuple[C.GroundAction, Fraction], ...], rng: random.Random
+    ) -> tuple[C.GroundAction, Fraction]:
+        """Nature's pick among ``nat`` for a uniform draw of ``rng``: the first instance whose
+        cumulative likelihood (added up in floats, in order) exceeds it, else the last."""
+        cum = self._cumulative.get(id(nat))
+        if cum is None or cum[0] is not nat:
+            acc = 0.0
+            sums = []
+            for _, p in nat:
+                acc += float(p)
+                sums.append(acc)
+            cum = self._cumulative[id(nat)] = (nat, sums)
+        i = bisect.bisect_right(cum[1], rng.random())
+        return nat[min(i, len(nat) - 1)]
+
+    def describe(self, option: Option) -> str:
+        got = self._described.get(id(option))
+        if got is None or got[0] is not option:
+            got = self._described[id(option)] = (option, option.describe())
+        return got[1]
 
     def hl_initial(self) -> World | None:
         if self.hl_model is None:

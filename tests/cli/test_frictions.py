@@ -104,7 +104,6 @@ def test_with_json_every_error_is_a_json_object_on_stdout(args: list[str], code:
     assert obj["error"]["kind"] == kind and obj["error"]["exit_code"] == code and obj["error"]["message"]
 
 
-
 def test_json_usage_errors_through_the_installed_entry_point() -> None:
     # the dsctl command enters through dsctl.start (Ctrl-C guard), not click's standalone mode
     res = subprocess.run(
@@ -116,6 +115,7 @@ def test_json_usage_errors_through_the_installed_entry_point() -> None:
     assert res.returncode == 2
     obj = json.loads(res.stdout)
     assert obj["error"]["kind"] == "usage" and "--bogus" in obj["error"]["message"]
+
 
 def test_run_on_a_theory_says_to_run_a_program() -> None:
     code, out = dsctl("run", f"{ROBOT}/robot.bat")
