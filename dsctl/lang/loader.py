@@ -278,6 +278,7 @@ def model_checks(theory: C.TheoryDef, max_instances: int = 5000) -> list[Diagnos
     except ModelError as exc:
         note(exc)
         return out
+    out.extend(_initial_weights_check(theory, model))
     budget = max_instances
     for act in theory.actions.values():
         doms = [p.sort.values if p.sort.finite else () for p in act.agent_params]
@@ -299,6 +300,38 @@ def model_checks(theory: C.TheoryDef, max_instances: int = 5000) -> list[Diagnos
         except ModelError as exc:
             note(exc)
     return out
+
+
+def _initial_weights_check(theory: C.TheoryDef, model: object) -> list[Diagnostic]:
+    """A warning when initial weights are written but do not sum to 1: say how they are read."""
+    from fractions import Fraction
+
+    from ..diagnostics import warning
+    from ..semantics.model import Model
+
+    assert isinstance(model, Model)
+    if not any(alt.weight is not None for alt in theory.initial):
+        return []  # no weights written: the alternatives are equally likely, as documented
+    raw = model.initial_weights()
+    total = sum(raw.values(), Fraction(0))
+    if total == 1:
+        return []
+    written = []
+    for alt in theory.initial:
+        if alt.weight is not None and not alt.generators:
+            v = model.ev.ev(alt.weight, {}, model.empty_world)
+            if isinstance(v, (int, Fraction)) and not isinstance(v, bool):
+                written.append(f"{C.format_value(v)} as {C.format_value(Fraction(v) / total)}")
+    read = ", ".join(written[:6]) + (", ..." if len(written) > 6 else "") if written else "normalised"
+    return [
+        warning(
+            "W310",
+            f"the initial weights sum to {C.format_value(total)}, not 1",
+            theory.initial[0].span,
+            notes=(f"they are read as relative weights, each divided by their sum: {read}",),
+            hint="write weights that sum to 1 to say so, or 'uniform {...}' for equally likely worlds",
+        )
+    ]
 
 
 def check_paths(

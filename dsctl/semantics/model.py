@@ -359,6 +359,12 @@ class Model:
 
     def initial_belief(self) -> list[tuple[World, Fraction]]:
         """The initial worlds with their weights, normalised to sum to 1."""
+        acc = self.initial_weights()
+        total = sum(acc.values(), Fraction(0))
+        return sorted(((w, p / total) for w, p in acc.items() if p > 0), key=lambda x: x[0].sort_key())
+
+    def initial_weights(self) -> dict[World, Fraction]:
+        """The initial worlds with their weights as written (an alternative without one weighs 1)."""
         th = self.theory
         acc: dict[World, Fraction] = {}
         for alt in th.initial:
@@ -385,7 +391,7 @@ class Model:
                     th.initial[0].span if th.initial else None,
                 )
             )
-        return sorted(((w, p / total) for w, p in acc.items() if p > 0), key=lambda x: x[0].sort_key())
+        return acc
 
     def _initial_world(self, alt: C.InitialAlternative, env: Env) -> World:
         atoms: set[Atom] = set()
