@@ -16,6 +16,9 @@ from . import __version__
 from .diagnostics import DsctlError, InputError, ModelError, error
 from .sources import SourceMap
 
+# --epsilon: small enough that every number shown (four significant digits) is the exact one
+DEFAULT_EPSILON = 1e-10
+
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
 
@@ -256,6 +259,23 @@ def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
     help="Bound on the states --enumerate explores [default: 200000 for the support abstraction, "
     "20000 for beliefs with weights].",
 )
+@click.option(
+    "--epsilon",
+    type=click.FloatRange(min=0, min_open=True, max=1),
+    default=DEFAULT_EPSILON,
+    show_default=True,
+    help="--enumerate explores the most probable states first and stops once the probability of the "
+    "unexplored runs is proven below this; every value is then given as the interval it is proven to lie in.",
+)
+@click.option(
+    "--query",
+    "queries",
+    multiple=True,
+    metavar="FORMULA",
+    help="With --enumerate: the probability that FORMULA holds when a run terminates, in the true world "
+    "(fluents only, e.g. 'Holding') or in the agent's belief (Know, B, E, e.g. 'B(Holding) > 0.9'). "
+    "Repeatable.",
+)
 @click.option("--top", type=click.IntRange(0), default=5, show_default=True, help="How many traces to list.")
 @click.option("--no-refine", is_flag=True, help="Run a high-level program on its own theory, without its mapping.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
@@ -278,6 +298,8 @@ def run(
     representation: str,
     max_actions: int | None,
     max_states: int | None,
+    epsilon: float,
+    queries: tuple[str, ...],
     top: int,
     no_refine: bool,
     as_json: bool,
@@ -293,6 +315,11 @@ def run(
     or --cluster, each run draws from its own generator (seeded from --seed and the run's number), so
     the runs can be spread over processes or machines with the same result, and the summary adds 95%
     confidence intervals (Wilson's for probabilities, Student's t for the mean run length).
+
+    --enumerate never guesses: where the runs go on without end through ever new beliefs, it stops
+    at --epsilon and reports what is proven (termination between the explored part and that plus the
+    unexplored probability, the expected number of actions at least the explored part's). Ctrl-C
+    stops it and prints the partial result (exit status 130).
     """
     import random
 
@@ -311,11 +338,22 @@ def run(
         raise InputError(error("E010", "--jobs and --cluster exclude each other: the cluster has its own workers"))
     if solver != "dsctl" and not enum:
         raise InputError(error("E010", "--solver storm solves the chain of --enumerate"))
+    if queries and not enum:
+        raise InputError(error("E012", "--query asks about every run: it needs --enumerate"))
     prog, _ = _load_program(state, program, mapping)
+    qs = []
+    if queries:
+        from .analysis.queries import parse_query
+
+        low = prog.mapping.low if prog.mapping is not None and not no_refine else prog.theory
+        qs = [parse_query(q, low) for q in queries]
+        if representation == "auto" and any(q.needs_weights for q in qs):
+            representation = "beliefs"  # a degree of belief needs the weights
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
     out = state.out()
     if enum:
         from .analysis.chain import explore
+        from .analysis.frontier import BestFirst
         from .analysis.statistics import analyse
 
         if solver == "storm":  # before exploring: say at once when stormpy is missing
@@ -324,8 +362,15 @@ def run(
             import_stormpy()
         bound = max_states or (200_000 if engine.rep.support_only else 20_000)
         with exploring(state.err, as_json) as tick:
-            chain = explore(engine, max_states=bound, max_actions=max_actions, progress=tick)
-        an = analyse(chain, top=top)
+            chain = explore(
+                engine,
+                max_states=bound,
+                max_actions=max_actions,
+                progress=tick,
+                order=BestFirst(epsilon),
+                keep_weights=any(q.needs_weights for q in qs),  # the queries read the final beliefs
+            )
+        an = analyse(chain, top=top, queries=tuple(qs))
         if solver == "storm":
             from .analysis.storm import solve_with_storm
 
@@ -334,6 +379,8 @@ def run(
             click.echo(jsonout.dumps(jsonout.analysis_json(an)))
         else:
             render.analysis(out, an, str(program))
+        if an.partial:
+            raise SystemExit(130)
         return
     w = engine.parse_world(world, state.sources) if world is not None else None
     limit = max_actions if max_actions is not None else 1000

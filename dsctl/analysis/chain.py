@@ -4,7 +4,6 @@ Markov decision process where the program has choices). What follows from the ch
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -17,7 +16,8 @@ from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config, Option
 from ..semantics.world import World
-from .markov import MDP
+from .frontier import BreadthFirst, Frontier
+from .markov import MDP, reach
 
 Num = Union[Fraction, float]
 
@@ -51,6 +51,10 @@ class Chain:
     exact: bool
     bound_hit: str | None = None
     parents: list[tuple[int, C.GroundAction | None]] = field(default_factory=list)
+    # exploration was interrupted (Ctrl-C): the frontier is wherever it stood
+    partial: bool = False
+    # the stopping rule, when exploration stopped at it (``--epsilon``)
+    epsilon: float | None = None
 
     def path_to(self, s: int) -> tuple[int, list[C.GroundAction]]:
         """The start state a breadth-first path to ``s`` leaves from (its index among the starts), and
@@ -113,14 +117,18 @@ def explore(
     *,
     max_states: int = 200_000,
     max_actions: int | None = None,
-    progress: Callable[[int], None] | None = None,
+    progress: Callable[[int, int, float], None] | None = None,
     starts: list[tuple[Config, World, Belief, Num]] | None = None,
     keep_weights: bool = False,
+    order: Frontier | None = None,
 ) -> Chain:
-    """Breadth-first exploration of (configuration, true world, belief), from the initial belief (each
-    initial world with its weight as the true world) or from the given ``starts``. A program with
-    choices drops the weights after its last choice, unless ``keep_weights`` (the end beliefs are
-    used further)."""
+    """Exploration of (configuration, true world, belief), from the initial belief (each initial world
+    with its weight as the true world) or from the given ``starts``: breadth-first to the end, or in
+    the ``order`` and up to the stopping rule of the given frontier policy (``BestFirst``). A program
+    with choices drops the weights after its last choice, unless ``keep_weights`` (the end beliefs
+    are used further). ``progress`` is told the states, the depth reached and what is known of the
+    unexplored probability. Ctrl-C stops exploring: the chain comes back ``partial``, its frontier
+    where it stood."""
     exact = engine.exact
     one: Num = one_of(exact)
     states: list[tuple[Config, World, Belief] | None] = [None, None, None]
@@ -133,7 +141,7 @@ def explore(
     frontier: set[int] = set()
     b0 = engine.initial_belief() if starts is None else None
     start_outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
-    queue: deque[int] = deque()
+    queue: Frontier = order if order is not None else BreadthFirst()
 
     def intern(cfg: Config, w: World, b: Belief, d: int, parent: int, a: C.GroundAction | None) -> int:
         key = (cfg, w, b.key())
@@ -145,42 +153,51 @@ def explore(
             trans.append([])
             depth.append(d)
             parents.append((parent, a))
-            queue.append(i)
+            queue.add(i)
         return i
 
     if starts is None:
         assert b0 is not None
         config0 = engine.machine.initial()
         starts = [(config0, w, b0, p) for w, p in engine.initial_worlds()]
+    total0 = float(sum((p for _, _, _, p in starts), zero_of(exact))) or 1.0
     for cfg0, w, b, p in starts:
-        start_outcomes.append((intern(cfg0, w, b, 0, 0, None), p if exact else float(p), None))
+        t0 = intern(cfg0, w, b, 0, 0, None)
+        start_outcomes.append((t0, p if exact else float(p), None))
+        queue.flow(-1, t0, float(p) / total0)
     start = Option(True, None, (), (), (), None, None)
     trans[0] = [Transition(start, start_outcomes)]
     bound_hit = None
     sink = [-1]  # the state that stands for every run going beyond --max-actions
-    while queue:
-        s = queue.popleft()
+    expanded = 0
+    deepest = 0
+    partial = False
+    s = -1
+
+    def _expand(s: int) -> None:
+        nonlocal bound_hit, deepest
         st = states[s]
         assert st is not None
+        deepest = max(deepest, depth[s])
         cfg, w, b = st
         if len(states) > max_states:
             frontier.add(s)
             bound_hit = bound_hit or f"--max-states {max_states}"
-            continue
+            return
         try:
             opts, blocked = engine.options(cfg, b)
         except ModelError as exc:
             if exc.diagnostics and exc.diagnostics[0].code == "E731":  # calls nested too deep: a bound
                 frontier.add(s)
                 bound_hit = bound_hit or f"calls nested deeper than {engine.machine.max_depth}"
-                continue
+                return
             raise with_step(exc, depth[s]) from None
         if not opts:
             loops = [bl for bl in blocked if bl.loops]
             stuck_reasons[s] = (loops or blocked)[0].reason if blocked else "the program cannot continue"
             # a program that can only loop without acting runs for ever (a self-loop); a failed test is stuck
             trans[s] = [Transition(BLOCKED, [(s if loops else stuck, one, None)])]
-            continue
+            return
         at_bound = max_actions is not None and depth[s] >= max_actions
         out: list[Transition] = []
         for opt in opts:
@@ -215,11 +232,59 @@ def explore(
                     b2 = Belief(b2.support, None)
                 t = intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1, s, a)
                 outcomes.append((t, p if exact else float(p), a))
+                queue.flow(s, t, float(p))
             out.append(Transition(opt, outcomes))
         trans[s] = out
-        if progress is not None and len(states) % 1000 == 0:
-            progress(len(states))
-    return Chain(engine, states, trans, term, stuck, frontier, stuck_reasons, depth, exact, bound_hit, parents)
+
+    def check(waiting: set[int]) -> float:
+        return _reach_bound(trans, waiting | frontier | ({sink[0]} if sink[0] >= 0 else set()))
+
+    try:
+        while True:
+            s = -1
+            why = queue.stop(expanded, check)
+            if why is not None:
+                bound_hit = bound_hit or why
+                break
+            nxt = queue.pop()
+            if nxt is None:
+                break
+            s = nxt
+            expanded += 1
+            _expand(s)
+            if progress is not None and expanded % 200 == 0:
+                progress(len(states) - 3, deepest, queue.unexplored)
+    except KeyboardInterrupt:
+        partial = True
+        if s >= 0 and not trans[s]:
+            frontier.add(s)
+    left = queue.pending()
+    frontier.update(left)
+    epsilon = getattr(queue, "epsilon", None) if bound_hit and bound_hit.startswith("--epsilon") else None
+    return Chain(
+        engine,
+        states,
+        trans,
+        term,
+        stuck,
+        frontier,
+        stuck_reasons,
+        depth,
+        exact,
+        bound_hit or ("interrupted" if partial else None),
+        parents,
+        partial,
+        epsilon,
+    )
+
+
+def _reach_bound(trans: list[list[Transition]], targets: set[int]) -> float:
+    """An upper bound (in floats, rounded up) on the probability of reaching ``targets`` from the
+    start of a partly explored chain, over every way of resolving the agent's choices."""
+    m = MDP([[([(t, float(p)) for t, p, _ in tr.outcomes], 0) for tr in ts] for ts in trans])
+    mode = "max" if any(len(ts) > 1 for ts in trans) else "dtmc"
+    v = float(reach(m, targets, mode, exact=False)[0])
+    return min(1.0, v * (1 + 1e-9) + 1e-300)
 
 
 # ---------------------------------------------------------------- the agent's decision process

@@ -42,6 +42,40 @@ class Segment:
     end: int
     complete: bool
     intent: list[str] = field(default_factory=list)
+    # at the segment's end: what z_h reads, what the agent believes and what the actual world says of
+    # each mapped high-level atom
+    readings: list[Reading] = field(default_factory=list)
+
+    @property
+    def actual_agrees(self) -> bool | None:
+        """Whether the actual world agrees with z_h on every mapped atom (None: not determined)."""
+        if not self.readings or any(r.actual is None for r in self.readings):
+            return None
+        return all(r.actual == r.z_h for r in self.readings)
+
+
+@dataclass
+class Reading:
+    """One ground high-level atom at the end of a high-level step."""
+
+    atom: str
+    z_h: bool  # true in the high-level state z_h leads to
+    belief: Num  # the agent's degree of belief in its mapped formula
+    actual: bool | None  # its mapped formula in the actual world (None: the trace does not determine it)
+
+
+@dataclass
+class Misread:
+    """z_h reads an atom one way at the end of a high-level step, and the actual world says otherwise."""
+
+    segment: int  # index of the high-level step in z_h
+    hl_action: C.GroundAction
+    step: int  # the last low-level step of the segment (-1: before any)
+    atom: str
+    z_h: bool
+    belief: Num
+    cause: str  # which step's noise explains it ('' when none does)
+    cause_step: int | None = None
 
 
 FailureKind = Literal["program", "belief", "likelihood", "refinement"]
@@ -76,6 +110,10 @@ class Explanation:
     hl_states: list[World] = field(default_factory=list)
     hl_initial: World | None = None
     notes: list[str] = field(default_factory=list)
+    # whether the trace determines the actual world (one world where it can have happened, at every
+    # step): then noise is judged against it, otherwise against the agent's most likely world
+    actual_known: bool = True
+    misread: list[Misread] = field(default_factory=list)
 
 
 # ---------------------------------------------------------------- building blocks
@@ -329,10 +367,19 @@ def explain_trace(
     failure = min(failures, key=lambda f: f.index) if failures else None
     n_ok = failure.index if failure else len(trace)
     steps: list[ExplainStep] = []
+    initial_worlds = Belief(frozenset(w for w, _ in model.initial_belief()), None)
+    actual_known = len(initial_worlds.support) == 1
     for i in range(n_ok):
+        before = initial_worlds if i == 0 else worlds[i - 1]
+        single = before is not None and len(before.support) == 1
+        actual = next(iter(before.support)) if single and before is not None else None
         steps.append(
             ExplainStep(
-                i, trace[i], beliefs[i + 1], worlds[i] if i < len(worlds) else None, _noise(model, trace[i], beliefs[i])
+                i,
+                trace[i],
+                beliefs[i + 1],
+                worlds[i] if i < len(worlds) else None,
+                _noise(model, trace[i], beliefs[i], actual),
             )
         )
     mapping = next((e.mapping for e in (engine, segmenter) if e is not None and e.mapping is not None), None)
@@ -346,6 +393,12 @@ def explain_trace(
         trace_prob if not failure else 0,
         failure,
     )
+    ex.actual_known = actual_known
+    if not actual_known and any(st.noise for st in steps):
+        ex.notes.append(
+            "the trace does not determine the actual world (the initial state is uncertain): noise is judged "
+            "against the world the agent thought most likely, not against the actual one"
+        )
     if failure is None:
         _verdict(ex, main, parse, beliefs[-1], worlds[-1] if worlds else None)
     # the high-level reading
@@ -424,12 +477,30 @@ def _verdict(ex: Explanation, engine: Engine, parse: _Parse, b: Belief, where: B
         )
 
 
-def _noise(model: Model, a: C.GroundAction, before: Belief) -> str | None:
-    """A step is noisy when its outcome is not the most likely one in the world the agent thought most
-    likely: a move that went off, a reading that disagrees with the most likely world."""
+def _noise(model: Model, a: C.GroundAction, before: Belief, actual: World | None = None) -> str | None:
+    """A step is noisy when nature's choice is not the most likely one in the actual world the trace
+    implies (a move that went off, a reading the actual world makes unlikely), whatever the agent
+    believed. Without an actual world (the trace does not determine it) the agent's most likely
+    world stands in for it."""
     act = model.theory.actions[a.name]
     if not act.nature_params:
         return None
+    if actual is not None:
+        try:
+            nat = model.nature(act, model.agent_args(a), actual)
+        except ModelError:
+            return None
+        if not nat:
+            return None
+        best = max(p for _, p in nat)
+        tops = [g for g, p in nat if p == best]
+        if a in tops:
+            return None
+        mine = next((p for g, p in nat if g == a), Fraction(0))
+        where = ", ".join(actual.atom_list()) or "{} (no atom true)"
+        if tops[0] not in model.oi_class(a):  # the agent sees which it was: a reading
+            return f"unlikely in the actual world {where} (there {tops[0].pretty()}: {short(best)}, this one: {short(mine)})"
+        return f"went off (in the actual world {where}: {tops[0].pretty()}: {short(best)}, this one: {short(mine)})"
     ws = before.worlds()
     if before.weights is not None:  # every world tied for most likely
         top = before.weights[ws[0]]
@@ -548,6 +619,56 @@ def _segment(
                 )
             s_h = engine.hl_do(seg.hl_action, s_h)
             ex.hl_states.append(s_h)
+        _readings(ex, engine, beliefs)
+
+
+def _readings(ex: Explanation, engine: Engine, beliefs: list[Belief]) -> None:
+    """At the end of each complete high-level step: each mapped atom as z_h reads it, as the agent
+    believes it and as the actual world has it; a disagreement with the actual world is a misreading,
+    explained by the last noisy step before it."""
+    mapping = engine.mapping
+    if mapping is None or engine.hl_model is None:
+        return
+    from .verify import _ground_hl_atoms
+
+    model = engine.model
+    atoms = _ground_hl_atoms(mapping.high)[:16]
+    initial = Belief(frozenset(w for w, _ in model.initial_belief()), None)
+    for k, seg in enumerate(ex.segments):
+        if not seg.complete or k >= len(ex.hl_states):
+            break
+        s_h = ex.hl_states[k]
+        b = beliefs[seg.end] if seg.end < len(beliefs) else beliefs[-1]
+        where = initial if seg.end == 0 else ex.steps[seg.end - 1].worlds if seg.end - 1 < len(ex.steps) else None
+        actual = next(iter(where.support)) if where is not None and len(where.support) == 1 else None
+        view = View(model, b)
+        for f, args in atoms:
+            name = f"{f.name}({', '.join(C.format_value(a) for a in args)})" if args else f.name
+            entry = mapping.fluents[f.name]
+            env = dict(zip(entry.params, args))
+            z = args in s_h.ext(f.name)
+            deg = view.degree(entry.formula, env)
+            degree: Num = (
+                deg if isinstance(deg, (Fraction, float)) else (one_of(b.exact) if deg == 1 else zero_of(b.exact))
+            )
+            truth = model.ev.holds(entry.formula, env, actual) if actual is not None else None
+            seg.readings.append(Reading(name, z, degree, truth))
+            if truth is not None and truth != z:
+                cause, at = _misread_cause(ex, seg.end, z)
+                ex.misread.append(Misread(k, seg.hl_action, seg.end - 1, name, z, degree, cause, at))
+
+
+def _misread_cause(ex: Explanation, end: int, z: bool) -> tuple[str, int | None]:
+    """The last noisy step up to ``end``: a reading is a false positive (z_h reads the atom true) or a
+    false negative; other noise is named as such."""
+    for st in reversed(ex.steps[:end]):
+        if st.noise is None:
+            continue
+        if st.noise.startswith("unlikely"):
+            kind = "a false positive" if z else "a false negative"
+            return f"the reading at step {st.index} ({st.action.pretty()}) was {kind}", st.index
+        return f"step {st.index} ({st.action.pretty()}) went off", st.index
+    return "", None
 
 
 def _count_paths(layers: list[dict[Config, list[tuple[Config | None, Option | None]]]]) -> list[dict[Config, int]]:

@@ -5,13 +5,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Union
+from typing import TYPE_CHECKING, Union
 
 from .. import core as C
 from ..numbers import zero_of
 from .chain import Chain, quotient
 from .markov import INF, MDP, Number, expected_reward, reach
 from .traces import HLStat, TraceProb, hl_statistics, hl_trace_distribution, top_traces
+
+if TYPE_CHECKING:
+    from .queries import MisreadResult, Query, QueryResult
 
 Num = Union[Fraction, float]
 
@@ -52,6 +55,13 @@ class Analysis:
     notes: list[str] = field(default_factory=list)
     strategy_note: str | None = None
     solver: str = "dsctl"  # who computed the probabilities and expected actions: "dsctl" | "storm"
+    # the expected actions of the explored part: a lower bound of expected_actions (equal when closed);
+    # None when some explored runs never end (then the expectation is infinite)
+    expected_at_least: Value = None
+    partial: bool = False  # interrupted: what the exploration had reached
+    epsilon: float | None = None  # exploration stopped when the unexplored probability fell below it
+    queries: list[QueryResult] = field(default_factory=list)
+    misread: MisreadResult | None = None  # P(z_h misreads the true world at the end of some high-level step)
 
 
 def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
@@ -63,7 +73,9 @@ def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
     return lo, min(hi + gap, 1)  # type: ignore[operator, return-value]
 
 
-def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = True) -> Analysis:
+def analyse(
+    chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = True, queries: tuple[Query, ...] = ()
+) -> Analysis:
     exact = chain.exact
     det = chain.deterministic
     notes: list[str] = []
@@ -86,15 +98,16 @@ def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = Tru
     stuck_v = value(stuck)
     unexplored = value(frontier) if frontier else zero_of(exact)
     absorbing = term | stuck | frontier
-    if frontier:
-        expected: Value = None
-        notes.append("the expected number of actions is unknown: a bound was hit before every run ended")
-    elif det:
-        expected = _finite_or_none(expected_reward(mdp, absorbing, "dtmc", exact)[0])
+    # the actions of the explored part, each run counted until it ends or leaves the explored part:
+    # the expected number of actions itself when nothing is unexplored, and a lower bound otherwise
+    # (the unexplored runs take at least the actions that brought them there)
+    if det:
+        explored_part: Value = _finite_or_none(expected_reward(mdp, absorbing, "dtmc", exact)[0])
     else:
         lo = expected_reward(mdp, absorbing, "min", exact)[0]
         hi = expected_reward(mdp, absorbing, "max", exact)[0]
-        expected = Interval(lo, hi)
+        explored_part = Interval(lo, hi)
+    expected: Value = None if frontier else explored_part
     rnd = chain.random_policy_chain() if not det else chain.mdp()
     dist, tail = length_distribution(chain, rnd, max_length)
     traces, mass = top_traces(chain, top)
@@ -115,11 +128,21 @@ def analyse(chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = Tru
         mass,
         chain.bound_hit,
         notes=notes,
+        expected_at_least=explored_part,
+        partial=chain.partial,
+        epsilon=chain.epsilon,
         strategy_note=None
         if det
         else "distributions and traces are for the random strategy (each option equally likely)",
     )
+    if queries:
+        from .queries import query_probability
+
+        an.queries = [query_probability(chain, q, unexplored) for q in queries]
     if hl and chain.engine.mapping is not None:
+        from .queries import misread_probability
+
+        an.misread = misread_probability(chain)
         an.hl_traces, an.hl_mass = hl_trace_distribution(chain, rnd)
         an.hl_stats = hl_statistics(chain, rnd, max_length)
     return an

@@ -93,7 +93,13 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
     done: list[TraceProb] = []
     total = zero
     expansions = 0
-    while heap and len(done) < k and expansions < max_expansions:
+    while heap and expansions < max_expansions:
+        if len(done) >= k:
+            # go on only for the traces as likely as the k-th (a tie is cut by the actions, below, and
+            # not by the order in which exploration numbered the states)
+            kth = float(done[k - 1].probability)
+            if -heap[0][0] < kth * (1 - 1e-9):
+                break
         _, _, prefix, dist = heapq.heappop(heap)
         if not dist:
             continue
@@ -124,7 +130,8 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
                     heapq.heappush(heap, (-pr, next(counter), prefix + (label,), d))
     # equally likely traces in a fixed order (by their actions), whatever order the search met them in
     done.sort(key=lambda t: (-round(float(t.probability), 12), [str(a) for a in t.trace]))
-    return done, total
+    done = done[:k]
+    return done, sum((t.probability for t in done), zero)
 
 
 def _visits(

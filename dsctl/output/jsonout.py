@@ -185,7 +185,22 @@ def analysis_json(an: object) -> dict[str, object]:
         "bounded": an.bound_hit is not None,
         "bound": an.bound_hit,
         "unexplored_probability": _val(an.unexplored),
+        # the explored part's expected actions: equal to expected_actions when nothing is unexplored,
+        # a lower bound otherwise (null: some runs never end)
+        "expected_actions_at_least": _val(an.expected_at_least),
+        "partial": an.partial,
+        "epsilon": an.epsilon,
     }
+    if an.queries:
+        out["queries"] = [
+            {
+                "query": q.text,
+                "about": q.about,
+                "probability": _val(q.probability),
+                "probability_at_most": to_json(q.at_most),
+            }
+            for q in an.queries
+        ]
     if an.bound_hit:
         # cut off: the values above are lower bounds; the unexplored runs may add up to this much
         from ..analysis.statistics import bounds
@@ -256,7 +271,17 @@ def explanation_json(ex: object) -> dict[str, object]:
         "why": ex.why,
         "hl_trace": [str(a) for a in ex.hl_trace],
         "segments": [
-            {"hl_action": str(s.hl_action), "start": s.start, "end": s.end, "complete": s.complete} for s in ex.segments
+            {
+                "hl_action": str(s.hl_action),
+                "start": s.start,
+                "end": s.end,
+                "complete": s.complete,
+                # at the segment's end: the degree of belief in each mapped atom, and whether the actual
+                # world agrees with z_h on all of them (null: the trace does not determine it)
+                "belief": {r.atom: to_json(r.belief) for r in s.readings},
+                "actual_agrees": s.actual_agrees,
+            }
+            for s in ex.segments
         ],
         "segmentations": ex.segmentations,
         "alternatives": [
@@ -267,6 +292,21 @@ def explanation_json(ex: object) -> dict[str, object]:
         "unexplained": fail(ex.unexplained),
         "hl_states": [w.atom_list() for w in ex.hl_states],
         "notes": ex.notes,
+        "actual_world_known": ex.actual_known,
+        "misread": [
+            {
+                "segment": m.segment,
+                "hl_action": str(m.hl_action),
+                "step": m.step,
+                "atom": m.atom,
+                "z_h": m.z_h,
+                "belief": to_json(m.belief),
+                "actual": not m.z_h,
+                "cause": m.cause or None,
+                "cause_step": m.cause_step,
+            }
+            for m in ex.misread
+        ],
     }
 
 

@@ -12,24 +12,40 @@ ConsoleFn = Callable[[], Console]
 
 
 class Exploring:
-    """A spinner with the number of states, for explorations that take a while (terminals only)."""
+    """Progress of an exploration on a terminal, once it has taken a second: the states, the depth
+    reached and the unexplored probability (what is known of it while exploring)."""
 
     def __init__(self, err: ConsoleFn, quiet: bool):
-        self.live = None
-        if not quiet and sys.stderr.isatty():
-            from rich.progress import Progress, SpinnerColumn, TextColumn
+        self.live: Any = None
+        self.err = err
+        self.enabled = not quiet and sys.stderr.isatty()
+        self.task: Any = None
 
-            self.live = Progress(
-                SpinnerColumn(), TextColumn("exploring: {task.completed} states"), console=err(), transient=True
-            )
-
-    def __enter__(self) -> Callable[[int], None] | None:
-        if self.live is None:
+    def __enter__(self) -> Callable[[int, int, float], None] | None:
+        if not self.enabled:
             return None
-        self.live.__enter__()
-        task = self.live.add_task("explore", total=None)
-        live = self.live
-        return lambda n: live.update(task, completed=n)
+        import time
+
+        began = time.monotonic()
+
+        def tick(n: int, depth: int, unexplored: float) -> None:
+            if self.live is None:
+                if time.monotonic() - began < 1.0:
+                    return
+                from rich.progress import Progress, SpinnerColumn, TextColumn
+
+                self.live = Progress(
+                    SpinnerColumn(),
+                    TextColumn("exploring: {task.fields[n]} states, depth {task.fields[depth]}{task.fields[u]}"),
+                    console=self.err(),
+                    transient=True,
+                )
+                self.live.__enter__()
+                self.task = self.live.add_task("explore", total=None, n=0, depth=0, u="")
+            u = "" if unexplored != unexplored else f", unexplored probability ~{unexplored:.1e}"
+            self.live.update(self.task, n=n, depth=depth, u=u)
+
+        return tick
 
     def __exit__(self, *a: object) -> None:
         if self.live is not None:

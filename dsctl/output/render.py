@@ -13,7 +13,7 @@ from rich.text import Text
 
 from .. import core as C
 from ..diagnostics import Diagnostic, format_diagnostic
-from ..numbers import prob, short
+from ..numbers import prob, short, zero_of
 from ..semantics.belief import Belief
 from ..semantics.world import World, atom_str
 from ..sources import SourceMap
@@ -462,6 +462,14 @@ def _value(v: object) -> str:
     return short(v)  # type: ignore[arg-type]
 
 
+def between(lo: object, hi: object) -> str:
+    """A value proven to lie in [lo, hi]: both ends, or one number and the width when they look alike."""
+    a, b = short(lo), short(hi)  # type: ignore[arg-type]
+    if a == b:
+        return f"{a}  (proven to within {short(hi - lo)})" if hi != lo else a  # type: ignore[operator]
+    return f"at least {a}, at most {b}"
+
+
 def analysis(console: Console, an: object, program: str) -> None:
     from ..analysis.statistics import Analysis, Interval, bounds
 
@@ -477,7 +485,17 @@ def analysis(console: Console, an: object, program: str) -> None:
         f"states: {an.states}, transitions: {an.transitions}; numbers "
         f"{'exact (rationals)' if an.exact else 'in floating point'}"
     )
-    if an.bound_hit:
+    if an.partial:
+        console.print(
+            f"[bold yellow]partial result (interrupted):[/] the numbers below cover the runs explored so far; "
+            f"probability of reaching unexplored states: {_value(an.unexplored)}"
+        )
+    elif an.epsilon is not None:
+        console.print(
+            f"stopped at --epsilon {an.epsilon:g}: the runs not followed to their end have probability "
+            f"{_value(an.unexplored)}; each value below is proven to lie in the interval shown"
+        )
+    elif an.bound_hit:
         console.print(
             f"[yellow]bound hit ({an.bound_hit}):[/] the numbers below cover only the runs within it; "
             f"probability of reaching unexplored states: {_value(an.unexplored)}"
@@ -492,15 +510,39 @@ def analysis(console: Console, an: object, program: str) -> None:
             lo, hi = bounds(v, an.unexplored)
             t.add_row(
                 label,
-                f"at least {short(lo)}, at most {short(hi)}"
-                + ("  (over the agent's choices)" if isinstance(v, Interval) else ""),
+                between(lo, hi) + ("  (over the agent's choices)" if isinstance(v, Interval) else ""),
             )
     else:
         t.add_row("termination probability", _value(an.termination))
         t.add_row("stuck probability", _value(an.stuck))
     ex = an.expected_actions
-    t.add_row("expected number of actions", "unknown (bound hit)" if an.bound_hit and ex is None else _value(ex))
+    if an.bound_hit and ex is None:
+        low = an.expected_at_least
+        t.add_row(
+            "expected number of actions",
+            f"at least {_value(low)}  (the unexplored runs, probability {_value(an.unexplored)}, add more)"
+            if low is not None
+            else _value(None),
+        )
+    else:
+        t.add_row("expected number of actions", _value(ex))
     console.print(t)
+    if an.queries:
+        console.print(Text("queries (probability that a run terminates with the formula true)", style="bold"))
+        q = Table(box=None, show_header=False, pad_edge=False)
+        q.add_column(overflow="fold")
+        q.add_column()
+        for r in an.queries:
+            where = "in the true world" if r.about == "world" else "in the final belief"
+            if an.bound_hit:
+                lo, _ = bounds(r.probability, zero_of(an.exact))
+                val = between(lo, r.at_most)
+                if isinstance(r.probability, Interval):
+                    val += "  (over the agent's choices)"
+            else:
+                val = _value(r.probability)
+            q.add_row(Text(r.text), f"{val}  ({where})")
+        console.print(q)
     for note in an.notes:
         console.print(f"note: {note}", style="dim")
     if an.strategy_note:
@@ -575,6 +617,17 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         console.print(f"  {f.reason}")
         for d in f.details:
             console.print(f"  because {d}" if f.kind in ("program", "refinement") else f"  {d}")
+    for m in ex.misread:
+        said = m.atom if m.z_h else f"¬{m.atom}"
+        really = f"¬{m.atom}" if m.z_h else m.atom
+        where = f"after step {m.step}" if m.step >= 0 else "initially"
+        console.print(
+            Text.assemble(
+                ("misread: ", "bold red"),
+                f"z_h reads {said} {where} (at the end of {m.hl_action.pretty()}), believed {short(m.belief)}, "
+                f"but actually {really}" + (f": {m.cause}" if m.cause else ""),
+            )
+        )
     if ex.status != "impossible":
         console.print(f"probability that nature makes exactly these choices: {short(ex.probability)}", style="dim")
     hl = ex.mapping is not None and (bool(ex.segments) or ex.unexplained is not None)
@@ -624,6 +677,21 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         console.print(Text.assemble(("z_h = ", "bold"), z_h, extra))
         if ex.hl_states:
             console.print(Text.assemble(("high-level state after z_h  ", "bold"), world_str(ex.hl_states[-1])))
+        readings = [s for s in ex.segments if s.readings]
+        if readings:
+            console.print(Text("at the end of each high-level step: z_h, the belief, the actual world", style="bold"))
+            for s in readings:
+                parts = []
+                for r in s.readings:
+                    said = r.atom if r.z_h else f"¬{r.atom}"
+                    if r.actual is None:
+                        actual = "the trace does not determine the actual world"
+                    elif r.actual == r.z_h:
+                        actual = "the actual world agrees"
+                    else:
+                        actual = "but actually " + ("¬" if r.z_h else "") + r.atom
+                    parts.append(f"{said} (B({r.atom}) = {short(r.belief)}, {actual})")
+                console.print(Text(f"  {s.hl_action.pretty()} [{s.start}:{s.end}]: " + "; ".join(parts)))
         if ex.segmentations > 1:
             console.print(f"[yellow]ambiguous:[/] {ex.segmentations} segmentations explain the trace; the others:")
             for alt in ex.alternatives:

@@ -146,7 +146,17 @@ def test_explain_verdicts_on_the_paper() -> None:
     )
     assert ex["status"] == "complete"
     assert ex["hl_trace"] == ["goto(near)"] and ex["unexplained"]["index"] == 7
-    assert ex["segments"] == [{"hl_action": "goto(near)", "start": 0, "end": 7, "complete": True}]
+    assert ex["segments"] == [
+        {
+            "hl_action": "goto(near)",
+            "start": 0,
+            "end": 7,
+            "complete": True,
+            "belief": {"At(near)": 1.0, "At(far)": 0.0},
+            "actual_agrees": True,
+        }
+    ]
+    assert ex["misread"] == [] and ex["actual_world_known"] is True
     _, ex = dsctl_json("explain", "trace", f"{ROBOT}/z_l-refined.trace", "--program", f"{ROBOT}/goto.golog")
     assert ex["status"] == "complete" and ex["hl_trace"] == ["goto(near)", "goto(far)"]
     assert [(s["start"], s["end"]) for s in ex["segments"]] == [(0, 7), (7, 20)]
