@@ -180,10 +180,6 @@ def explore(
         assert st is not None
         deepest = max(deepest, depth[s])
         cfg, w, b = st
-        if len(states) > max_states:
-            frontier.add(s)
-            bound_hit = bound_hit or f"--max-states {max_states}"
-            return
         try:
             opts, blocked = engine.options(cfg, b)
         except ModelError as exc:
@@ -242,6 +238,9 @@ def explore(
     try:
         while True:
             s = -1
+            if len(states) > max_states:
+                bound_hit = bound_hit or f"--max-states {max_states}"
+                break  # every state found and not expanded is the frontier
             why = queue.stop(expanded, check)
             if why is not None:
                 bound_hit = bound_hit or why

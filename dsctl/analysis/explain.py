@@ -369,6 +369,7 @@ def explain_trace(
     steps: list[ExplainStep] = []
     initial_worlds = Belief(frozenset(w for w, _ in model.initial_belief()), None)
     actual_known = len(initial_worlds.support) == 1
+    guessed = False  # a noisy step judged without an actual world
     for i in range(n_ok):
         before = initial_worlds if i == 0 else worlds[i - 1]
         single = before is not None and len(before.support) == 1
@@ -382,6 +383,7 @@ def explain_trace(
                 _noise(model, trace[i], beliefs[i], actual),
             )
         )
+        guessed = guessed or (actual is None and steps[-1].noise is not None)
     mapping = next((e.mapping for e in (engine, segmenter) if e is not None and e.mapping is not None), None)
     ex = Explanation(
         "impossible" if failure else "incomplete",
@@ -394,7 +396,7 @@ def explain_trace(
         failure,
     )
     ex.actual_known = actual_known
-    if not actual_known and any(st.noise for st in steps):
+    if guessed:
         ex.notes.append(
             "the trace does not determine the actual world (the initial state is uncertain): noise is judged "
             "against the world the agent thought most likely, not against the actual one"

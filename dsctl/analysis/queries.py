@@ -113,3 +113,94 @@ def query_probability(chain: Chain, q: Query, unexplored: Value) -> QueryResult:
     gap = unexplored.max if isinstance(unexplored, Interval) else unexplored
     top = hi + (gap if gap is not None else zero_of(exact))  # type: ignore[operator]
     return QueryResult(q.text, q.about, v, min(top, 1))  # type: ignore[type-var]
+
+
+@dataclass
+class MisreadResult:
+    probability: Value  # in the explored part (for a program with choices: under the random strategy)
+    at_most: Num  # plus the probability of the unexplored runs
+
+
+def misread_probability(chain: Chain) -> MisreadResult | None:
+    """The probability that z_h misreads the true world at the end of some high-level step: that some
+    mapped atom is true in the high-level state z_h leads to and its mapped formula false in the true
+    world (or the other way round). None for a program without a mapping.
+
+    The chain does not keep the high-level state (runs with different z_h may meet in one state), so
+    this walks the product of the chain with it; for a program with choices, under the random
+    strategy (as the distributions of the analysis)."""
+    from collections import deque
+    from fractions import Fraction
+
+    from ..numbers import one_of
+    from .markov import MDP
+    from .verify import _ground_hl_atoms
+
+    engine = chain.engine
+    mapping = engine.mapping
+    if mapping is None or engine.hl_model is None:
+        return None
+    exact = chain.exact
+    zero = zero_of(exact)
+    h0 = engine.hl_initial()
+    assert h0 is not None
+    atoms = [(mapping.fluents[f.name], args, f.name) for f, args in _ground_hl_atoms(mapping.high)]
+    model = engine.model
+    seen: dict[tuple[object, ...], bool] = {}
+
+    def misreads(h: object, s: int) -> bool:
+        st = chain.states[s]
+        assert st is not None
+        w = st[1]
+        key = (h, w)
+        got = seen.get(key)
+        if got is None:
+            got = any(
+                (args in h.ext(name)) != model.ev.holds(entry.formula, dict(zip(entry.params, args)), w)  # type: ignore[attr-defined]
+                for entry, args, name in atoms
+            )
+            seen[key] = got
+        return got
+
+    # product states: 0 start, 1 misread (target), 2 unexplored, 3 a run that ended without one
+    index: dict[tuple[int, object], int] = {}
+    choices: list[list[tuple[list[tuple[int, Num]], int]]] = [[], [], [], []]
+    todo: deque[tuple[int, object]] = deque()
+
+    def node(s: int, h: object) -> int:
+        if s in chain.frontier:
+            return 2
+        if s in (chain.term, chain.stuck):
+            return 3
+        k = index.get((s, h))
+        if k is None:
+            k = index[(s, h)] = len(choices)
+            choices.append([])
+            todo.append((s, h))
+        return k
+
+    total = sum((p for _, p, _ in chain.trans[0][0].outcomes), zero)
+    choices[0] = [([(node(t, h0), p / total) for t, p, _ in chain.trans[0][0].outcomes], 0)]
+    while todo:
+        s, h = todo.popleft()
+        ts = chain.trans[s]
+        if not ts:
+            choices[index[(s, h)]] = [([(3, one_of(exact))], 0)]
+            continue
+        share: Num = Fraction(1, len(ts)) if exact else 1.0 / len(ts)
+        succ: dict[int, Num] = {}
+        for tr in ts:
+            h2 = h
+            bad = False
+            for ev in tr.option.events:
+                if ev.kind == "end":
+                    h2 = engine.hl_do(ev.hl, h2)  # type: ignore[arg-type]
+                    bad = bad or misreads(h2, s)
+            for t, p, _ in tr.outcomes:
+                k = 1 if bad else node(t, h2)
+                succ[k] = succ.get(k, zero) + share * p
+        choices[index[(s, h)]] = [(list(succ.items()), 0)]
+    m = MDP(choices)
+    v = reach(m, {1}, "dtmc", exact)[0]
+    u = reach(m, {2}, "dtmc", exact)[0]
+    return MisreadResult(v, min(v + u, 1))  # type: ignore[arg-type, operator, type-var]

@@ -207,6 +207,10 @@ def analysis_json(an: object) -> dict[str, object]:
 
         out["termination_probability_at_most"] = to_json(bounds(an.termination, an.unexplored)[1])
         out["stuck_probability_at_most"] = to_json(bounds(an.stuck, an.unexplored)[1])
+    if an.misread is not None:
+        # P(z_h misreads the true world at the end of some high-level step), and with the unexplored runs
+        out["misread_probability"] = _val(an.misread.probability)
+        out["misread_probability_at_most"] = to_json(an.misread.at_most)
     if an.hl_traces or an.hl_stats:
         out["hl_traces"] = [
             {"trace": [str(a) for a in tr], "probability": to_json(p), "status": how} for tr, p, how in an.hl_traces

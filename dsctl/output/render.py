@@ -526,7 +526,15 @@ def analysis(console: Console, an: object, program: str) -> None:
         )
     else:
         t.add_row("expected number of actions", _value(ex))
+    if an.misread is not None:
+        m = an.misread
+        t.add_row("misread probability", between(m.probability, m.at_most) if an.bound_hit else _value(m.probability))
     console.print(t)
+    if an.misread is not None:
+        console.print(
+            "note: misread = z_h reads a mapped atom otherwise than the true world at the end of some high-level step",
+            style="dim",
+        )
     if an.queries:
         console.print(Text("queries (probability that a run terminates with the formula true)", style="bold"))
         q = Table(box=None, show_header=False, pad_edge=False)
