@@ -51,7 +51,7 @@ def parse_query(text: str, theory: C.TheoryDef) -> Query:
     tree = res.tree
     assert isinstance(tree, S.ProgramFile)
     if tree.procs or not isinstance(tree.main, S.Test):
-        raise InputError(error("E013", f"a query is one formula, not a program: {text!r}"))
+        raise InputError(error("E017", f"a query is one formula, not a program: {text!r}"))
     ck = Checker(path)
     f = ck.condition(tree.main.cond, Scope(), theory, Ctx("the query", subjective=True, objective_ok=True))
     ck.settle_sorts(theory)
@@ -60,7 +60,7 @@ def parse_query(text: str, theory: C.TheoryDef) -> Query:
     if C.is_subjective(f) and any(True for _ in C.objective_parts(f)):
         raise InputError(
             error(
-                "E014",
+                "E018",
                 f"the query {text!r} mixes the true world with the agent's belief",
                 hint="ask about the world (fluents only) or about the belief (Know, B, E), one per --query",
             )

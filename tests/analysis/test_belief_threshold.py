@@ -12,9 +12,10 @@ import pytest
 from click.testing import CliRunner
 
 from dsctl import api
-from dsctl.analysis.chain import analyse, explore
+from dsctl.analysis.chain import explore
 from dsctl.analysis.frontier import BestFirst, BreadthFirst
 from dsctl.analysis.queries import parse_query
+from dsctl.analysis.statistics import analyse
 from dsctl.cli import main
 from tests.conftest import ROOT
 

@@ -28,7 +28,14 @@ def test_the_reading_of_a_complete_trace_is_complete(tmp_path: Path) -> None:
     assert e["status"] == "complete" and e["hl_trace"] == ["Bb()"]
     _, e = dsctl_json("explain", "trace", "a()", "--program", str(tmp_path / "nil.golog"))
     assert e["hl_trace"] == ["A()", "Bb()"]
-    assert e["segments"][-1] == {"hl_action": "Bb()", "start": 1, "end": 1, "complete": True}
+    assert e["segments"][-1] == {
+        "hl_action": "Bb()",
+        "start": 1,
+        "end": 1,
+        "complete": True,
+        "belief": {"Q": 1.0},
+        "actual_agrees": True,
+    }
 
 
 def test_an_explanation_says_when_the_next_action_is_impossible(tmp_path: Path) -> None:
