@@ -18,6 +18,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from fractions import Fraction
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -178,12 +179,30 @@ def verify_gripper(bounds: list[int]) -> None:
         )
 
 
+def gripper() -> None:
+    """The belief-threshold loop whose chain never closes: time to the --epsilon stopping rule."""
+    print("the gripper's retry loop (an infinite chain, stopped at --epsilon)")
+    for eps in ("1e-10", "1e-30"):
+        for mode in ([], ["--exact"]):
+            t, out = whole(["run", "domains/gripper/retry.golog", "--enumerate", "--epsilon", eps, *mode, "--json"])
+            d = json.loads(out)
+            label = f"run --enumerate retry.golog {'exact' if mode else 'float'}"
+            row(
+                label,
+                f"eps {eps}",
+                d["states"],
+                t,
+                f"unexplored {float(Fraction(str(d['unexplored_probability']))):.1e} (goal < 3 s)",
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes")
     args = ap.parse_args()
     print(f"dsctl benchmarks, {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     paper(args.quick)
+    gripper()
     family("corridor", [10, 20, 40] if args.quick else [10, 20, 40, 80, 160], families.corridor)
     family("grid", [3, 4] if args.quick else [3, 4, 5, 6, 8], families.grid)
     explain_long(args.quick)

@@ -16,6 +16,17 @@ Beliefs by hand:
 >>> {str(w): str(p) for w, p in b.rows()}
 {'{Loc(2)}': '3/5', '{Loc(1)}': '1/5', '{Loc(3)}': '1/5'}
 
+A chain that never closes (a belief-threshold loop), explored most probable state first until the
+unexplored probability is below epsilon, with an outcome query:
+
+>>> retry = api.load_program("domains/gripper/retry.golog")
+>>> chain = api.explore(api.Engine(retry, exact=True), order=api.BestFirst(1e-10))
+>>> an = api.analyse(chain, queries=(api.parse_query("Holding", retry.theory),))
+>>> an.unexplored < 1e-10, float(an.expected_at_least) <= 980 / 369
+(True, True)
+>>> round(float(an.queries[0].probability), 4)   # 40/41: the runs that end really holding
+0.9756
+
 Everything raises :class:`dsctl.errors.DsctlError` (with ``.diagnostics``) for bad input or a model
 that breaks a rule of the semantics.
 """
@@ -28,6 +39,8 @@ from pathlib import Path
 from . import core
 from .analysis.chain import Chain, explore
 from .analysis.explain import Explanation, any_refinement, explain_trace
+from .analysis.frontier import BestFirst, BreadthFirst
+from .analysis.queries import parse_query
 from .analysis.sampling import Run, SampleSummary, sample_many, sample_run
 from .analysis.statistics import Analysis, analyse
 from .analysis.verify import Verification, verify_mapping
@@ -42,6 +55,8 @@ from .semantics.world import World
 __all__ = [
     "Analysis",
     "Belief",
+    "BestFirst",
+    "BreadthFirst",
     "Chain",
     "Diagnostic",
     "DsctlError",
@@ -60,6 +75,7 @@ __all__ = [
     "View",
     "World",
     "analyse",
+    "parse_query",
     "any_refinement",
     "check",
     "core",
