@@ -475,7 +475,7 @@ class Verifier:
                 max_states=self.max_states,
                 starts=starts,
                 keep_weights=not self.support,
-                progress=(lambda n: self._report(n)) if self.progress is not None else None,
+                progress=(lambda n, _depth, _unexplored: self._report(n)) if self.progress is not None else None,
             )
         except ModelError as exc:
             hl = ", ".join(a.pretty() for a in pair.hl_trace)

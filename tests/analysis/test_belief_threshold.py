@@ -193,6 +193,12 @@ def test_misread_probability_of_the_high_level_program() -> None:
     # z_h says Holding after pick(); it misreads exactly when the run ends with an empty gripper
     assert lo <= Fraction(1, 41) <= hi
     assert hi - lo <= Fraction(d["unexplored_probability"])
+    # a second engine: verify-mapping's abstraction error of pick() from the initial pair is the same event
+    code, out = cli("verify-mapping", str(GRIP / "pick.map"), "--threshold", "0.95", "--max-pairs", "50", "--json")
+    v = json.loads(out)
+    (pick,) = [a for a in v["actions"] if a["action"] == "pick()"]
+    f = cli_json("run", str(GRIP / "pick.golog"), "--enumerate")
+    assert f["misread_probability"] <= pick["error"] + 1e-12 <= f["misread_probability_at_most"] + 2e-12
     robot = cli_json("run", str(ROOT / "domains" / "robot" / "goto.golog"), "--enumerate")
     assert robot["misread_probability"] == 0  # Know-based refinements never misread
 
