@@ -768,7 +768,10 @@ def export(
     if stream:
         _export_stream(state, engine, output, max_states)
         return
-    chain = explore(engine, max_states=max_states)
+    from .output.progress import exploring
+
+    with exploring(state.err, False) as tick:
+        chain = explore(engine, max_states=max_states, progress=tick)
     text = do_export(chain, fmt)
     if output is None:
         click.echo(text, nl=not text.endswith("\n"))
