@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 from .. import core as C
 from ..diagnostics import InputError, error
-from ..numbers import zero_of
+from ..numbers import one_of, zero_of
 from ..semantics.belief import View
 from .chain import Chain, Num, Transition, quotient
 from .markov import reach
@@ -103,16 +103,16 @@ def query_probability(chain: Chain, q: Query, unexplored: Value) -> QueryResult:
     )
     exact = chain.exact
     if chain.deterministic:
-        v: Value = reach(c.mdp(), {yes}, "dtmc", exact)[0]  # type: ignore[assignment]
-        lo = hi = v
+        lo = hi = reach(c.mdp(), {yes}, "dtmc", exact)[0]
+        v: Value = lo
     else:
         m, group, _ = quotient(c)
-        lo = reach(m, {group[yes]}, "min", exact)[0]  # type: ignore[assignment]
-        hi = reach(m, {group[yes]}, "max", exact)[0]  # type: ignore[assignment]
-        v = Interval(lo, hi)  # type: ignore[arg-type]
+        lo = reach(m, {group[yes]}, "min", exact)[0]
+        hi = reach(m, {group[yes]}, "max", exact)[0]
+        v = Interval(lo, hi)
     gap = unexplored.max if isinstance(unexplored, Interval) else unexplored
-    top = hi + (gap if gap is not None else zero_of(exact))  # type: ignore[operator]
-    return QueryResult(q.text, q.about, v, min(top, 1))  # type: ignore[type-var]
+    top = hi + (gap if gap is not None else zero_of(exact))
+    return QueryResult(q.text, q.about, v, min(top, one_of(exact)))
 
 
 @dataclass
@@ -203,4 +203,4 @@ def misread_probability(chain: Chain) -> MisreadResult | None:
     m = MDP(choices)
     v = reach(m, {1}, "dtmc", exact)[0]
     u = reach(m, {2}, "dtmc", exact)[0]
-    return MisreadResult(v, min(v + u, 1))  # type: ignore[arg-type, operator, type-var]
+    return MisreadResult(v, min(v + u, one_of(exact)))

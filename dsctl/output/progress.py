@@ -21,14 +21,14 @@ class Exploring:
         self.enabled = not quiet and sys.stderr.isatty()
         self.task: Any = None
 
-    def __enter__(self) -> Callable[[int, int, float], None] | None:
+    def __enter__(self) -> Callable[..., None] | None:
         if not self.enabled:
             return None
         import time
 
         began = time.monotonic()
 
-        def tick(n: int, depth: int, unexplored: float) -> None:
+        def tick(n: int, depth: int | None = None, unexplored: float = float("nan")) -> None:
             if self.live is None:
                 if time.monotonic() - began < 1.0:
                     return
@@ -36,14 +36,15 @@ class Exploring:
 
                 self.live = Progress(
                     SpinnerColumn(),
-                    TextColumn("exploring: {task.fields[n]} states, depth {task.fields[depth]}{task.fields[u]}"),
+                    TextColumn("exploring: {task.fields[n]} states{task.fields[depth]}{task.fields[u]}"),
                     console=self.err(),
                     transient=True,
                 )
                 self.live.__enter__()
-                self.task = self.live.add_task("explore", total=None, n=0, depth=0, u="")
+                self.task = self.live.add_task("explore", total=None, n=0, depth="", u="")
+            d = "" if depth is None else f", depth {depth}"
             u = "" if unexplored != unexplored else f", unexplored probability ~{unexplored:.1e}"
-            self.live.update(self.task, n=n, depth=depth, u=u)
+            self.live.update(self.task, n=n, depth=d, u=u)
 
         return tick
 
