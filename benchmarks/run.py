@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from fractions import Fraction
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -253,19 +254,38 @@ def verify_gripper(bounds: list[int]) -> None:
         )
 
 
+def gripper() -> None:
+    """The belief-threshold loop whose chain never closes: time to the --epsilon stopping rule."""
+    print("the gripper's retry loop (an infinite chain, stopped at --epsilon)")
+    for eps in ("1e-10", "1e-30"):
+        for mode in ([], ["--exact"]):
+            t, out = whole(["run", "domains/gripper/retry.golog", "--enumerate", "--epsilon", eps, *mode, "--json"])
+            d = json.loads(out)
+            label = f"run --enumerate retry.golog {'exact' if mode else 'float'}"
+            row(
+                label,
+                f"eps {eps}",
+                d["states"],
+                t,
+                f"unexplored {float(Fraction(str(d['unexplored_probability']))):.1e} (goal < 3 s)",
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes")
-    ap.add_argument("--only", choices=["paper", "corridor", "grid", "explain", "verify"], help="one part only")
+    ap.add_argument("--only", choices=["paper", "gripper", "corridor", "grid", "explain", "verify"], help="one part only")
     ap.add_argument("--one", nargs=2, metavar=("FAMILY", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
         print(json.dumps(one_size(args.one[0], int(args.one[1]))))
         return
     print(f"dsctl benchmarks, {os.cpu_count()} cores, Python {sys.version.split()[0]}")
-    parts = [args.only] if args.only else ["paper", "corridor", "grid", "explain", "verify"]
+    parts = [args.only] if args.only else ["paper", "gripper", "corridor", "grid", "explain", "verify"]
     if "paper" in parts:
         paper(args.quick)
+    if "gripper" in parts:
+        gripper()
     if "corridor" in parts:
         family("corridor", [10, 40, 160, 640] if args.quick else [10, 40, 160, 640, 1280, 2560, 5600])
     if "grid" in parts:

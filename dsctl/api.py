@@ -16,6 +16,17 @@ Beliefs by hand:
 >>> {str(w): str(p) for w, p in b.rows()}
 {'{Loc(2)}': '3/5', '{Loc(1)}': '1/5', '{Loc(3)}': '1/5'}
 
+A chain that never closes (a belief-threshold loop), explored most probable state first until the
+unexplored probability is below epsilon, with an outcome query:
+
+>>> retry = api.load_program("domains/gripper/retry.golog")
+>>> chain = api.explore(api.Engine(retry, exact=True), order=api.BestFirst(1e-10))
+>>> an = api.analyse(chain, queries=(api.parse_query("Holding", retry.theory),))
+>>> an.unexplored < 1e-10, float(an.expected_at_least) <= 980 / 369
+(True, True)
+>>> round(float(an.queries[0].probability), 4)   # 40/41: the runs that end really holding
+0.9756
+
 Everything raises :class:`dsctl.errors.DsctlError` (with ``.diagnostics``) for bad input or a model
 that breaks a rule of the semantics.
 """
@@ -31,6 +42,8 @@ from .analysis import sampling as _sampling
 from .analysis import statistics as _statistics
 from .analysis.chain import Chain
 from .analysis.explain import Explanation, any_refinement, explain_trace
+from .analysis.frontier import BestFirst, BreadthFirst
+from .analysis.queries import parse_query
 from .analysis.sampling import Run, SampleSummary
 from .analysis.statistics import Analysis
 from .analysis.verify import Verification, verify_mapping
@@ -45,6 +58,8 @@ from .semantics.world import World
 __all__ = [
     "Analysis",
     "Belief",
+    "BestFirst",
+    "BreadthFirst",
     "Chain",
     "Diagnostic",
     "DsctlError",
@@ -63,6 +78,7 @@ __all__ = [
     "View",
     "World",
     "analyse",
+    "parse_query",
     "any_refinement",
     "check",
     "core",

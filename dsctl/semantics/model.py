@@ -383,10 +383,15 @@ class Model:
     def initial_belief(self) -> list[tuple[World, Fraction]]:
         """The initial worlds with their weights, normalised to sum to 1."""
         if self._initial is None:
-            self._initial = tuple(self._initial_belief())
+            acc = self.initial_weights()
+            total = sum(acc.values(), Fraction(0))
+            self._initial = tuple(
+                sorted(((w, p / total) for w, p in acc.items() if p > 0), key=lambda x: x[0].sort_key())
+            )
         return list(self._initial)
 
-    def _initial_belief(self) -> list[tuple[World, Fraction]]:
+    def initial_weights(self) -> dict[World, Fraction]:
+        """The initial worlds with their weights as written (an alternative without one weighs 1)."""
         th = self.theory
         acc: dict[World, Fraction] = {}
         for alt in th.initial:
@@ -413,7 +418,7 @@ class Model:
                     th.initial[0].span if th.initial else None,
                 )
             )
-        return sorted(((w, p / total) for w, p in acc.items() if p > 0), key=lambda x: x[0].sort_key())
+        return acc
 
     def _initial_world(self, alt: C.InitialAlternative, env: Env) -> World:
         atoms: set[Atom] = set()
