@@ -9,6 +9,7 @@ from pathlib import Path
 
 from .. import core as C
 from ..diagnostics import NOTE, Diagnostic, DsctlError, InputError, error
+from ..numbers import long_numbers
 from ..sources import SourceMap
 from . import syntax as S
 from .check import check_mapping, check_program, check_theory, check_trace
@@ -55,6 +56,11 @@ class Loader:
         return out
 
     def load(self, path: str | Path, kind: str | None = None) -> Loaded:
+        """``path`` parsed and checked (once), with the files it names."""
+        with long_numbers():  # messages may quote a number of any size, also outside a command
+            return self._load(path, kind)
+
+    def _load(self, path: str | Path, kind: str | None) -> Loaded:
         key = self._key(path)
         if key in self.files:
             return self.files[key]
@@ -354,6 +360,9 @@ def _expect_kind(path: str | Path, kind: str) -> None:
     got = kind_of(path)
     if got is None or got == kind:
         return
+    plain = not_a_file(Path(path))
+    if plain is not None:  # a folder or a broken link: that is what is wrong, whatever its name says
+        raise InputError(error("E002", f"{path} {plain}"))
     hint = None
     if kind == "golog" and got == "bat":
         progs = _programs_naming(Path(path))
@@ -524,6 +533,13 @@ def check_paths(
     paths: list[str], *, deep: bool = True, free_vars: str = "forall", sources: SourceMap | None = None
 ) -> tuple[Loader, list[Diagnostic]]:
     """``dsctl check``: every diagnostic of the files and of the files they name."""
+    with long_numbers():
+        return _check_paths(paths, deep, free_vars, sources)
+
+
+def _check_paths(
+    paths: list[str], deep: bool, free_vars: str, sources: SourceMap | None
+) -> tuple[Loader, list[Diagnostic]]:
     loader = Loader(free_vars, sources)
     for p in paths:
         loader.load(p)

@@ -490,7 +490,7 @@ def test_trace_paths_that_do_not_exist_are_said_so(tmp_path: Path) -> None:
     code, out = _invoke(["explain", "trace", str(tmp_path), "--program", prog])
     assert code == 2 and "is a folder" in out
     code, out = _invoke(["explain", "trace", "look(on), flip(no)", "--program", prog])
-    assert code == 0 and "explaining the trace" in out  # inline traces still work
+    assert code == 1 and "explaining the trace" in out  # inline traces still work (this one is impossible: exit 1)
 
 
 def test_folders_and_symlink_loops_are_named_plainly(tmp_path: Path) -> None:

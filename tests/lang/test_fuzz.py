@@ -319,7 +319,8 @@ def test_hostile_mutations_through_the_command_line(case: tuple[Path, str], whic
         args = cmds[which % len(cmds)]
         res = CliRunner().invoke(main, (["--color"] if colour else []) + [args[0], str(target)] + args[1:])
         assert res.exit_code != 70, (args, res.output[-2000:])
-        assert res.exit_code in (0, 1, 2), (args, res.exit_code, res.output[-2000:])
+        # 3: verify-mapping found no violation within its bounds, but proved nothing (docs/cli.md)
+        assert res.exit_code in (0, 1, 2) or (res.exit_code == 3 and args[0] == "verify-mapping"), (args, res.exit_code)
         assert_inert(res.output, colour=colour)
 
 

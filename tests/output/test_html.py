@@ -58,7 +58,9 @@ def test_timeline_of_the_refined_trace(refined: object) -> None:
     rows = {r: k for k, r in enumerate(t.rows)}
     marks = {(r, c) for r, c, _ in t.marked()}
     assert (rows["Loc(3)"], 1) in marks and (rows["Loc(2)"], 1) not in marks
-    assert [c.index for c in t.columns if c.noise] == [1, 2, 9, 11, 13, 14, 15, 17, 18]
+    # noise as explain judges it, against the actual world (DESIGN.md): the same steps as the explanation's
+    assert [c.index for c in t.columns if c.noise] == [1, 9, 11, 14, 17, 18]
+    assert [c.index for c in t.columns if c.noise] == [i for i, s in enumerate(refined.steps) if s.noise]  # type: ignore[attr-defined]
     # rows in the order of the worlds, at most 8 and "other"
     assert t.rows[-1] == timeline.OTHER and len(t.rows) == 9
     assert t.rows[:-1] == sorted(t.rows[:-1], key=timeline.natural_key)
@@ -79,7 +81,7 @@ def test_failure_column_and_band_of_the_paper_trace(paper: object) -> None:
     assert len(t.columns) == 7
     assert [(b.label, b.start, b.end) for b in t.segments] == [("goto(near)", 0, 7)]
     svg = html.timeline_svg(t, {})
-    assert 'id="t-fail"' in svg and svg.count('class="noise"') == 2
+    assert 'id="t-fail"' in svg and svg.count('class="noise"') == 1  # step 1, move(-1, 0): went off
 
 
 def test_csv_has_every_world_at_every_step(refined: object) -> None:
