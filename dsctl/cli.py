@@ -107,6 +107,10 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
             interrupted()
         except (SystemExit, click.exceptions.Exit, click.ClickException):
             raise
+        except BrokenPipeError:  # the reader went away (dsctl ... | head): not an error of dsctl's
+            from .start import reader_gone
+
+            reader_gone()
         except Exception as exc:  # a bug in dsctl: say so plainly, without a traceback
             if state.debug:
                 raise

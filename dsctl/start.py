@@ -16,6 +16,19 @@ def interrupted() -> None:
     raise SystemExit(130)
 
 
+def reader_gone() -> None:
+    """Standard output was a pipe whose reader has closed it (``dsctl ... | head``): stop quietly,
+    with the status a process killed by SIGPIPE has (128 + 13), and no traceback at exit."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    raise SystemExit(141)
+
+
 def main() -> None:
     try:
         import click
@@ -32,6 +45,8 @@ def main() -> None:
         raise SystemExit(rv if isinstance(rv, int) else 0)
     except KeyboardInterrupt:
         interrupted()
+    except BrokenPipeError:
+        reader_gone()
 
 
 if __name__ == "__main__":  # pragma: no cover

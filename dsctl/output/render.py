@@ -28,6 +28,12 @@ class SafeConsole(Console):
     or ``style=``), and every character a terminal would act on is shown as an escape (\\x1b), in
     strings and in Text alike."""
 
+    def on_broken_pipe(self) -> None:
+        """The reader of a pipe went away (``dsctl ... | head``): stop quietly, as for JSON output."""
+        from ..start import reader_gone
+
+        reader_gone()
+
     def render_str(self, text: str, **kw: Any) -> Text:
         kw["markup"] = False
         return super().render_str(printable(text, lines=True), **kw)

@@ -162,3 +162,27 @@ def test_shell_completion_works_as_documented() -> None:
     env = dict(os.environ, _DSCTL_COMPLETE="bash_complete", COMP_WORDS="dsctl mon", COMP_CWORD="1")
     out = subprocess.run([exe], env=env, capture_output=True, text=True).stdout
     assert "monitor" in out
+
+
+def test_a_reader_that_goes_away_is_not_an_error_of_dsctls() -> None:
+    # dsctl ... | head: the pipe closes early; dsctl stops quietly with SIGPIPE's status, no traceback
+    p = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "dsctl",
+            "explain",
+            "trace",
+            f"{ROBOT}/z_l-refined.trace",
+            "--program",
+            f"{ROBOT}/goto.golog",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    assert p.stdout is not None and p.stderr is not None
+    p.stdout.read(5)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=120) in (0, 1, 141), err  # 0/1: everything fitted in the pipe before it closed
+    assert "Traceback" not in err and "internal error" not in err
