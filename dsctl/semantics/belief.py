@@ -128,6 +128,22 @@ class Belief:
 _BETWEEN = object()  # B(phi) strictly between 0 and 1, when only the support is known
 
 
+def degree(b: Belief, sat: list[World]) -> object:
+    """B(phi) from the possible worlds ``sat`` where phi holds: exactly 1 (0) when it holds in every
+    (no) possible world, decided from the support whatever the weights say; else the weights' sum
+    (``_BETWEEN`` when only the support is kept)."""
+    if len(sat) == len(b.support):
+        return 1
+    if not sat:
+        return 0
+    if b.weights is None:
+        return _BETWEEN
+    total: Number = 0
+    for w in sat:
+        total += b.weights[w]
+    return total
+
+
 class View:
     """Evaluates program conditions against a belief: Know, B and E, and the objective parts that
     are allowed (rigid ones, or any when the agent is sure of the world)."""
@@ -209,17 +225,7 @@ class View:
         support whatever the weights say; otherwise the weights' sum."""
         ev = self.model.ev
         b = self.belief
-        sat = [w for w in b.ordered() if ev.holds(f, env, w)]
-        if len(sat) == len(b.support):
-            return 1
-        if not sat:
-            return 0
-        if b.weights is None:
-            return _BETWEEN
-        total: Number = 0
-        for w in sat:
-            total += b.weights[w]
-        return total
+        return degree(b, [w for w in b.ordered() if ev.holds(f, env, w)])
 
     def expect(self, t: C.Expr, env: Env) -> object:
         b = self.belief

@@ -15,7 +15,7 @@ from fractions import Fraction
 
 from .. import core as C
 from ..diagnostics import ModelError, error
-from .belief import _BETWEEN, Belief, Number, View
+from .belief import Belief, Number, View, degree
 from .evaluate import Env
 from .model import Model, World
 
@@ -70,17 +70,7 @@ class CompiledView(View):
         t = self.tables
         row = t.row(f, env)
         b = self.belief
-        sat = [w for w in b.ordered() if t.value(f, env, w, row)]
-        if len(sat) == len(b.support):
-            return 1
-        if not sat:
-            return 0
-        if b.weights is None:
-            return _BETWEEN
-        total: Number = 0
-        for w in sat:
-            total += b.weights[w]
-        return total
+        return degree(b, [w for w in b.ordered() if t.value(f, env, w, row)])
 
     def expect(self, t: C.Expr, env: Env) -> object:
         b = self.belief
