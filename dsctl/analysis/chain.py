@@ -220,12 +220,7 @@ def explore(
             outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
             keep = keep_weights or not engine.hybrid or engine.machine.may_choose(opt.next)
             for a, p in nat:
-                try:
-                    b2 = engine.progress(b, a)
-                except ModelError as exc:
-                    raise with_step(exc, depth[s], a.pretty()) from None
-                if not keep and b2.weights is not None:
-                    b2 = Belief(b2.support, None)
+                b2 = engine.successor_belief(b, a, depth[s], keep)
                 t = intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1, s, a)
                 outcomes.append((t, p if exact else float(p), a))
                 queue.flow(s, t, float(p))

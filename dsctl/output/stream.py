@@ -221,12 +221,7 @@ def stream_drn(
         keep_weights = not engine.hybrid or engine.machine.may_choose(opt.next)
         succ = []
         for a, p in nat:
-            try:
-                b2 = engine.progress(b, a)
-            except ModelError as exc:
-                raise with_step(exc, depth[s], a.pretty()) from None
-            if not keep_weights and b2.weights is not None:
-                b2 = Belief(b2.support, None)
+            b2 = engine.successor_belief(b, a, depth[s], keep_weights)
             succ.append((intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1), p if exact else float(p)))
         write(s, labs, _merge(succ, f"state {s}"), 1)
         if progress is not None and len(states) % 1000 == 0:

@@ -133,6 +133,17 @@ class Engine:
                 self._progress[key] = got
         return got
 
+    def successor_belief(self, b: Belief, a: C.GroundAction, step: int, keep_weights: bool) -> Belief:
+        """The belief after ``a`` as an exploration keeps it: progressed (a model error names the
+        step), and without its weights unless ``keep_weights`` (the support abstraction)."""
+        try:
+            b2 = self.progress(b, a)
+        except ModelError as exc:
+            raise with_step(exc, step, a.pretty()) from None
+        if not keep_weights and b2.weights is not None:
+            b2 = Belief(b2.support, None)
+        return b2
+
     def view(self, b: Belief) -> View:
         if self.tables is None:
             return View(self.model, b)
