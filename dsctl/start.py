@@ -1,4 +1,4 @@
-"""The ``dsctl`` command: the command line of cli.py, entered so that Ctrl-C at any moment, even while
+"""The ``dsctl`` command: the command line of dsctl/cli/, entered so that Ctrl-C at any moment, even while
 Python is still importing dsctl and its libraries, ends with "interrupted" and exit status 130
 (128 + SIGINT), never a traceback. Only the standard library is imported before the guard."""
 

@@ -1,0 +1,77 @@
+"""``dsctl check`` and ``dsctl show``: diagnostics for files, and a file printed back in canonical form."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..diagnostics import InputError, error
+from .app import CONTEXT, EXIT_NO, State, guarded, main
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--json", "as_json", is_flag=True, help="Print the diagnostics as JSON.")
+@click.option(
+    "--shallow", is_flag=True, help="Only parse and resolve; do not evaluate the theories in their initial worlds."
+)
+@click.pass_obj
+@guarded
+def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -> None:
+    """Parse and check FILES and every file they name; report every problem.
+
+    Syntax errors say what was expected; unknown or misspelt names get the nearest known name;
+    arities and sorts are checked; variables free on the right of an axiom but not on its left are
+    warned about; fluent conditions outside Know/B in belief programs, mappings that miss or
+    mistype a high-level symbol, and likelihood or oi axioms that define no unique value in the
+    initial worlds are errors. Exit status 0 without errors, 1 with errors, 2 when a file cannot be
+    read.
+    """
+    from ..lang.loader import check_paths, not_a_file
+    from ..output import jsonout, render
+
+    for f in files:
+        plain = not_a_file(f)
+        if plain is not None:
+            raise InputError(error("E002", f"{f} {plain}"))
+        if not f.exists():
+            raise InputError(error("E002", f"no such file: {f}"))
+    loader, diags = check_paths([str(f) for f in files], deep=not shallow, sources=state.sources)
+    names = [loader.files[k].path for k in loader.order]
+    if as_json:
+        click.echo(jsonout.dumps(jsonout.diagnostics_json(diags, names)))
+    else:
+        out = state.out()
+        render.diagnostics(out, diags, state.sources)
+        line = render.summary_line(diags, len(names))
+        if not diags:
+            line += ": ok"
+        out.print(line, style="bold red" if any(d.is_error for d in diags) else "bold")
+    if any(d.is_error for d in diags):
+        raise SystemExit(EXIT_NO)
+
+
+# ---------------------------------------------------------------- show
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
+@click.pass_obj
+@guarded
+def show(state: State, file: Path) -> None:
+    """Print FILE back in the paper's notation (Unicode), to hold the transcription against the paper.
+
+    The output parses back to the same syntax tree; comments are not kept.
+    """
+    from ..lang.parse import parse_file
+    from ..lang.printer import format_file
+    from ..output import render
+
+    res = parse_file(file, sources=state.sources)
+    if res.tree is None:
+        render.diagnostics(state.err(), res.diagnostics, state.sources)
+        raise SystemExit(EXIT_NO)
+    from ..diagnostics import printable
+
+    click.echo(printable(format_file(res.tree), lines=True), nl=False)

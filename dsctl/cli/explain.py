@@ -1,0 +1,160 @@
+"""``dsctl explain trace``: why a trace is, or is not, a run of a program, step by step."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+from ..diagnostics import InputError, error
+from .app import CONTEXT, EXIT_NO, State, _write, guarded, main
+
+
+def _explain_engines(
+    state: State, program: Path | None, mapping: Path | None, exact: bool, free_vars: str
+) -> tuple[Any, Any, Any, Any]:
+    """For explain and monitor: the engine of the program the verdict is about, the segmenter (any
+    sequence of refinements) that reads a low-level trace as high-level actions, the low-level
+    model, and the low-level theory."""
+    from ..analysis.explain import any_refinement
+    from ..lang.loader import Loader
+    from ..semantics.engine import Engine
+    from ..semantics.model import Model
+
+    loader = Loader(free_vars=free_vars, sources=state.sources)
+    prog = loader.program(program) if program is not None else None
+    m = loader.mapping(mapping) if mapping is not None else (prog.mapping if prog is not None else None)
+    engine = segmenter = None
+    if prog is not None:
+        if m is not None and prog.mapping is None and m.high is prog.theory:
+            from dataclasses import replace
+
+            prog = replace(prog, mapping=m)
+        elif m is not None and prog.mapping is not None and prog.mapping is not m:
+            raise InputError(error("E311", f"{program} already names the mapping {prog.mapping.path}"))
+        elif m is not None and m.low is not prog.theory and m.high is not prog.theory:
+            raise InputError(
+                error(
+                    "E312",
+                    f"the mapping {mapping} relates {m.high.path} to {m.low.path}; "
+                    f"the program runs on {prog.theory.path}",
+                )
+            )
+        low = prog.mapping.low if prog.mapping is not None else prog.theory
+    else:
+        assert m is not None
+        low = m.low
+    model = Model(low)
+    if prog is not None:
+        engine = Engine(prog, exact=exact, representation="beliefs", model=model)
+        if m is not None and engine.mapping is None:
+            segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)
+    else:
+        segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)  # type: ignore[arg-type]
+    return engine, segmenter, model, low
+
+
+@main.group(context_settings=CONTEXT)
+def explain() -> None:
+    """Explain a low-level trace: verdict, beliefs, noise, and its high-level reading."""
+
+
+@explain.command("trace", context_settings=CONTEXT)
+@click.argument("trace")
+@click.option(
+    "--program",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="The program the trace should be a run of (low-level, or high-level with a mapping).",
+)
+@click.option(
+    "--map",
+    "mapping",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Read the trace as high-level actions through this mapping.",
+)
+@click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
+@click.option(
+    "--free-vars",
+    type=click.Choice(["forall", "exists"]),
+    default="forall",
+    show_default=True,
+    help="Read variables free on the right of an axiom as the paper says (forall, around the axiom) or "
+    "as usually meant (exists, on the right).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the explanation as JSON.")
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write a self-contained HTML report: z_h over z_l, the belief per world per step, "
+    "where the robot actually was, noise and misreads.",
+)
+@click.option(
+    "--csv",
+    "csv_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write the belief of every world at every step as CSV.",
+)
+@click.pass_obj
+@guarded
+def explain_trace_cmd(
+    state: State,
+    trace: str,
+    program: Path | None,
+    mapping: Path | None,
+    exact: bool,
+    free_vars: str,
+    as_json: bool,
+    html_out: Path | None,
+    csv_out: Path | None,
+) -> None:
+    """Explain TRACE (a .trace file, or the actions inline: 'sonar(3), move(-1,0), ...').
+
+    The verdict is complete (a whole run of the program), incomplete (a valid beginning: what the
+    program would do next, and the conditions that decide it) or impossible (the first action that
+    cannot happen, and exactly why). Every step shows the belief after it and what the trace says
+    the true world is; noisy steps are marked. With a mapping, the trace is cut into the
+    high-level actions it refines (against the refined program when PROGRAM is high-level, against
+    any sequence of refinements otherwise), and ambiguity or the first unexplained step is reported.
+    Exit status 0 for complete and incomplete, 1 for impossible (or errors in the trace), 2 for
+    usage errors.
+    """
+    from ..analysis.explain import explain_trace
+    from ..lang.loader import load_trace
+    from ..output import jsonout, render
+
+    if program is None and mapping is None:
+        raise InputError(error("E011", "explain trace needs --program, --map, or both"))
+    engine, segmenter, model, low = _explain_engines(state, program, mapping, exact, free_vars)
+    steps = load_trace(trace, low, state.sources)
+    ground = [model.ground(act, args) for act, args in steps]
+    ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model)
+    try:
+        name = trace if Path(trace).is_file() else "the trace"
+    except OSError:
+        name = "the trace"
+    if html_out is not None or csv_out is not None:
+        from ..output import timeline
+
+        tl = timeline.from_explanation(ex, misreads=timeline.misreads(ex, model))
+        if html_out is not None:
+            from ..output.html import explanation_report
+
+            _write(state, html_out, explanation_report(ex, tl, name), "HTML report")
+        if csv_out is not None:
+            from ..output.csvout import beliefs_csv
+
+            _write(state, csv_out, beliefs_csv(tl), "beliefs")
+    if as_json:
+        click.echo(jsonout.dumps(jsonout.explanation_json(ex)))
+    else:
+        render.explanation(state.out(), ex, name)
+    if ex.status == "impossible":
+        raise SystemExit(EXIT_NO)

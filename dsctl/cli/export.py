@@ -1,0 +1,169 @@
+"""``dsctl export``: the Markov chain of a program in a model checker's format (Storm's DRN and others)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+from ..diagnostics import InputError, error
+from .app import CONTEXT, State, _load_program, guarded, main
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("program", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["prism", "drn", "dot"]),
+    required=True,
+    help="PRISM language, Storm's explicit DRN format, or a Graphviz graph.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write to this file (default: standard output); never one of the input files, and an existing "
+    "file only with --force.",
+)
+@click.option("--force", is_flag=True, help="Overwrite the file -o names if it exists.")
+@click.option(
+    "--map",
+    "mapping",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Refine a high-level program through this mapping (if it does not name one).",
+)
+@click.option("--exact", is_flag=True, help="Write probabilities as exact fractions.")
+@click.option("--representation", type=click.Choice(["auto", "support", "beliefs"]), default="auto", show_default=True)
+@click.option(
+    "--max-states",
+    type=click.IntRange(1),
+    default=200_000,
+    show_default=True,
+    help='Bound on the states explored; states beyond it are labelled "unexplored".',
+)
+@click.option(
+    "--stream",
+    is_flag=True,
+    help="DRN only: write each state as it is explored, never keeping the chain (for chains too big to "
+    "analyse in Python); adds labels for the true atoms and the program's conditions.",
+)
+@click.pass_obj
+@guarded
+def export(
+    state: State,
+    program: Path,
+    fmt: str,
+    output: Path | None,
+    mapping: Path | None,
+    exact: bool,
+    representation: str,
+    max_states: int,
+    stream: bool,
+    force: bool = False,
+) -> None:
+    """Write PROGRAM's Markov chain (a decision process if it has choices) for Storm or PRISM, or as a
+    Graphviz graph.
+
+    Labels: "terminated", "stuck", "diverged" (loops for ever without acting) and "unexplored" (when
+    --max-states cuts the exploration); the reward structure "actions" counts actions. For example, with Storm:
+    storm --prism robot.prism --prop 'P=? [F "terminated"]'  (Pmin=? / Pmax=? for a program with choices).
+
+    With --stream (DRN, programs without choices), the states are written while exploring and each
+    state is also labelled with the true atoms of its true world (Loc(3) as Loc_3, Loc(-1) as Loc_m1)
+    and with cond1, cond2, ... for the program's conditions that the belief satisfies (the file's
+    header says which is which): storm --explicit-drn robot.drn --prop 'P=? [F "Loc_0"]'.
+    """
+    from ..analysis.chain import explore
+    from ..output.export import export as do_export
+    from ..semantics.engine import Engine
+
+    if stream and fmt != "drn":
+        raise InputError(error("E010", "--stream writes Storm's DRN format: use it with --format drn"))
+    prog, _ = _load_program(state, program, mapping)
+    if output is not None:
+        _check_output(output, _input_files(prog), force)
+    engine = Engine(prog, exact=exact, representation=representation)
+    if stream:
+        try:
+            _export_stream(state, engine, output, max_states)
+        except OSError as exc:
+            raise InputError(error("E007", f"cannot write {output}: {exc.strerror or exc}")) from None
+        return
+    from ..output.progress import exploring
+
+    with exploring(state.err, False) as tick:
+        chain = explore(engine, max_states=max_states, progress=tick)
+    text = do_export(chain, fmt)
+    if output is None:
+        click.echo(text, nl=not text.endswith("\n"))
+    else:
+        try:
+            with open(output, "w", encoding="utf-8") as f:
+                f.write(text)
+        except OSError as exc:
+            raise InputError(error("E007", f"cannot write {output}: {exc.strerror or exc}")) from None
+        state.err().print(f"wrote {output} ({chain.n_states} states, {chain.n_transitions} transitions)")
+
+
+def _export_stream(state: State, engine: Any, output: Path | None, max_states: int) -> None:
+    import os
+    import sys
+    import tempfile
+
+    from ..output.progress import exploring
+    from ..output.stream import stream_drn
+
+    with exploring(state.err, output is None) as tick:
+        if output is None:
+            res = stream_drn(engine, sys.stdout, max_states=max_states, progress=tick)
+            sys.stdout.flush()
+            return
+        if output.exists() and not output.is_file():  # a device or a pipe: write to it, never replace it
+            with open(output, "w", encoding="utf-8") as f:
+                res = stream_drn(engine, f, max_states=max_states, progress=tick)
+            state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
+            return
+        # into a temporary file beside the output, renamed at the end: no half-written model
+        fd, tmp = tempfile.mkstemp(prefix=".dsctl-", suffix=".drn", dir=output.parent if str(output.parent) else ".")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                res = stream_drn(engine, f, max_states=max_states, progress=tick)
+            os.replace(tmp, output)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+    state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
+
+
+def _input_files(prog: Any) -> list[str]:
+    """The files a program was read from: itself, its theory, and its mapping's theories."""
+    paths = [prog.path, prog.theory.path]
+    if prog.mapping is not None:
+        paths += [prog.mapping.path, prog.mapping.high.path, prog.mapping.low.path]
+    return [p for p in paths if p]
+
+
+def _check_output(output: Path, inputs: list[str], force: bool) -> None:
+    """Refuse an output file that is an input, an existing file without --force, a folder, or one in a
+    folder that does not exist (exit 2), before any work is done."""
+    import os
+
+    for p in inputs:
+        try:
+            same = os.path.samefile(output, p)
+        except OSError:
+            same = os.path.abspath(output) == os.path.abspath(p)
+        if same:
+            raise InputError(error("E007", f"will not write over {output}: it is an input file"))
+    if output.is_dir():
+        raise InputError(error("E007", f"cannot write {output}: it is a folder"))
+    folder = output.parent
+    if not folder.is_dir():
+        raise InputError(error("E007", f"cannot write {output}: there is no folder {folder}"))
+    if output.is_file() and not force:
+        raise InputError(
+            error("E007", f"will not write over {output}: the file exists", hint="add --force to overwrite it")
+        )

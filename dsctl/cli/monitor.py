@@ -1,0 +1,179 @@
+"""``dsctl monitor``: follow the actions a robot performs and check them against a program as they come."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+
+from ..diagnostics import DsctlError, InputError, error
+from .app import CONTEXT, EXIT_NO, State, guarded, main
+from .explain import _explain_engines
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("program", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("actions", default="-", metavar="[FILE]")
+@click.option(
+    "--map",
+    "mapping",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Read the actions as high-level actions through this mapping (if the program does not name one).",
+)
+@click.option("--follow", "-f", is_flag=True, help="Keep reading FILE as it grows, like tail -f (until Ctrl-C).")
+@click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
+@click.option(
+    "--free-vars",
+    type=click.Choice(["forall", "exists"]),
+    default="forall",
+    show_default=True,
+    help="How axioms read variables free on the right only (see explain trace --help).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object per line: each step, then the verdict.")
+@click.pass_obj
+@guarded
+def monitor(
+    state: State,
+    program: Path,
+    actions: str,
+    mapping: Path | None,
+    follow: bool,
+    exact: bool,
+    free_vars: str,
+    as_json: bool,
+) -> None:
+    """Follow a robot's run as it happens: read its actions with their outcomes (nature's choices:
+    'sonar(3)', 'move(-1, 0)'), one per line, from FILE or standard input as they arrive.
+
+    After each action: the belief, what the program would do next and why, and the high-level
+    actions z_h begun and ended beside z_l. The first action that no run of the program allows is
+    flagged with the reason, and monitoring stops there. Blank lines and // comments are skipped.
+    Exit status 0 when the actions are a run of the program or the beginning of one, 1 when one is
+    impossible (or a line is not an action of the theory), 2 for usage errors.
+    """
+    from ..analysis.monitor import Monitor
+    from ..output import jsonout, render
+
+    engine, segmenter, model, low = _explain_engines(state, program, mapping, exact, free_vars)
+    mon = Monitor(engine, model, segmenter)
+    out = state.out()
+    stream = _open_actions(actions)
+    end = None
+    try:
+        for lineno, line in _lines(stream, follow and actions != "-"):
+            act = _action_of(line, lineno, low, model, state.sources)
+            if act is None:
+                continue
+            st = mon.step(act)
+            if as_json:
+                click.echo(jsonout.line(_monitor_json(st)))
+            else:
+                _monitor_print(out, st, render)
+            if st.failure is not None:
+                break
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if stream is not sys.stdin:
+            stream.close()
+    end = mon.end()
+    if as_json:
+        click.echo(
+            jsonout.line({"status": end.status, "steps": end.steps, "hl_events": end.hl_events, "next": end.next_steps})
+        )
+    else:
+        for ev in end.hl_events:
+            out.print(f"      z_h: {ev}", markup=False)
+        style = {"complete": "bold green", "incomplete": "bold yellow", "impossible": "bold red"}[end.status]
+        out.print(f"{end.status} after {end.steps} action{'s' if end.steps != 1 else ''}", style=style, markup=False)
+        if end.next_steps:
+            out.print(f"  next it would: {', '.join(end.next_steps)}", markup=False)
+    if end.status == "impossible":
+        raise SystemExit(EXIT_NO)
+
+
+def _open_actions(path: str) -> Any:
+    if path == "-":
+        return sys.stdin
+    try:
+        return open(path, encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise InputError(error("E002", f"cannot read {path}: {exc.strerror or exc}")) from None
+
+
+def _lines(stream: Any, follow: bool) -> Any:
+    """The lines of ``stream`` as they arrive; with ``follow``, wait for more at the end (tail -f)."""
+    import time
+
+    n = 0
+    while True:
+        line = stream.readline()
+        if not line:
+            if not follow:
+                return
+            time.sleep(0.2)
+            continue
+        n += 1
+        yield n, line
+
+
+def _action_of(line: str, lineno: int, low: Any, model: Any, sources: Any) -> Any:
+    from ..lang.loader import load_trace
+
+    text = line.split("//", 1)[0].strip().rstrip(",")
+    if not text:
+        return None
+    try:
+        steps = load_trace(text, low, sources)
+    except DsctlError as exc:
+        raise DsctlError([d for d in exc.diagnostics] or [error("E600", f"line {lineno}: not an action")]) from None
+    if len(steps) != 1:
+        raise DsctlError(error("E603", f"line {lineno}: one action per line, got {len(steps)}: {text[:60]}"))
+    act, args = steps[0]
+    return model.ground(act, args)
+
+
+def _monitor_json(st: Any) -> dict[str, object]:
+    from ..output import jsonout
+
+    obj: dict[str, object] = {"step": st.index, "action": jsonout.ground(st.action)}
+    if st.failure is not None:
+        f = st.failure
+        obj["failure"] = {"index": f.index, "kind": f.kind, "reason": f.reason, "details": f.details}
+        return obj
+    obj.update(
+        {
+            "belief": jsonout.belief_json(st.belief),
+            "hl_events": st.hl_events,
+            "hl_action": st.hl_action,
+            "next": st.next_steps,
+            "because": st.why,
+        }
+    )
+    if st.unexplained is not None:
+        obj["unexplained"] = st.unexplained.reason
+    return obj
+
+
+def _monitor_print(out: Any, st: Any, render: Any) -> None:
+    from rich.text import Text
+
+    for ev in st.hl_events:
+        out.print(f"      z_h: {ev}", markup=False, style="bold")
+    if st.failure is not None:
+        f = st.failure
+        out.print(Text.assemble((f"{st.index:4}  {st.action.pretty()}  impossible: ", "bold red"), f.reason))
+        for d in f.details:
+            out.print(f"        because {d}" if f.kind == "program" else f"        {d}", markup=False)
+        return
+    hl = f"[{st.hl_action}]" if st.hl_action else ""
+    out.print(
+        f"{st.index:4}  {st.action.pretty():14} {hl:14} {render.belief_inline(st.belief, 4)}"
+        f"   next: {', '.join(st.next_steps) or 'nothing'}",
+        markup=False,
+    )
+    if st.unexplained is not None:
+        out.print(f"        unexplained: {st.unexplained.reason}", markup=False, style="yellow")

@@ -1,0 +1,396 @@
+"""``dsctl run``: one run, many sampled runs, or the exact analysis of all runs of a program."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+from ..diagnostics import InputError, error
+from .app import CONTEXT, DEFAULT_EPSILON, State, _load_program, _write, guarded, main
+from .online import _run_online
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("program", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--map",
+    "mapping",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Refine a high-level program through this mapping (if it does not name one).",
+)
+@click.option("--seed", type=int, default=None, help="Seed for sampling (default: a fresh one each run).")
+@click.option(
+    "--world",
+    default=None,
+    metavar="ATOMS",
+    help="The true initial world, as its true atoms: 'Loc(4)' (default: drawn from the initial belief).",
+)
+@click.option("--samples", type=click.IntRange(1), default=None, metavar="N", help="Sample N runs and aggregate.")
+@click.option(
+    "--choice",
+    type=click.Choice(["random", "first", "last"]),
+    default="random",
+    show_default=True,
+    help="How sampling resolves the program's choices.",
+)
+@click.option("--enumerate", "enum", is_flag=True, help="Exact analysis of all runs instead of sampling.")
+@click.option(
+    "--jobs",
+    type=click.IntRange(1),
+    default=None,
+    metavar="K",
+    help="Sample in K processes. Each run then has its own seed (from --seed and its number), so the "
+    "result is the same for every K; adds 95% confidence intervals.",
+)
+@click.option(
+    "--precision",
+    type=click.FloatRange(0, 0.5, min_open=True),
+    default=None,
+    metavar="H",
+    help="Sample in batches of 1000 runs until every 95% interval's half-width is at most H (for the mean "
+    "run length: H times the mean), at most --samples runs [default: 1000000]. Seeds runs as --jobs does.",
+)
+@click.option(
+    "--cluster",
+    default=None,
+    metavar="ADDRESS",
+    help="Sample on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786; the optional extra "
+    "dask). Seeds runs as --jobs does: the result is the same as with --jobs.",
+)
+@click.option(
+    "--solver",
+    type=click.Choice(["dsctl", "storm"]),
+    default="dsctl",
+    show_default=True,
+    help="Who computes the probabilities and expected actions of --enumerate: dsctl, or Storm "
+    "(stormpy, the optional extra storm) on the chain dsctl explored.",
+)
+@click.option("--exact", is_flag=True, help="Exact rationals instead of floats.")
+@click.option(
+    "--representation",
+    type=click.Choice(["auto", "support", "beliefs"]),
+    default="auto",
+    show_default=True,
+    help="Beliefs for --enumerate: their support (exact when every condition is Know-based) or the full weights.",
+)
+@click.option(
+    "--max-actions",
+    type=click.IntRange(0),
+    default=None,
+    metavar="N",
+    help="Stop runs (and exploration) after N actions [sampling default: 1000].",
+)
+@click.option(
+    "--max-states",
+    type=click.IntRange(1),
+    default=None,
+    metavar="N",
+    help="Bound on the states --enumerate explores [default: 200000 for the support abstraction, "
+    "20000 for beliefs with weights].",
+)
+@click.option(
+    "--epsilon",
+    type=click.FloatRange(min=0, min_open=True, max=1),
+    default=DEFAULT_EPSILON,
+    show_default=True,
+    help="--enumerate explores the most probable states first and stops once the probability of the "
+    "unexplored runs is proven below this; every value is then given as the interval it is proven to lie in.",
+)
+@click.option(
+    "--query",
+    "queries",
+    multiple=True,
+    metavar="FORMULA",
+    help="With --enumerate: the probability that FORMULA holds when a run terminates, in the true world "
+    "(fluents only, e.g. 'Holding') or in the agent's belief (Know, B, E, e.g. 'B(Holding) > 0.9'). "
+    "Repeatable.",
+)
+@click.option("--top", type=click.IntRange(0), default=5, show_default=True, help="How many traces to list.")
+@click.option("--no-refine", is_flag=True, help="Run a high-level program on its own theory, without its mapping.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write a self-contained HTML report (timeline and beliefs; with --enumerate the length "
+    "distribution and the most likely traces).",
+)
+@click.option(
+    "--csv",
+    "csv_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write the belief of every world at every step of the run as CSV.",
+)
+@click.option("--online", is_flag=True, help="Run against a robot or simulator: --executor performs each action.")
+@click.option(
+    "--executor",
+    default=None,
+    metavar="CMD",
+    help="With --online: the command that performs the actions (JSON lines on its standard input and "
+    "output; see docs/cli.md), e.g. 'python -m dsctl.sim domains/robot/robot.bat'.",
+)
+@click.option(
+    "--timeout",
+    type=click.FloatRange(0, min_open=True),
+    default=30.0,
+    show_default=True,
+    help="With --online: seconds to wait for each answer of the executor.",
+)
+@click.option(
+    "--trace-out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="With --online: write the trace (as far as it got) to FILE, for 'dsctl explain trace'.",
+)
+@click.pass_obj
+@guarded
+def run(
+    state: State,
+    program: Path,
+    mapping: Path | None,
+    seed: int | None,
+    world: str | None,
+    samples: int | None,
+    choice: str,
+    enum: bool,
+    jobs: int | None,
+    precision: float | None,
+    cluster: str | None,
+    solver: str,
+    exact: bool,
+    representation: str,
+    max_actions: int | None,
+    max_states: int | None,
+    epsilon: float,
+    queries: tuple[str, ...],
+    top: int,
+    no_refine: bool,
+    as_json: bool,
+    html_out: Path | None,
+    csv_out: Path | None,
+    online: bool,
+    executor: str | None,
+    timeout: float,
+    trace_out: Path | None,
+) -> None:
+    """Run PROGRAM: one sampled run by default, many with --samples, or all of them exactly with
+    --enumerate.
+
+    A sampled run prints its trace with the belief after each action and how it ended (terminated,
+    stuck, or stopped at the action limit). A high-level program with a mapping runs its
+    refinement: each high-level action beside the low-level segment that refined it.
+
+    Many runs: --samples N draws them from one generator seeded with --seed. With --jobs, --precision
+    or --cluster, each run draws from its own generator (seeded from --seed and the run's number), so
+    the runs can be spread over processes or machines with the same result, and the summary adds 95%
+    confidence intervals (Wilson's for probabilities, Student's t for the mean run length).
+
+    With --online --executor CMD the program runs against a robot or simulator: each action goes to
+    CMD as a JSON line, CMD answers nature's choice (the reading, the real move), and the belief is
+    progressed by it. Exit status 0 when the run terminates, 1 when it gets stuck or the executor
+    fails (the error names the step; --trace-out keeps the trace so far).
+
+    --enumerate never guesses: where the runs go on without end through ever new beliefs, it stops
+    at --epsilon and reports what is proven (termination between the explored part and that plus the
+    unexplored probability, the expected number of actions at least the explored part's). Ctrl-C
+    stops it and prints the partial result (exit status 130).
+    """
+    import random
+
+    from ..output import jsonout, render
+    from ..output.progress import exploring, sampling_progress
+    from ..semantics.engine import Engine
+
+    if enum and (samples is not None or world is not None or seed is not None):
+        raise InputError(error("E010", "--enumerate analyses every run: it takes no --samples, --world or --seed"))
+    if online or executor is not None:
+        if not online or executor is None:
+            raise InputError(error("E010", "--online and --executor go together: --online --executor CMD"))
+        if (
+            enum
+            or samples is not None
+            or world is not None
+            or jobs is not None
+            or precision is not None
+            or cluster is not None
+        ):
+            raise InputError(
+                error(
+                    "E010",
+                    "--online runs against the executor: it takes no --enumerate, --samples, --world, --jobs, --precision or --cluster",
+                )
+            )
+        return _run_online(
+            state, program, mapping, executor, timeout, trace_out, choice, seed, max_actions, as_json, no_refine, exact
+        )
+    if trace_out is not None:
+        raise InputError(error("E010", "--trace-out writes the trace of an --online run"))
+    sharded = jobs is not None or precision is not None or cluster is not None
+    if sharded and enum:
+        raise InputError(error("E010", "--jobs, --precision and --cluster are for sampling, not for --enumerate"))
+    if sharded and samples is None and precision is None:
+        raise InputError(error("E010", "--jobs and --cluster spread many runs: give --samples N (or --precision)"))
+    if jobs is not None and cluster is not None:
+        raise InputError(error("E010", "--jobs and --cluster exclude each other: the cluster has its own workers"))
+    if solver != "dsctl" and not enum:
+        raise InputError(error("E010", "--solver storm solves the chain of --enumerate"))
+    if csv_out is not None and (enum or samples is not None or sharded):
+        raise InputError(error("E010", "--csv writes the beliefs of one run: it takes no --enumerate or --samples"))
+    if queries and not enum:
+        raise InputError(error("E012", "--query asks about every run: it needs --enumerate"))
+    prog, _ = _load_program(state, program, mapping)
+    qs = []
+    if queries:
+        from ..analysis.queries import parse_query
+
+        low = prog.mapping.low if prog.mapping is not None and not no_refine else prog.theory
+        qs = [parse_query(q, low) for q in queries]
+        if representation == "auto" and any(q.needs_weights for q in qs):
+            representation = "beliefs"  # a degree of belief needs the weights
+    engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
+    out = state.out()
+    if enum:
+        from ..analysis.chain import explore
+        from ..analysis.frontier import BestFirst
+        from ..analysis.statistics import analyse
+
+        if solver == "storm":  # before exploring: say at once when stormpy is missing
+            from ..analysis.storm import import_stormpy
+
+            import_stormpy()
+        bound = max_states or (200_000 if engine.rep.support_only else 20_000)
+        with exploring(state.err, as_json) as tick:
+            chain = explore(
+                engine,
+                max_states=bound,
+                max_actions=max_actions,
+                progress=tick,
+                order=BestFirst(epsilon),
+                keep_weights=any(q.needs_weights for q in qs),  # the queries read the final beliefs
+            )
+        an = analyse(chain, top=top, queries=tuple(qs))
+        if solver == "storm":
+            from ..analysis.storm import solve_with_storm
+
+            an = solve_with_storm(chain, an)
+        if html_out is not None:
+            from ..output.html import analysis_report
+
+            _write(state, html_out, analysis_report(an, str(program)), "HTML report")
+        if as_json:
+            click.echo(jsonout.dumps(jsonout.analysis_json(an)))
+        else:
+            render.analysis(out, an, str(program))
+        if an.partial:
+            raise SystemExit(130)
+        return
+    w = engine.parse_world(world, state.sources) if world is not None else None
+    limit = max_actions if max_actions is not None else 1000
+    if samples is None and not sharded:
+        from ..analysis.sampling import sample_run
+
+        rng = random.Random(seed)
+        r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit)
+        if html_out is not None or csv_out is not None:
+            from ..output import timeline
+
+            tl = timeline.from_run(r, noise=_run_noise(engine, r))
+            if html_out is not None:
+                from ..output.html import run_report
+
+                _write(state, html_out, run_report(r, tl, str(program), seed), "HTML report")
+            if csv_out is not None:
+                from ..output.csvout import beliefs_csv
+
+                _write(state, csv_out, beliefs_csv(tl), "beliefs")
+        if as_json:
+            click.echo(jsonout.dumps(jsonout.single_run_json(r, seed)))
+        else:
+            render.run(out, r, intents=_intents(engine), seed=seed, given_world=w is not None)
+        return
+    if sharded:
+        from ..analysis.shards import DEFAULT_CAP, SamplingJob, sample_sharded
+
+        job = SamplingJob(
+            str(program.resolve()),
+            str(mapping.resolve()) if mapping is not None else None,
+            not no_refine,
+            exact,
+            world,
+            choice,
+            limit,
+        )
+        # with --precision the number of runs is not known in advance: a bar without an end
+        total = samples if samples is not None and precision is None else None
+        with sampling_progress(state.err, total if total is not None else DEFAULT_CAP, as_json) as bar:
+            task = bar.add_task("sampling", total=total) if bar is not None else None
+            summary = sample_sharded(
+                engine,
+                job,
+                samples,
+                seed,
+                jobs=jobs or 1,
+                cluster=cluster,
+                precision=precision,
+                world=w,
+                progress=(lambda i, t: bar.update(task, completed=i)) if bar is not None else None,
+            )
+        if html_out is not None:
+            from ..output.html import samples_report
+
+            _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
+        if as_json:
+            click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
+        else:
+            render.samples(out, summary, top)
+        return
+    assert samples is not None
+    from ..analysis.sampling import sample_many
+
+    progress = sampling_progress(state.err, samples, as_json)
+    with progress as bar:
+        task = bar.add_task("sampling", total=samples) if bar is not None else None
+        summary = sample_many(
+            engine,
+            samples,
+            seed,
+            world=w,
+            strategy=choice,
+            max_actions=limit,
+            progress=(lambda i: bar.update(task, completed=i)) if bar is not None else None,
+        )
+    if html_out is not None:
+        from ..output.html import samples_report
+
+        _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
+    if as_json:
+        click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
+    else:
+        render.samples(out, summary, top)
+
+
+def _run_noise(engine: Any, r: Any) -> dict[int, str]:
+    """The noisy steps of a sampled run, judged as explain judges them."""
+    from ..analysis.explain import noise_of
+
+    out: dict[int, str] = {}
+    before = r.initial_belief
+    for st in r.steps:
+        text = noise_of(engine.model, st.action, before)
+        if text:
+            out[st.index] = text
+        before = st.belief
+    return out
+
+
+def _intents(engine: Any) -> dict[str, list[str]]:
+    from ..analysis.explain import refinement_intents
+
+    return refinement_intents(engine)

@@ -1,0 +1,168 @@
+"""``dsctl verify-mapping``: check that a refinement mapping makes the high level an abstraction of the low."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+from ..diagnostics import DsctlError, InputError
+from .app import CONTEXT, State, _write, guarded, main
+
+
+def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
+    """θ as an exact number in (1/2, 1]: a decimal (0.95) or a fraction (19/20)."""
+    import re
+    from fractions import Fraction
+
+    text = value.strip()
+    # digits only (no exponent: '1e-999999999' would take for ever to make exact)
+    if len(text) > 60 or not re.fullmatch(r"(\d+\.?\d*|\.\d+)(/\d+)?", text):
+        raise click.BadParameter(f"{value[:60]!r} is not a number (write 0.95 or 19/20)")
+    try:
+        th = Fraction(text)
+    except (ValueError, ZeroDivisionError):
+        raise click.BadParameter(f"{value[:60]!r} is not a number (write 0.95 or 19/20)") from None
+    if not Fraction(1, 2) < th <= 1:
+        raise click.BadParameter(f"{value} is not in (1/2, 1]: below 1/2 a belief and its negation could both pass")
+    return th
+
+
+@main.command("verify-mapping", context_settings=CONTEXT)
+@click.argument("mapping", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--threshold",
+    "-t",
+    default="1",
+    show_default=True,
+    callback=_threshold,
+    metavar="θ",
+    help="Verify a θ-abstraction: a high-level atom that holds needs B(m(atom)) ≥ θ, one that does not "
+    "B(¬m(atom)) ≥ θ. θ in (1/2, 1]; 1 is Know (decided from the possible worlds).",
+)
+@click.option("--exact", is_flag=True, help="Exact rationals for beliefs with weights.")
+@click.option(
+    "--max-pairs",
+    type=click.IntRange(1),
+    default=None,
+    help="Bound on the pairs of high-level state and low-level belief explored "
+    "[default: 20000 with the support abstraction, 2000 for beliefs with weights].",
+)
+@click.option(
+    "--max-depth", type=click.IntRange(0), default=None, help="Bound on the length of the high-level traces explored."
+)
+@click.option(
+    "--max-states",
+    type=click.IntRange(1),
+    default=200_000,
+    show_default=True,
+    help="Bound on the states explored for one refinement from one pair.",
+)
+@click.option(
+    "--free-vars",
+    type=click.Choice(["forall", "exists"]),
+    default="forall",
+    show_default=True,
+    help="How axioms read variables free on the right only (see explain trace --help).",
+)
+@click.option(
+    "--all",
+    "list_all",
+    is_flag=True,
+    help="List every violation found (by default one per kind and high-level action, with a count).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the verdict and violations as JSON.")
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE",
+    help="Also write a self-contained HTML report with each violation's witness as a timeline.",
+)
+@click.pass_obj
+@guarded
+def verify_mapping_cmd(
+    state: State,
+    mapping: Path,
+    threshold: Any,
+    exact: bool,
+    max_pairs: int | None,
+    max_depth: int | None,
+    max_states: int,
+    free_vars: str,
+    list_all: bool,
+    as_json: bool,
+    html_out: Path | None,
+) -> None:
+    """Prove or refute that MAPPING is a sound and complete abstraction of its low-level theory.
+
+    Explores the pairs of high-level state and low-level belief reachable by high-level actions and
+    their refinements, and checks for each ground high-level action A: the pair is m-isomorphic
+    (the initial pair too); soundness: a terminating run of m(A) implies Poss(A), and ends
+    m-isomorphic to do(A, s_h); completeness: if Poss(A), m(A) terminates with probability 1 and
+    never gets stuck, from every world the agent considers possible. Each violation comes with the
+    high-level trace and a low-level witness trace to replay with 'dsctl explain trace'.
+
+    m-isomorphic means: every high-level atom that holds is known (mapped) and every one that does
+    not is known false; with --threshold θ < 1, believed to degree θ instead. Beside the verdict, the
+    abstraction error of each ground high-level action: the largest probability, over the pairs
+    explored, that its refinement ends where a mapped atom is in fact not as the high level says
+    (0 by construction for θ = 1). When beliefs never repeat the pairs are infinitely many: they are
+    explored most likely first, and the answer says how far it got.
+
+    \b
+    Examples:
+      dsctl verify-mapping domains/robot/goto.map
+      dsctl verify-mapping domains/gripper/pick.map --threshold 0.95
+
+    Exit status: 0 sound and complete (proved for all pairs), 1 not (a violation was found), 2 for
+    usage and input errors (a file cannot be read or has errors, or the theories break a rule of the
+    semantics, and no violation was found before), 3 when no violation was found within a bound (not
+    proved).
+    """
+    from ..analysis.verify import verify_mapping
+    from ..lang.loader import Loader
+    from ..output import jsonout, render
+    from ..output.progress import verifying
+
+    try:
+        m = Loader(free_vars=free_vars, sources=state.sources).mapping(mapping)
+        with verifying(state.err, as_json) as tick:
+            v = verify_mapping(
+                m,
+                exact=exact,
+                threshold=threshold,
+                max_pairs=max_pairs,
+                max_depth=max_depth,
+                max_states=max_states,
+                list_all=list_all,
+                progress=tick,
+            )
+    except DsctlError as exc:
+        # input errors are not verdicts: exit 2, and with --json still a JSON object on stdout
+        if as_json:
+            click.echo(jsonout.dumps(jsonout.verification_input_error_json(str(mapping), exc.diagnostics)))
+            raise SystemExit(2) from None
+        raise InputError(exc.diagnostics) from None
+    if html_out is not None:
+        from ..output.html import verification_report
+        from ..output.timeline import witness_timeline
+
+        _write(
+            state,
+            html_out,
+            verification_report(v, [witness_timeline(m, x.ll_trace) for x in v.violations]),
+            "HTML report",
+        )
+    if as_json:
+        click.echo(jsonout.dumps(jsonout.verification_json(v)))
+    else:
+        render.verification(state.out(), v)
+    if v.sound is False or v.complete is False:
+        raise SystemExit(1)  # a violation is a finding, even when the exploration stopped at an error
+    if v.errors:
+        raise SystemExit(2)
+    if not v.ok:
+        raise SystemExit(3)  # verify-mapping's own code: no violation within a bound (not proved)
