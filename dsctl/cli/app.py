@@ -180,6 +180,13 @@ def main(ctx: click.Context, debug: bool, color: bool | None, width: int | None)
 # ---------------------------------------------------------------- helpers the commands share
 
 
+def output_file_option(flag: str, dest: str, help: str) -> Callable[[Any], Any]:
+    """An option naming a file dsctl writes (``--html FILE``, ``--csv FILE``, ``--trace-out FILE``)."""
+    return click.option(
+        flag, dest, type=click.Path(dir_okay=False, path_type=Path), default=None, metavar="FILE", help=help
+    )
+
+
 def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
     from ..lang.loader import load_program
 

@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..diagnostics import InputError, error
-from .app import CONTEXT, EXIT_NO, State, _write, guarded, main
+from .app import CONTEXT, EXIT_NO, State, _write, guarded, main, output_file_option
 
 
 def _explain_engines(
@@ -85,22 +85,16 @@ def explain() -> None:
     "as usually meant (exists, on the right).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the explanation as JSON.")
-@click.option(
+@output_file_option(
     "--html",
     "html_out",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    metavar="FILE",
-    help="Also write a self-contained HTML report: z_h over z_l, the belief per world per step, "
+    "Also write a self-contained HTML report: z_h over z_l, the belief per world per step, "
     "where the robot actually was, noise and misreads.",
 )
-@click.option(
+@output_file_option(
     "--csv",
     "csv_out",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    metavar="FILE",
-    help="Also write the belief of every world at every step as CSV.",
+    "Also write the belief of every world at every step as CSV.",
 )
 @click.pass_obj
 @guarded

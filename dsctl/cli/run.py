@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..diagnostics import InputError, error
-from .app import CONTEXT, DEFAULT_EPSILON, State, _load_program, _write, guarded, main
+from .app import CONTEXT, DEFAULT_EPSILON, State, _load_program, _write, guarded, main, output_file_option
 from .online import _run_online
 
 
@@ -110,22 +110,16 @@ from .online import _run_online
 @click.option("--top", type=click.IntRange(0), default=5, show_default=True, help="How many traces to list.")
 @click.option("--no-refine", is_flag=True, help="Run a high-level program on its own theory, without its mapping.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
-@click.option(
+@output_file_option(
     "--html",
     "html_out",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    metavar="FILE",
-    help="Also write a self-contained HTML report (timeline and beliefs; with --enumerate the length "
+    "Also write a self-contained HTML report (timeline and beliefs; with --enumerate the length "
     "distribution and the most likely traces).",
 )
-@click.option(
+@output_file_option(
     "--csv",
     "csv_out",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    metavar="FILE",
-    help="Also write the belief of every world at every step of the run as CSV.",
+    "Also write the belief of every world at every step of the run as CSV.",
 )
 @click.option("--online", is_flag=True, help="Run against a robot or simulator: --executor performs each action.")
 @click.option(
@@ -142,12 +136,10 @@ from .online import _run_online
     show_default=True,
     help="With --online: seconds to wait for each answer of the executor.",
 )
-@click.option(
+@output_file_option(
     "--trace-out",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    metavar="FILE",
-    help="With --online: write the trace (as far as it got) to FILE, for 'dsctl explain trace'.",
+    "trace_out",
+    "With --online: write the trace (as far as it got) to FILE, for 'dsctl explain trace'.",
 )
 @click.pass_obj
 @guarded

@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..diagnostics import DsctlError, InputError
-from .app import CONTEXT, State, _write, guarded, main
+from .app import CONTEXT, State, _write, guarded, main, output_file_option
 
 
 def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
@@ -73,13 +73,10 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     help="List every violation found (by default one per kind and high-level action, with a count).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the verdict and violations as JSON.")
-@click.option(
+@output_file_option(
     "--html",
     "html_out",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    metavar="FILE",
-    help="Also write a self-contained HTML report with each violation's witness as a timeline.",
+    "Also write a self-contained HTML report with each violation's witness as a timeline.",
 )
 @click.pass_obj
 @guarded
