@@ -38,12 +38,12 @@ class State:
         self.sources = SourceMap()  # every text this command reads, for the diagnostics that quote it
 
     def out(self) -> Any:
-        from ..output.render import make_console
+        from ..output.render.console import make_console
 
         return make_console(self.color, self.width)
 
     def err(self) -> Any:
-        from ..output.render import make_console
+        from ..output.render.console import make_console
 
         return make_console(self.color, self.width, stderr=True)
 
@@ -69,12 +69,12 @@ def json_error(exit_code: int, message: str, diagnostics: list[Any] | None = Non
 
 
 def _fail(state: State, exc: DsctlError) -> NoReturn:
-    from ..output import render
+    from ..output.render.diagnostics import diagnostics
 
     if _wants_json():
         click.echo(json_error(exc.exit_code, str(exc), [d.to_json() for d in exc.diagnostics]))
     else:
-        render.diagnostics(state.err(), exc.diagnostics, state.sources)
+        diagnostics(state.err(), exc.diagnostics, state.sources)
     raise SystemExit(exc.exit_code)
 
 

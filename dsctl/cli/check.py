@@ -29,7 +29,8 @@ def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -
     read.
     """
     from ..lang.loader import check_paths, not_a_file
-    from ..output import jsonout, render
+    from ..output import jsonout
+    from ..output.render.diagnostics import diagnostics, summary_line
 
     for f in files:
         plain = not_a_file(f)
@@ -43,8 +44,8 @@ def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -
         click.echo(jsonout.dumps(jsonout.diagnostics_json(diags, names)))
     else:
         out = state.out()
-        render.diagnostics(out, diags, state.sources)
-        line = render.summary_line(diags, len(names))
+        diagnostics(out, diags, state.sources)
+        line = summary_line(diags, len(names))
         if not diags:
             line += ": ok"
         out.print(line, style="bold red" if any(d.is_error for d in diags) else "bold")
@@ -66,11 +67,11 @@ def show(state: State, file: Path) -> None:
     """
     from ..lang.parse import parse_file
     from ..lang.printer import format_file
-    from ..output import render
+    from ..output.render.diagnostics import diagnostics
 
     res = parse_file(file, sources=state.sources)
     if res.tree is None:
-        render.diagnostics(state.err(), res.diagnostics, state.sources)
+        diagnostics(state.err(), res.diagnostics, state.sources)
         raise SystemExit(EXIT_NO)
     from ..diagnostics import printable
 

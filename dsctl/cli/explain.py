@@ -122,7 +122,8 @@ def explain_trace_cmd(
     """
     from ..analysis.explain import explain_trace
     from ..lang.loader import load_trace
-    from ..output import jsonout, render
+    from ..output import jsonout
+    from ..output.render.explanation import explanation
 
     if program is None and mapping is None:
         raise InputError(error("E011", "explain trace needs --program, --map, or both"))
@@ -149,6 +150,6 @@ def explain_trace_cmd(
     if as_json:
         click.echo(jsonout.dumps(jsonout.explanation_json(ex)))
     else:
-        render.explanation(state.out(), ex, name)
+        explanation(state.out(), ex, name)
     if ex.status == "impossible":
         raise SystemExit(EXIT_NO)

@@ -55,7 +55,8 @@ def monitor(
     impossible (or a line is not an action of the theory), 2 for usage errors.
     """
     from ..analysis.monitor import Monitor
-    from ..output import jsonout, render
+    from ..output import jsonout
+    from ..output.render import worlds
 
     engine, segmenter, model, low = _explain_engines(state, program, mapping, exact, free_vars)
     mon = Monitor(engine, model, segmenter)
@@ -71,7 +72,7 @@ def monitor(
             if as_json:
                 click.echo(jsonout.line(_monitor_json(st)))
             else:
-                _monitor_print(out, st, render)
+                _monitor_print(out, st, worlds)
             if st.failure is not None:
                 break
     except KeyboardInterrupt:
@@ -158,7 +159,7 @@ def _monitor_json(st: Any) -> dict[str, object]:
     return obj
 
 
-def _monitor_print(out: Any, st: Any, render: Any) -> None:
+def _monitor_print(out: Any, st: Any, worlds: Any) -> None:
     from rich.text import Text
 
     for ev in st.hl_events:
@@ -171,7 +172,7 @@ def _monitor_print(out: Any, st: Any, render: Any) -> None:
         return
     hl = f"[{st.hl_action}]" if st.hl_action else ""
     out.print(
-        f"{st.index:4}  {st.action.pretty():14} {hl:14} {render.belief_inline(st.belief, 4)}"
+        f"{st.index:4}  {st.action.pretty():14} {hl:14} {worlds.belief_inline(st.belief, 4)}"
         f"   next: {', '.join(st.next_steps) or 'nothing'}",
         markup=False,
     )

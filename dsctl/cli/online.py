@@ -24,7 +24,8 @@ def _run_online(
     exact: bool,
 ) -> None:
     from ..online import Executor, OnlineStep, printable, run_online, trace_text
-    from ..output import jsonout, render
+    from ..output import jsonout
+    from ..output.render.worlds import belief_inline
     from ..semantics.engine import Engine
 
     prog, _ = _load_program(state, program, mapping)
@@ -49,7 +50,7 @@ def _run_online(
             return
         for ev in st.events:
             out.print(f"   z_h: {ev}", markup=False, style="bold")
-        out.print(f"{st.index:4}  {st.action.pretty():16}  {render.belief_inline(st.belief, 4)}", markup=False)
+        out.print(f"{st.index:4}  {st.action.pretty():16}  {belief_inline(st.belief, 4)}", markup=False)
 
     ex = Executor(executor, timeout)
     end: dict[str, object] | None = None

@@ -196,8 +196,10 @@ def run(
     """
     import random
 
-    from ..output import jsonout, render
+    from ..output import jsonout
     from ..output.progress import exploring, sampling_progress
+    from ..output.render import analysis as render_analysis
+    from ..output.render import runs as render_runs
     from ..semantics.engine import Engine
 
     if enum and (samples is not None or world is not None or seed is not None):
@@ -279,7 +281,7 @@ def run(
         if as_json:
             click.echo(jsonout.dumps(jsonout.analysis_json(an)))
         else:
-            render.analysis(out, an, str(program))
+            render_analysis.analysis(out, an, str(program))
         if an.partial:
             raise SystemExit(130)
         return
@@ -305,7 +307,7 @@ def run(
         if as_json:
             click.echo(jsonout.dumps(jsonout.single_run_json(r, seed)))
         else:
-            render.run(out, r, intents=_intents(engine), seed=seed, given_world=w is not None)
+            render_runs.run(out, r, intents=_intents(engine), seed=seed, given_world=w is not None)
         return
     if sharded:
         from ..analysis.shards import DEFAULT_CAP, SamplingJob, sample_sharded
@@ -341,7 +343,7 @@ def run(
         if as_json:
             click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
         else:
-            render.samples(out, summary, top)
+            render_runs.samples(out, summary, top)
         return
     assert samples is not None
     from ..analysis.sampling import sample_many
@@ -365,7 +367,7 @@ def run(
     if as_json:
         click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
     else:
-        render.samples(out, summary, top)
+        render_runs.samples(out, summary, top)
 
 
 def _run_noise(engine: Any, r: Any) -> dict[int, str]:

@@ -121,8 +121,9 @@ def verify_mapping_cmd(
     """
     from ..analysis.verify import verify_mapping
     from ..lang.loader import Loader
-    from ..output import jsonout, render
+    from ..output import jsonout
     from ..output.progress import verifying
+    from ..output.render.verification import verification
 
     try:
         m = Loader(free_vars=free_vars, sources=state.sources).mapping(mapping)
@@ -156,7 +157,7 @@ def verify_mapping_cmd(
     if as_json:
         click.echo(jsonout.dumps(jsonout.verification_json(v)))
     else:
-        render.verification(state.out(), v)
+        verification(state.out(), v)
     if v.sound is False or v.complete is False:
         raise SystemExit(1)  # a violation is a finding, even when the exploration stopped at an error
     if v.errors:

@@ -182,9 +182,9 @@ def from_run(r: object, *, top: int = 8, noise: dict[int, str] | None = None) ->
         )
     bands: list[Band] = []
     if r.hl_initial is not None:
-        from .render import _segments_of_run
+        from .render.layout import segments_of_run
 
-        for tag, a, b_ in _segments_of_run(r.steps):
+        for tag, a, b_ in segments_of_run(r.steps):
             if tag is None:
                 continue
             ends = _ends(r, b_ - 1)

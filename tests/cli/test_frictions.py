@@ -14,7 +14,7 @@ import pytest
 from click.testing import CliRunner
 
 from dsctl.cli import main
-from dsctl.output.render import make_console
+from dsctl.output.render.console import make_console
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOT = "domains/robot"
