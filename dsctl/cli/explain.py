@@ -123,6 +123,7 @@ def explain_trace_cmd(
     from ..analysis.explain import explain_trace
     from ..lang.loader import load_trace
     from ..output import jsonout
+    from ..output.jsonout.explanation import explanation_json
     from ..output.render.explanation import explanation
 
     if program is None and mapping is None:
@@ -148,7 +149,7 @@ def explain_trace_cmd(
 
             _write(state, csv_out, beliefs_csv(tl), "beliefs")
     if as_json:
-        click.echo(jsonout.dumps(jsonout.explanation_json(ex)))
+        click.echo(jsonout.dumps(explanation_json(ex)))
     else:
         explanation(state.out(), ex, name)
     if ex.status == "impossible":

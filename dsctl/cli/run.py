@@ -197,6 +197,8 @@ def run(
     import random
 
     from ..output import jsonout
+    from ..output.jsonout.analysis import analysis_json
+    from ..output.jsonout.runs import samples_json, single_run_json
     from ..output.progress import exploring, sampling_progress
     from ..output.render import analysis as render_analysis
     from ..output.render import runs as render_runs
@@ -279,7 +281,7 @@ def run(
 
             _write(state, html_out, analysis_report(an, str(program)), "HTML report")
         if as_json:
-            click.echo(jsonout.dumps(jsonout.analysis_json(an)))
+            click.echo(jsonout.dumps(analysis_json(an)))
         else:
             render_analysis.analysis(out, an, str(program))
         if an.partial:
@@ -305,7 +307,7 @@ def run(
 
                 _write(state, csv_out, beliefs_csv(tl), "beliefs")
         if as_json:
-            click.echo(jsonout.dumps(jsonout.single_run_json(r, seed)))
+            click.echo(jsonout.dumps(single_run_json(r, seed)))
         else:
             render_runs.run(out, r, intents=_intents(engine), seed=seed, given_world=w is not None)
         return
@@ -341,7 +343,7 @@ def run(
 
             _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
         if as_json:
-            click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
+            click.echo(jsonout.dumps(samples_json(summary, top)))
         else:
             render_runs.samples(out, summary, top)
         return
@@ -365,7 +367,7 @@ def run(
 
         _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
     if as_json:
-        click.echo(jsonout.dumps(jsonout.samples_json(summary, top)))
+        click.echo(jsonout.dumps(samples_json(summary, top)))
     else:
         render_runs.samples(out, summary, top)
 

@@ -122,6 +122,7 @@ def verify_mapping_cmd(
     from ..analysis.verify import verify_mapping
     from ..lang.loader import Loader
     from ..output import jsonout
+    from ..output.jsonout.verification import verification_input_error_json, verification_json
     from ..output.progress import verifying
     from ..output.render.verification import verification
 
@@ -141,7 +142,7 @@ def verify_mapping_cmd(
     except DsctlError as exc:
         # input errors are not verdicts: exit 2, and with --json still a JSON object on stdout
         if as_json:
-            click.echo(jsonout.dumps(jsonout.verification_input_error_json(str(mapping), exc.diagnostics)))
+            click.echo(jsonout.dumps(verification_input_error_json(str(mapping), exc.diagnostics)))
             raise SystemExit(2) from None
         raise InputError(exc.diagnostics) from None
     if html_out is not None:
@@ -155,7 +156,7 @@ def verify_mapping_cmd(
             "HTML report",
         )
     if as_json:
-        click.echo(jsonout.dumps(jsonout.verification_json(v)))
+        click.echo(jsonout.dumps(verification_json(v)))
     else:
         verification(state.out(), v)
     if v.sound is False or v.complete is False:

@@ -1,0 +1,87 @@
+"""The ``--json`` of the exact analysis (``run --enumerate``): probabilities, expectations, bounds,
+queries, run lengths and the likely traces."""
+
+from __future__ import annotations
+
+from ...numbers import to_json
+from . import SCHEMA_VERSION, compact
+
+
+def _val(v: object) -> object:
+    from ...analysis.statistics import Interval
+
+    if isinstance(v, Interval):
+        return {"min": to_json(v.min), "max": to_json(v.max)}
+    return to_json(v)  # type: ignore[arg-type]
+
+
+def analysis_json(an: object) -> dict[str, object]:
+    from ...analysis.statistics import Analysis
+
+    assert isinstance(an, Analysis)
+    out: dict[str, object] = {
+        "schema": SCHEMA_VERSION,
+        "representation": an.representation,
+        "exact": an.exact,
+        "states": an.states,
+        "transitions": an.transitions,
+        "termination_probability": _val(an.termination),
+        "stuck_probability": _val(an.stuck),
+        "diverged_probability": _val(an.diverged),
+        "expected_actions": _val(an.expected_actions),
+        "length_distribution": {str(k): to_json(v) for k, v in sorted(an.length_distribution.items())},
+        "length_tail": to_json(an.length_tail),
+        "traces": [
+            {"trace": [str(a) for a in t.trace], "probability": to_json(t.probability), "status": t.status}
+            for t in an.traces
+        ],
+        "bounded": an.bound_hit is not None,
+        "bound": an.bound_hit,
+        "unexplored_probability": _val(an.unexplored),
+        # the explored part's expected actions: equal to expected_actions when nothing is unexplored,
+        # a lower bound otherwise (null: some runs never end)
+        "expected_actions_at_least": _val(an.expected_at_least),
+        "partial": an.partial,
+        "epsilon": an.epsilon,
+    }
+    if an.queries:
+        out["queries"] = [
+            {
+                "query": q.text,
+                "about": q.about,
+                "probability": _val(q.probability),
+                "probability_at_most": to_json(q.at_most),
+            }
+            for q in an.queries
+        ]
+    if an.bound_hit:
+        # cut off: the values above are lower bounds; the unexplored runs may add up to this much
+        from ...analysis.statistics import bounds
+
+        out["termination_probability_at_most"] = to_json(bounds(an.termination, an.unexplored)[1])
+        out["stuck_probability_at_most"] = to_json(bounds(an.stuck, an.unexplored)[1])
+    if an.misread is not None:
+        # P(z_h misreads the true world at the end of some high-level step), and with the unexplored runs
+        out["misread_probability"] = _val(an.misread.probability)
+        out["misread_probability_at_most"] = to_json(an.misread.at_most)
+    if an.hl_traces or an.hl_stats:
+        out["hl_traces"] = [
+            {"trace": [str(a) for a in tr], "probability": to_json(p), "status": how} for tr, p, how in an.hl_traces
+        ]
+        out["hl_actions"] = [
+            {
+                "hl_action": compact(h.action),
+                "executions": to_json(h.executions),
+                "expected_actions": to_json(h.expected_actions),
+                "length_distribution": {str(k): to_json(v) for k, v in sorted(h.distribution.items())},
+                "length_tail": to_json(h.tail),
+            }
+            for h in an.hl_stats
+        ]
+    if an.notes:
+        out["notes"] = an.notes
+    if an.solver != "dsctl":
+        out["solver"] = an.solver
+    if an.strategy_note:
+        out["strategy"] = "random"
+    return out

@@ -1,0 +1,119 @@
+"""The ``--json`` of a sampled run and of many (``run --samples``): the trace with the beliefs,
+the counts, the run lengths and the confidence intervals."""
+
+from __future__ import annotations
+
+import math
+
+from ...numbers import to_json
+from . import SCHEMA_VERSION, belief_json
+
+
+def run_json(r: object) -> dict[str, object]:
+    from ...analysis.sampling import Run
+
+    assert isinstance(r, Run)
+    steps = []
+    for st in r.steps:
+        s: dict[str, object] = {
+            "index": st.index,
+            "action": str(st.action),
+            "likelihood": to_json(st.likelihood),
+            "world": st.world.atom_list(),
+            "belief": belief_json(st.belief),
+        }
+        if st.tag is not None:
+            s["hl_action"] = str(st.tag)
+        steps.append(s)
+    out: dict[str, object] = {
+        "trace": [str(a) for a in r.trace],
+        "status": r.status,
+        "probability": to_json(r.probability),
+        "initial_world": r.initial_world.atom_list(),
+        "initial_belief": belief_json(r.initial_belief),
+        "steps": steps,
+    }
+    if r.reason:
+        out["reason"] = r.reason
+    if r.hl_initial is not None:
+        out["hl_trace"] = [str(a) for a in r.hl_trace()]
+        out["hl_final_state"] = r.hl_final.atom_list() if r.hl_final is not None else None
+    if r.notes:
+        out["notes"] = r.notes
+    return out
+
+
+def single_run_json(r: object, seed: int | None) -> dict[str, object]:
+    rj = run_json(r)
+    return {
+        "schema": SCHEMA_VERSION,
+        "runs": [rj],
+        "summary": {
+            "runs": 1,
+            "seed": seed,
+            "terminated": int(rj["status"] == "terminated"),
+            "stuck": int(rj["status"] == "stuck"),
+            "limit": int(rj["status"] == "limit"),
+            "diverged": int(rj["status"] == "diverged"),
+        },
+    }
+
+
+def samples_json(s: object, top: int) -> dict[str, object]:
+    from ...analysis.sampling import SampleSummary
+
+    assert isinstance(s, SampleSummary)
+    n = s.runs
+    summary: dict[str, object] = {
+        "runs": n,
+        "seed": s.seed,
+        "terminated": s.status["terminated"],
+        "stuck": s.status["stuck"],
+        "limit": s.status["limit"],
+        "diverged": s.status["diverged"],
+        "termination_rate": s.termination_rate,
+        "mean_length": s.mean_length(),
+        "length_distribution": {str(k): v / n for k, v in sorted(s.lengths.items())},
+        "traces": [{"trace": list(t), "runs": c, "frequency": c / n} for t, c in s.traces.most_common(top)],
+        "representation": s.representation,
+    }
+    if s.hl_traces:
+        summary["hl_traces"] = [
+            {"trace": list(t), "runs": c, "frequency": c / n} for t, c in s.hl_traces.most_common(top)
+        ]
+    if s.intervals is not None:
+        _intervals_json(summary, s, top)
+    runs = [{"trace": list(s.trace_ids[i]), "status": st, "probability": to_json(p)} for i, st, p in s.outcomes]
+    return {"schema": SCHEMA_VERSION, "runs": runs, "summary": summary}
+
+
+def _estimate_json(e: object) -> dict[str, object]:
+    from ...analysis.confidence import Estimate
+
+    assert isinstance(e, Estimate)
+
+    def f(x: float) -> float | None:  # an unbounded end (fewer than two runs) as null
+        return x if math.isfinite(x) else None
+
+    return {"estimate": f(e.value), "low": f(e.low), "high": f(e.high), "method": e.method}
+
+
+def _intervals_json(summary: dict[str, object], s: object, top: int) -> None:
+    """With per-run seeds: the seeding, the 95% intervals and the stopping rule (schema in docs/cli.md)."""
+    from ...analysis.confidence import LEVEL, wilson
+    from ...analysis.sampling import SampleSummary
+
+    assert isinstance(s, SampleSummary) and s.intervals is not None
+    iv = s.intervals
+    summary["seeding"] = "per-run"
+    summary["confidence"] = {
+        "level": LEVEL,
+        **{k: _estimate_json(e) for k, e in iv.probabilities.items()},
+        "mean_length": _estimate_json(iv.mean_length),
+    }
+    for key in ("traces", "hl_traces"):
+        for entry in summary.get(key, []):  # type: ignore[attr-defined]
+            e = wilson(entry["runs"], s.runs)
+            entry["interval"] = [e.low, e.high]
+    if iv.precision is not None:
+        summary["precision"] = {"target": iv.precision, "met": iv.met, "batches": iv.batches}
