@@ -141,7 +141,7 @@ def explain_trace_cmd(
 
         tl = timeline.from_explanation(ex, misreads=timeline.misreads(ex, model))
         if html_out is not None:
-            from ..output.html import explanation_report
+            from ..output.html.explanation import explanation_report
 
             _write(state, html_out, explanation_report(ex, tl, name), "HTML report")
         if csv_out is not None:

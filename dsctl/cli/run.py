@@ -277,7 +277,7 @@ def run(
 
             an = solve_with_storm(chain, an)
         if html_out is not None:
-            from ..output.html import analysis_report
+            from ..output.html.analysis import analysis_report
 
             _write(state, html_out, analysis_report(an, str(program)), "HTML report")
         if as_json:
@@ -299,7 +299,7 @@ def run(
 
             tl = timeline.from_run(r, noise=_run_noise(engine, r))
             if html_out is not None:
-                from ..output.html import run_report
+                from ..output.html.runs import run_report
 
                 _write(state, html_out, run_report(r, tl, str(program), seed), "HTML report")
             if csv_out is not None:
@@ -339,7 +339,7 @@ def run(
                 progress=(lambda i, t: bar.update(task, completed=i)) if bar is not None else None,
             )
         if html_out is not None:
-            from ..output.html import samples_report
+            from ..output.html.runs import samples_report
 
             _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
         if as_json:
@@ -363,7 +363,7 @@ def run(
             progress=(lambda i: bar.update(task, completed=i)) if bar is not None else None,
         )
     if html_out is not None:
-        from ..output.html import samples_report
+        from ..output.html.runs import samples_report
 
         _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
     if as_json:

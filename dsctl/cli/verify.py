@@ -146,7 +146,7 @@ def verify_mapping_cmd(
             raise SystemExit(2) from None
         raise InputError(exc.diagnostics) from None
     if html_out is not None:
-        from ..output.html import verification_report
+        from ..output.html.verification import verification_report
         from ..output.timeline import witness_timeline
 
         _write(

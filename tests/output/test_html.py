@@ -19,7 +19,10 @@ from click.testing import CliRunner
 
 from dsctl import api
 from dsctl.cli import main
-from dsctl.output import csvout, html, timeline
+from dsctl.output import csvout, timeline
+from dsctl.output.html import charts
+from dsctl.output.html.explanation import explanation_report
+from dsctl.output.html.page import page as html_page
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOT = ROOT / "domains/robot"
@@ -80,7 +83,7 @@ def test_failure_column_and_band_of_the_paper_trace(paper: object) -> None:
     assert t.failure_index == 7 and t.failure_action == "move(1, 1)"
     assert len(t.columns) == 7
     assert [(b.label, b.start, b.end) for b in t.segments] == [("goto(near)", 0, 7)]
-    svg = html.timeline_svg(t, {})
+    svg = charts.timeline_svg(t, {})
     assert 'id="t-fail"' in svg and svg.count('class="noise"') == 1  # step 1, move(-1, 0): went off
 
 
@@ -112,7 +115,7 @@ def test_input_text_is_escaped(refined: object) -> None:
     t.columns[0].action = hostile
     t.columns[0].noise = hostile
     t.segments[0].label = hostile
-    page = html.explanation_report(refined, t, hostile)
+    page = explanation_report(refined, t, hostile)
     assert "<script>alert" not in page and "<img" not in page
     assert "&lt;script&gt;alert(&quot;x&quot;)" in page
     # the hover texts live in a JSON block that cannot end the script element early
@@ -121,7 +124,7 @@ def test_input_text_is_escaped(refined: object) -> None:
 
 
 def test_report_is_self_contained(refined: object) -> None:
-    page = html.explanation_report(refined, timeline.from_explanation(refined), "z_l-refined.trace")
+    page = explanation_report(refined, timeline.from_explanation(refined), "z_l-refined.trace")
     lowered = page.lower()
     for ref in ("http:", "https:", "src=", "@import", "url("):
         assert ref not in lowered.replace("http://www.w3.org/2000/svg", ""), ref
@@ -133,14 +136,14 @@ def test_heat_colour_is_monotone() -> None:
         return -sum(int(c[i : i + 2], 16) for i in (1, 3, 5))
 
     xs = [0, 0.01, 0.2, 0.5, 0.8, 1]
-    ds = [darkness(html.heat_colour(x)) for x in xs]
+    ds = [darkness(charts.heat_colour(x)) for x in xs]
     assert ds == sorted(ds) and len(set(ds)) == len(ds)
-    assert html.heat_colour(0) == "#ffffff"
+    assert charts.heat_colour(0) == "#ffffff"
 
 
 def test_bars_of_a_length_distribution() -> None:
     tips: dict[str, str] = {}
-    svg = html.bars_svg({3: 0.25, 5: 0.75}, "len", tips)
+    svg = charts.bars_svg({3: 0.25, 5: 0.75}, "len", tips)
     assert svg.count('class="bar"') == 2
     assert tips == {"len-3": "3 actions: probability 0.25", "len-5": "5 actions: probability 0.75"}
 
@@ -260,7 +263,7 @@ needs_chromium = pytest.mark.skipif(_chromium() is None, reason="chromium is not
 @needs_chromium
 def test_the_browser_check_sees_a_script_error(tmp_path: Path) -> None:
     page = tmp_path / "broken.html"
-    good = html._page("t", "<p>x</p>", {})
+    good = html_page("t", "<p>x</p>", {})
     page.write_text(good.replace("</body>", "<script>undefinedFunction();</script></body>"), encoding="utf-8")
     res = _browser(tmp_path, page, "--dump-dom")
     assert any("undefinedFunction" in e for e in _errors(res))
@@ -272,7 +275,7 @@ def test_report_in_a_headless_browser(tmp_path: Path, refined: object) -> None:
     model = api.Model(prog.mapping.low)  # type: ignore[union-attr]
     t = timeline.from_explanation(refined, misreads=timeline.misreads(refined, model))
     page = tmp_path / "report.html"
-    page.write_text(html.explanation_report(refined, t, "z_l-refined.trace"), encoding="utf-8")
+    page.write_text(explanation_report(refined, t, "z_l-refined.trace"), encoding="utf-8")
     # the page loads and its script runs, without an error
     res = _browser(tmp_path, page, "--dump-dom")
     assert res.returncode == 0, res.stderr[-2000:]
@@ -301,5 +304,5 @@ def test_report_in_a_headless_browser(tmp_path: Path, refined: object) -> None:
 def test_actions_after_an_impossible_step_are_shown_unexplained(paper: object) -> None:
     t = timeline.from_explanation(paper)
     assert t.rest[:2] == ["sonar(3)", "move(1, 1)"] and len(t.rest) == 19 - 8
-    svg = html.timeline_svg(t, {})
+    svg = charts.timeline_svg(t, {})
     assert 'id="t-rest"' in svg and "18 sonar(7)" in svg

@@ -1,0 +1,44 @@
+"""The HTML report of a mapping's verification (``verify-mapping --html``)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..timeline import Timeline
+from .charts import legend, timeline_svg
+from .page import bullet_list, esc, page
+
+
+def verification_report(v: object, witnesses: Sequence[Timeline | None]) -> str:
+    """The HTML report of verify-mapping: the verdict, and each violation with its low-level witness
+    as a timeline (``witnesses[k]`` for ``v.violations[k]``)."""
+    from ...analysis.verify import Verification
+
+    assert isinstance(v, Verification)
+    tips: dict[str, str] = {}
+
+    def word(x: bool | None) -> str:
+        return "bounded" if x is None else "yes" if x else "no"
+
+    body = [
+        f"<h1>verify-mapping {esc(v.mapping)}</h1>",
+        f'<div class="verdict {"ok" if v.ok else "no"}" id="verdict"><b class="word">sound: {word(v.sound)}, '
+        f'complete: {word(v.complete)}</b><div class="dim">explored {v.pairs} pairs, {v.hl_actions} ground '
+        f"high-level actions, {v.ll_states} low-level states</div>",
+    ]
+    if v.bounded:
+        body.append(f'<p class="note">the answer is bounded ({esc(v.bound_reason or "")})</p>')
+    body.append("</div>")
+    for k, (x, t) in enumerate(zip(v.violations, witnesses), 1):
+        body.append(f'<h2 id="violation-{k}">[{k}] {esc(x.kind)}</h2><p>{esc(x.message)}</p>{bullet_list(x.details)}')
+        body.append(
+            f'<p>high-level trace: <span class="trace">⟨{esc(", ".join(a.pretty() for a in x.hl_trace))}⟩</span></p>'
+        )
+        if t is not None and t.columns:
+            body.append(f'<div class="scroll">{timeline_svg(t, tips, key=f"v{k}")}</div>')
+        else:
+            body.append('<p class="dim">low-level witness: ⟨⟩ (the initial belief)</p>')
+    if v.violations:
+        body.insert(3, legend())
+    body.append('<div id="info">hover over a step for its exact values</div>')
+    return page(f"dsctl: verify-mapping {v.mapping}", "\n".join(body), tips)
