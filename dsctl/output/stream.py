@@ -33,7 +33,7 @@ from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config
 from ..semantics.model import World
-from .export import REWARD, _merge, number
+from .export.explicit import REWARD, merge, number
 
 
 @dataclass
@@ -172,7 +172,7 @@ def stream_drn(
             write(written, ["unexplored"], [(written, one)], 0)
 
     starts = [(intern(engine.machine.initial(), w, engine.initial_belief(), 0), p) for w, p in engine.initial_worlds()]
-    write(0, ["init"], _merge([(t, p if exact else float(p)) for t, p in starts], "the start"), 0)
+    write(0, ["init"], merge([(t, p if exact else float(p)) for t, p in starts], "the start"), 0)
     write(1, ["terminated"], [(1, one)], 0)
     write(2, ["stuck"], [(2, one)], 0)
     while queue:
@@ -223,7 +223,7 @@ def stream_drn(
         for a, p in nat:
             b2 = engine.successor_belief(b, a, depth[s], keep_weights)
             succ.append((intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1), p if exact else float(p)))
-        write(s, labs, _merge(succ, f"state {s}"), 1)
+        write(s, labs, merge(succ, f"state {s}"), 1)
         if progress is not None and len(states) % 1000 == 0:
             progress(len(states))
     absorbing_until(len(states))

@@ -1,7 +1,7 @@
 """The data behind a picture of a trace: one column per step, the high-level segment each step
 belongs to, the belief per world per step (the most believed worlds and "other"), where the robot
 actually was, and which steps were noisy. Plain values, built from an explanation or a sampled run,
-so that the HTML report (html.py) and the CSV export (csvout.py) draw the same thing, and tests can
+so that the HTML reports (html/) and the CSV export (csvout.py) draw the same thing, and tests can
 check the numbers without a browser."""
 
 from __future__ import annotations

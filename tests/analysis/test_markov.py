@@ -641,7 +641,7 @@ def graphviz_parses(text: str, tmp_path: Path) -> None:
 
 
 def test_dot_escapes() -> None:
-    from dsctl.output.export import _q
+    from dsctl.output.export.dot import _q
 
     assert _q('a "b" \\ c\nd') == '"a \\"b\\" \\\\ c\\nd"'
 
