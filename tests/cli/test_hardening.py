@@ -438,22 +438,18 @@ def test_ctrl_c_to_a_running_dsctl(tmp_path: Path) -> None:
     import subprocess
     import sys
 
-    # a long exact analysis (minutes), interrupted after start-up
+    # a long exact analysis (minutes), interrupted once it runs: the child says on stdout when it
+    # has imported dsctl and is about to start, so a slow machine cannot interrupt it earlier
+    argv = ["dsctl", "run", str(ROOT / "domains" / "textbook" / "sonar3.golog"), "--enumerate", "--exact"]
+    child = f"import sys, dsctl.start\nsys.argv = {argv!r}\nprint('ready', flush=True)\ndsctl.start.main()\n"
     p = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "dsctl",
-            "run",
-            str(ROOT / "domains" / "textbook" / "sonar3.golog"),
-            "--enumerate",
-            "--exact",
-        ],
+        [sys.executable, "-c", child],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(1.5)
+    assert p.stdout is not None and p.stdout.readline() == "ready\n"
+    time.sleep(1.0)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130 and err == "interrupted\n"
