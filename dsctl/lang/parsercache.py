@@ -17,14 +17,14 @@ import hashlib
 import os
 import stat
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import lark
 from lark import Lark
 
 # Bump when the way dsctl builds parsers changes in a way the key below does not see.
-_FORMAT = "1"
+_FORMAT = "2"
 
 
 def cache_dir() -> Path | None:
@@ -60,12 +60,17 @@ def _safe_folder(d: Path) -> bool:
         return False
 
 
-def cache_key(grammar: str, options: dict[str, object]) -> str:
-    """A name that changes with the grammar text, the options, lark's version and dsctl's format."""
+def cache_key(grammars: Mapping[str, str], options: Mapping[str, object]) -> str:
+    """A name that changes with the text of every grammar that goes into the parser (the language's
+    own and each one it imports, with their names), the options, lark's version and dsctl's format."""
     h = hashlib.sha256()
-    for part in (_FORMAT, lark.__version__, repr(sorted(options.items())), grammar):
-        h.update(part.encode("utf-8"))
-        h.update(b"\0")
+    parts = [_FORMAT, lark.__version__, repr(sorted(options.items()))]
+    for name in sorted(grammars):
+        parts += [name, grammars[name]]
+    for part in parts:
+        data = part.encode("utf-8")
+        h.update(len(data).to_bytes(8, "big"))  # length-prefixed: no two lists of texts hash alike
+        h.update(data)
     return h.hexdigest()[:32]
 
 
@@ -96,12 +101,15 @@ def _store(parser: Lark, d: Path, name: str) -> None:
             pass
 
 
-def cached_parser(name: str, grammar: str, options: dict[str, object], build: Callable[[], Lark]) -> Lark:
-    """The parser for ``grammar``: loaded from the private cache when a safe copy is there, else built (and stored)."""
+def cached_parser(
+    name: str, grammars: Mapping[str, str], options: Mapping[str, object], build: Callable[[], Lark]
+) -> Lark:
+    """The parser built from ``grammars`` (every text that goes in, by name): loaded from the private
+    cache when a safe copy is there, else built (and stored)."""
     d = cache_dir()
     if d is None or not _safe_folder(d):
         return build()
-    file = f"{name}-{cache_key(grammar, options)}.parser"
+    file = f"{name}-{cache_key(grammars, options)}.parser"
     loaded = _load(d / file)
     if loaded is not None:
         return loaded

@@ -46,11 +46,10 @@ def _lark_temp_caches(tmp: Path, env: dict[str, str]) -> list[Path]:
     script = (
         "from lark import Lark\n"
         "import dsctl.lang.parse.grammar as P\n"
-        "d = P.grammar_dir()\n"
-        "for kind, names in P.GRAMMAR_FILES.items():\n"
-        "    text = '\\n'.join((d / f'{n}.lark').read_text(encoding='utf-8') for n in names)\n"
-        "    Lark(text, parser='lalr', start=P.START[kind], propagate_positions=True,\n"
-        "         maybe_placeholders=True, cache=True)\n"
+        "for kind in P.START:\n"
+        "    texts = P.grammar_texts(kind)\n"
+        "    Lark(texts[kind], source_path=f'{kind}.lark', import_paths=[P.GrammarFiles(texts)],\n"
+        "         cache=True, **P.parser_options(kind))\n"
     )
     subprocess.run([sys.executable, "-c", script], cwd=ROOT, env=env, check=True, timeout=120)
     return sorted(p for p in tmp.iterdir() if p.name.startswith(".lark_cache"))
@@ -112,3 +111,22 @@ def test_caching_can_be_switched_off(tmp_path: Path) -> None:
     env["HOME"] = str(tmp_path / "home")
     assert _dsctl(env, "check", "domains/robot/robot.bat").returncode == 0
     assert not (tmp_path / "home").exists()
+
+
+def test_the_key_sees_every_grammar_that_goes_in() -> None:
+    """A parser is keyed on the language's grammar and on each one it imports: a change to any of
+    them (or to which file a text is) is a different parser, never a stale one loaded."""
+    from dsctl.lang.parse.grammar import grammar_texts, parser_options
+    from dsctl.lang.parsercache import cache_key
+
+    texts = grammar_texts("golog")
+    assert sorted(texts) == ["common", "golog", "program"]
+    options = parser_options("golog")
+    key = cache_key(texts, options)
+    assert cache_key(dict(texts), options) == key
+    for name in texts:
+        changed = {**texts, name: texts[name] + "\n// changed\n"}
+        assert cache_key(changed, options) != key, name
+    swapped = {**texts, "common": texts["program"], "program": texts["common"]}
+    assert cache_key(swapped, options) != key
+    assert cache_key({**texts, "extra": ""}, options) != key
