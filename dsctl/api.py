@@ -49,7 +49,8 @@ from .analysis.statistics import Analysis
 from .analysis.verify import Verification, verify_mapping
 from .core import GroundAction, MappingDef, ProgramDef, TheoryDef
 from .diagnostics import Diagnostic, DsctlError, InputError, ModelError, format_diagnostic
-from .lang.loader import Loader, check_paths, load_trace
+from .lang.checks import check_paths
+from .lang.loader import Loader, load_trace
 from .semantics.belief import Belief, View
 from .semantics.engine import Engine
 from .semantics.model import Model

@@ -28,7 +28,8 @@ def check(state: State, files: tuple[Path, ...], as_json: bool, shallow: bool) -
     initial worlds are errors. Exit status 0 without errors, 1 with errors, 2 when a file cannot be
     read.
     """
-    from ..lang.loader import check_paths, not_a_file
+    from ..lang.checks import check_paths
+    from ..lang.files import not_a_file
     from ..output import jsonout
     from ..output.render.diagnostics import diagnostics, summary_line
 

@@ -16,7 +16,8 @@ import pytest
 
 from dsctl.diagnostics import Diagnostic, DsctlError, error, format_diagnostic, visible
 from dsctl.lang.check import check_theory
-from dsctl.lang.loader import Loader, check_paths, load_trace
+from dsctl.lang.checks import check_paths
+from dsctl.lang.loader import Loader, load_trace
 from dsctl.lang.parse import parse_text
 from dsctl.lang.syntax import Span
 from dsctl.sources import SourceMap

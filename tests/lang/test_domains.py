@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from dsctl.lang.loader import check_paths
+from dsctl.lang.checks import check_paths
 from tests.conftest import ROOT
 
 FILES = sorted(p for p in (ROOT / "domains").rglob("*") if p.suffix in (".bat", ".golog", ".map", ".trace"))

@@ -24,7 +24,8 @@ from hypothesis import strategies as st
 
 from dsctl.cli import main
 from dsctl.diagnostics import Diagnostic, DsctlError, format_diagnostic
-from dsctl.lang.loader import Loader, check_paths, load_trace
+from dsctl.lang.checks import check_paths
+from dsctl.lang.loader import Loader, load_trace
 from dsctl.lang.parse import KIND_OF_SUFFIX, parse_text
 from tests.conftest import DOMAINS
 from tests.hostile import HOSTILE, assert_inert
