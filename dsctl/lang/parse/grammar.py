@@ -19,6 +19,7 @@ from lark import Lark
 
 from ...diagnostics import InputError, error
 from ..parsercache import cached_parser
+from .lexer import faster_lexing
 
 START = {"bat": "bat_file", "golog": "golog_file", "map": "map_file", "trace": "trace_file"}
 KIND_OF_SUFFIX = {".bat": "bat", ".golog": "golog", ".map": "map", ".trace": "trace"}
@@ -91,4 +92,4 @@ def build_parser(kind: str, texts: dict[str, str]) -> Lark:
 def lark_parser(kind: str) -> Lark:
     texts = grammar_texts(kind)
     # Never lark's cache=True: it unpickles a file from the shared temporary folder (see parsercache).
-    return cached_parser(kind, texts, parser_options(kind), lambda: build_parser(kind, texts))
+    return faster_lexing(cached_parser(kind, texts, parser_options(kind), lambda: build_parser(kind, texts)))
