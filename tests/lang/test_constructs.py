@@ -17,6 +17,7 @@ from dsctl.lang import syntax as S
 from dsctl.lang.loader import Loader
 from dsctl.lang.parse import parse_text
 from dsctl.lang.printer import format_file
+from dsctl.lang.syntax.base import node_fields
 from tests.conftest import ROBOT
 
 # Programs on the robot of the paper (noisy: conditions on the state stand inside Know).
@@ -59,6 +60,11 @@ def nodes(value: object) -> Iterator[object]:
     if isinstance(value, (tuple, list)):
         for v in value:
             yield from nodes(v)
+    elif isinstance(value, S.Node):
+        yield value
+        for nf in node_fields(value):
+            if nf.name != "span":
+                yield from nodes(getattr(value, nf.name))
     elif dataclasses.is_dataclass(value) and not isinstance(value, (type, S.Span)):
         yield value
         for f in dataclasses.fields(value):
