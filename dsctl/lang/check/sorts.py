@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Final, Literal, Union
 
 from ... import core as C
 from ...diagnostics import Diagnostic, error, warning
@@ -12,10 +13,10 @@ from .scope import did_you_mean
 
 # ---------------------------------------------------------------- types used while checking
 
-BOOL = "bool"
-NUM = "num"
-ACT = "action"
-ANY = "any"
+BOOL: Final = "bool"
+NUM: Final = "num"
+ACT: Final = "action"
+ANY: Final = "any"
 
 
 @dataclass(frozen=True)
@@ -28,10 +29,12 @@ class VarT:
     var: C.VarInfo
 
 
-Type = object  # BOOL | NUM | ACT | ANY | EnumT | VarT
+Type = Union[Literal["bool", "num", "action", "any"], EnumT, VarT]
+"""The type of a term while checking: a truth value, a number, an action, anything (not known yet),
+a value of an enumerated sort, or whatever sort a variable turns out to have."""
 
 
-def type_name(t: Type) -> str:
+def type_name(t: Type | str) -> str:
     if isinstance(t, EnumT):
         return t.sort.name
     if isinstance(t, VarT):
