@@ -451,8 +451,11 @@ def test_ctrl_c_to_a_running_dsctl(tmp_path: Path) -> None:
     assert p.stdout is not None and p.stdout.readline() == "ready\n"
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
-    assert p.returncode == 130 and err == "interrupted\n"
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 130
+    # interrupted while loading or solving: said on stderr; while exploring (1 s in, once start-up is
+    # quick): the partial result, the runs explored so far, on stdout, as run --enumerate documents
+    assert err == "interrupted\n" or (err == "" and "partial result (interrupted)" in out), (out[:300], err)
 
 
 def test_deep_nesting_is_followed_or_located(tmp_path: Path) -> None:
