@@ -223,6 +223,7 @@ def test_ctrl_c_gives_the_partial_result_and_exit_130(monkeypatch: pytest.Monkey
     code, out = cli("run", str(GRIP / "retry.golog"), "--enumerate", "--exact")
     assert code == 130
     assert "partial result (interrupted)" in out and "at least" in out
+    assert "[bold" not in out and "[/]" not in out  # styled, never printed as markup text
     calls[0] = 0
     r = CliRunner().invoke(main, ["run", str(GRIP / "retry.golog"), "--enumerate", "--json"])
     assert r.exit_code == 130

@@ -49,8 +49,11 @@ def analysis(console: Console, an: object, program: str) -> None:
     )
     if an.partial:
         console.print(
-            f"[bold yellow]partial result (interrupted):[/] the numbers below cover the runs explored so far; "
-            f"probability of reaching unexplored states: {_value(an.unexplored)}"
+            Text.assemble(
+                ("partial result (interrupted):", "bold yellow"),
+                " the numbers below cover the runs explored so far; "
+                f"probability of reaching unexplored states: {_value(an.unexplored)}",
+            )
         )
     elif an.epsilon is not None:
         console.print(
