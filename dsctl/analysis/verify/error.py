@@ -1,0 +1,99 @@
+"""The abstraction error of a high-level action A: the largest probability, over the pairs explored,
+that a run of m(A) ends in a true world where a mapped atom disagrees with do(A, s_h).
+
+At one pair the true world is drawn from the belief, then nature chooses; for a refinement with
+choices the number is an upper bound, the largest over all strategies (even those that see the true
+world). With θ = 1 and beliefs kept as their support the error is 0 by construction where no effect
+violation was found: what the agent knows is true in the true world, which the belief never excludes.
+"""
+
+from __future__ import annotations
+
+from ... import core as C
+from ...numbers import zero_of
+from ...semantics.belief import Belief
+from ...semantics.world import World
+from ..chain import Chain
+from ..markov import reach
+from .isomorphism import Isomorphism
+from .results import ActionError, Num
+
+
+def path_prob(chain: Chain, s: int, b: Belief, worlds: list[World]) -> float:
+    """The probability of the breadth-first witness run to ``s``, the true world's weight included."""
+    p = 1.0
+    cur = s
+    while True:
+        prev, _ = chain.parents[cur]
+        if prev == 0:
+            k = [t for t, _, _ in chain.trans[0][0].outcomes].index(cur)
+            wgt = b.weights[worlds[k]] if b.weights is not None else 1
+            return p * float(wgt)
+        step = next(
+            (float(q) for tr in chain.trans[prev] for t, q, _ in tr.outcomes if t == cur),
+            1.0,
+        )
+        p *= step
+        cur = prev
+
+
+def abstraction_error(
+    iso: Isomorphism, chain: Chain, finals: list[int], s_h2: World, b: Belief, worlds: list[World], exact: bool
+) -> tuple[Num, Num | None]:
+    """The probability that m(A), explored as ``chain`` from the belief ``b`` (its start k in the true
+    world ``worlds[k]``), ends in a true world where a mapped atom disagrees with ``s_h2`` = do(A, s_h);
+    and the probability of the runs cut off by a bound (None: none were)."""
+    assert b.weights is not None
+    wrong = set()
+    for s in finals:
+        st = chain.states[s]
+        assert st is not None
+        if iso.wrong(s_h2, st[1]):
+            wrong.add(s)
+    zero = zero_of(exact)
+    starts = [t for t, _, _ in chain.trans[0][0].outcomes]
+    mdp = chain.mdp()
+    mode = "dtmc" if chain.deterministic else "max"
+    value: Num = zero
+    if wrong:
+        r = reach(mdp, wrong, mode, exact)
+        value = sum((b.weights[w] * r[t] for w, t in zip(worlds, starts)), zero)
+    gap: Num | None = None
+    if chain.frontier:
+        r = reach(mdp, set(chain.frontier), mode, exact)
+        gap = sum((b.weights[w] * r[t] for w, t in zip(worlds, starts)), zero)
+    return value, gap
+
+
+class Errors:
+    """The largest abstraction error of each ground high-level action, and where it was seen."""
+
+    def __init__(self, actions: list[C.GroundAction], *, exact: bool, know: bool, support: bool):
+        self.actions = actions
+        self.exact = exact
+        self.know = know
+        self.support = support
+        self.largest: dict[C.GroundAction, ActionError] = {}
+        self.effect_broken: set[C.GroundAction] = set()
+
+    def record(self, g: C.GroundAction, hl_trace: list[C.GroundAction], value: Num, gap: Num | None) -> None:
+        got = self.largest.get(g)
+        if got is None or got.error is None or value > got.error:
+            self.largest[g] = ActionError(g, value, hl_trace, False, gap)
+
+    def result(self) -> list[ActionError]:
+        out = []
+        for g in self.actions:
+            got = self.largest.get(g)
+            if got is not None:
+                got.by_construction = self.know and g not in self.effect_broken
+                out.append(got)
+            elif self.support and g not in self.effect_broken:
+                # θ = 1 and every end belief knows the mapped atoms: they are true in the true world,
+                # which the belief never excludes
+                out.append(ActionError(g, zero_of(self.exact), [], True))
+            elif self.support:
+                out.append(ActionError(g, None, [], False, note="not computed: the beliefs are kept as their support"))
+            else:
+                out.append(ActionError(g, None, [], False, note=f"Poss({g.pretty()}) holds in no pair explored"))
+        return out

@@ -1,0 +1,260 @@
+"""The pairs (high-level state s_h, low-level belief b) reachable from the two initial states by
+high-level actions and their refinements, explored; the violations found, grouped.
+
+With Know-based refinements and θ = 1 the support abstraction makes the pairs finite and the check a
+proof (explored breadth-first). Otherwise beliefs with weights are explored best-first (the most
+likely pairs first) up to a bound, and the answer says how far it got.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from collections.abc import Callable
+from fractions import Fraction
+
+from ... import core as C
+from ...diagnostics import Diagnostic, ModelError
+from ...semantics.belief import Belief
+from ...semantics.engine import Engine
+from ...semantics.model import Model
+from ...semantics.world import World
+from .error import Errors
+from .isomorphism import Isomorphism
+from .refinement import Pair as _Pair
+from .refinement import Refinements
+from .results import Mismatch, NotIsomorphic, Num, Progress, Verification, Violation, ViolationKind
+
+
+class Verifier:
+    def __init__(
+        self,
+        mapping: C.MappingDef,
+        *,
+        exact: bool = False,
+        threshold: Num = Fraction(1),
+        max_pairs: int | None = None,
+        max_depth: int | None = None,
+        max_states: int = 200_000,
+        max_violations: int = 50,
+        list_all: bool = False,
+        progress: Callable[[Progress], None] | None = None,
+    ):
+        if not Fraction(1, 2) < threshold <= 1:
+            raise ValueError("the threshold must be in (1/2, 1]")
+        self.mapping = mapping
+        self.low = Model(mapping.low)
+        self.high = Model(mapping.high)
+        self.exact = exact
+        self.threshold: Num = Fraction(threshold) if exact else float(threshold)  # as shown
+        self.know = threshold == 1
+        self.max_depth = max_depth
+        self.max_violations = max_violations
+        self.list_all = list_all
+        self.progress = progress
+        self.iso = Isomorphism(mapping, self.low, Fraction(threshold))
+        self.actions = self.high.all_ground_actions()
+        engines: dict[C.GroundAction, Engine] = {}
+        decidable = True
+        for g in self.actions:
+            eng = Engine(self._program_for(g), exact=exact, representation="beliefs", model=self.low)
+            engines[g] = eng
+            decidable = decidable and eng.machine.support_decidable and not eng.machine.has_choices
+        # beliefs are kept as their support when that is exact: Know-based refinements without choices
+        # (the agent makes its choices by its whole belief), and θ = 1 (θ-isomorphism needs weights)
+        self.support = decidable and self.know
+        self.refinements = Refinements(
+            mapping,
+            self.high,
+            engines,
+            self.iso,
+            exact=exact,
+            threshold=self.threshold,
+            support=self.support,
+            max_states=max_states,
+        )
+        self.errors = Errors(self.actions, exact=exact, know=self.know, support=self.support)
+        # supports are few and cheap; beliefs with weights may never repeat
+        self.max_pairs = max_pairs if max_pairs is not None else (20_000 if self.support else 2_000)
+        self.violations: list[Violation] = []
+        self.every: list[Violation] = []
+        self._groups: dict[object, Violation] = {}
+        self.truncated = 0
+        self.found = 0  # violations found, in all groups
+        self._last = 0.0  # when progress was last reported: at once, then at most every 0.2 s
+        self._status = (1, 0, 0, 1)  # pairs found, pairs explored, depth, pairs queued
+
+    def _program_for(self, g: C.GroundAction) -> C.ProgramDef:
+        act = self.mapping.high.actions[g.name]
+        main = C.PAction(act, tuple(C.Const(v) for v in g.args))
+        return C.ProgramDef(f"m({g.pretty()})", self.mapping.high, {}, main, self.mapping, sources=self.mapping.sources)
+
+    def mismatches(self, s_h: World, b: Belief) -> list[Mismatch]:
+        """The atoms on which ``s_h`` and ``b`` are not θ-isomorphic (none: they are)."""
+        return self.iso.mismatches(s_h, b)
+
+    def _iso_violation(
+        self,
+        kind: ViolationKind,
+        hl: list[C.GroundAction],
+        ll: list[C.GroundAction],
+        s_h: World,
+        b: Belief,
+        g: C.GroundAction | None,
+    ) -> bool:
+        """Record that the pair (s_h, b) is not θ-isomorphic, if it is not."""
+        mms = self.iso.mismatches(s_h, b)
+        if mms:
+            self._add(Violation(kind, hl, ll, NotIsomorphic(s_h, tuple(mms)), self.threshold, hl_action=g))
+        return bool(mms)
+
+    # ------------------------------------------------------------ violations, grouped
+
+    def _add(self, v: Violation) -> None:
+        """Group violations by kind and high-level action: the group shows the shortest witness and how
+        many violations it stands for. With ``list_all`` every violation is kept as well."""
+        self.found += 1
+        if self.list_all:
+            self.every.append(v)
+        key = (v.kind, v.hl_action)
+        group = self._groups.get(key)
+        if group is None:
+            if len(self.violations) >= self.max_violations:
+                self.truncated += 1
+                self._groups[key] = v  # counted once, not listed
+                return
+            self._groups[key] = v
+            self.violations.append(v)
+            return
+        if (len(v.hl_trace), len(v.ll_trace)) < (len(group.hl_trace), len(group.ll_trace)):
+            # a shorter witness (best-first exploration does not find the shortest first)
+            v.occurrences = group.occurrences + 1
+            self._groups[key] = v
+            for i, x in enumerate(self.violations):
+                if x is group:
+                    self.violations[i] = v
+        else:
+            group.occurrences += 1
+
+    # ------------------------------------------------------------ the exploration
+
+    def run(self) -> Verification:
+        s_h0 = self._hl_initial()
+        b0 = Belief.initial(self.low, exact=self.exact, support_only=self.support)
+        init_w: dict[World, list[C.GroundAction]] = {w: [] for w in b0.support}
+        iso_broken = self._iso_violation("initial state", [], [], s_h0, b0, None)
+        start = _Pair(s_h0, b0, [], init_w, 0, 1.0)
+        seen = {(s_h0, b0.key())}
+        counter = itertools.count()
+        # breadth-first for supports (a proof: every pair is explored); best-first for beliefs with
+        # weights: the pair whose witness run is most likely first, ties by depth
+        heap: list[tuple[float, int, int, _Pair]] = []
+
+        def push(p: _Pair) -> None:
+            prio = float(p.depth) if self.support else -p.prob
+            heapq.heappush(heap, (prio, p.depth, next(counter), p))
+
+        push(start)
+        beyond: set[object] = set()  # pairs found beyond --max-pairs
+        pairs = 1
+        explored = 0
+        depth = 0
+        bounded_reason = None
+        sound_broken = complete_broken = False
+        errors: list[Diagnostic] = []
+        while heap and not errors:
+            pair = heapq.heappop(heap)[3]
+            if self.max_depth is not None and pair.depth >= self.max_depth:
+                bounded_reason = bounded_reason or f"--max-depth {self.max_depth}"
+                continue
+            explored += 1
+            depth = max(depth, pair.depth)
+            for g in self.actions:
+                try:
+                    res = self.refinements.step(pair, g, self._report if self.progress is not None else None)
+                except ModelError as exc:
+                    errors = exc.diagnostics
+                    break
+                for v in res.violations:
+                    self._add(v)
+                if res.effect_broken:
+                    self.errors.effect_broken.add(g)
+                if res.error is not None:
+                    self.errors.record(g, pair.hl_trace, *res.error)
+                sound_broken |= res.sound_broken
+                complete_broken |= res.complete_broken
+                if res.bound:
+                    bounded_reason = bounded_reason or res.bound
+                for s_h2, b2, witness, p2 in res.successors:
+                    key = (s_h2, b2.key())
+                    if key in seen:
+                        continue
+                    if pairs >= self.max_pairs:
+                        bounded_reason = bounded_reason or f"--max-pairs {self.max_pairs}"
+                        beyond.add(key)
+                        continue
+                    seen.add(key)
+                    pairs += 1
+                    w0 = next(iter(witness.values()))
+                    if self._iso_violation("isomorphism", pair.hl_trace + [g], w0, s_h2, b2, g):
+                        # what follows a pair that is not θ-isomorphic would only repeat this violation's
+                        # consequences (a high-level action whose refinement cannot work there): the
+                        # pair is reported, not explored
+                        iso_broken = True
+                        continue
+                    push(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1, pair.prob * p2))
+            self._status = (pairs, explored, depth, len(heap))
+            self._report(0)
+        if errors:
+            bounded_reason = "the exploration stopped at an error of the theories"
+        bounded = bounded_reason is not None
+        sound = False if (sound_broken or iso_broken) else (None if bounded else True)
+        complete = False if (complete_broken or iso_broken) else (None if bounded else True)
+        return Verification(
+            self.mapping.path,
+            "support" if self.support else "beliefs",
+            sound,
+            complete,
+            bounded,
+            pairs,
+            len(self.actions),
+            self.refinements.ll_states,
+            self.violations,
+            bounded_reason,
+            self.truncated,
+            errors,
+            threshold=self.threshold,
+            depth=depth,
+            margin=self.iso.margin,
+            action_errors=self.errors.result(),
+            all_violations=self.every if self.list_all else None,
+            queued=len(heap) + len(beyond),
+            expanded=explored,
+            found=self.found,
+            sources=self.mapping.sources,
+        )
+
+    def _report(self, ll_now: int) -> None:
+        """Tell the progress display where the exploration is (``ll_now``: states of the refinement
+        being explored)."""
+        if self.progress is None or time.monotonic() - self._last < 0.2:
+            return
+        self._last = time.monotonic()
+        pairs, explored, depth, queued = self._status
+        ll = self.refinements.ll_states + ll_now
+        self.progress(Progress(pairs, explored, queued, depth, len(self._groups), self.iso.margin, ll))
+
+    def _hl_initial(self) -> World:
+        """The high-level initial state, a world of ``self.high`` (worlds of another Model of the same
+        theory are other objects: the initial pair would not be recognised when it recurs)."""
+        b0 = self.high.initial_belief()
+        if len(b0) != 1:
+            next(iter(self.refinements.engines.values())).hl_initial()  # raises E741, with the place
+        return b0[0][0]
+
+
+def verify_mapping(mapping: C.MappingDef, **kw: object) -> Verification:
+    """Whether ``mapping`` (what api.load_mapping returns) is a sound and complete abstraction, with
+    the violations and their witnesses; ``kw``: exact, max_pairs, max_depth, max_states."""
+    return Verifier(mapping, **kw).run()  # type: ignore[arg-type]
