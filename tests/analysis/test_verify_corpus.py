@@ -231,11 +231,13 @@ def _reads_as(ex: dict, done: list[str], in_progress: str | None) -> bool:
     return False
 
 
-def _world(message: str) -> str:
-    """The true world named in a stuck message: '... in the true world {A, B(1, 2)}'."""
-    m = re.search(r"true world \{(.*)\}", message)
-    assert m, message
-    return compact(m.group(1))
+def _world(v: dict) -> str:
+    """The true world of a violation's reason (its atoms, as JSON writes them), which its message names
+    too: '... in the true world {A, B(1, 2)}'."""
+    world = ",".join(v["reason"]["world"])
+    m = re.search(r"true world \{(.*)\}", v["message"])
+    assert m and compact(m.group(1)) == world, v["message"]
+    return world
 
 
 def test_replay_stuck_witness_robot() -> None:
@@ -244,12 +246,12 @@ def test_replay_stuck_witness_robot() -> None:
     can follow it."""
     path = BROKEN / "robot-big-step.map"
     v = verify(path).first("stuck")
-    assert "move(-2)" in v["message"]
+    assert "move(-2)" in v["message"] and v["reason"]["attempt"] == "move(-2)"
     ex = explain(v["ll_trace"], path)
     assert ex["status"] == "incomplete"
     assert _reads_as(ex, v["hl_trace"][:-1], v["hl_action"])
     assert "move(-2)" in ex["next"]
-    assert compact(",".join(ex["steps"][-1]["worlds"][0]["world"])) == _world(v["message"])
+    assert compact(",".join(ex["steps"][-1]["worlds"][0]["world"])) == _world(v)
     n = len(v["ll_trace"])
     for y in range(-2, 3):
         after = explain(v["ll_trace"] + [f"move(-2,{y})"], path)
@@ -262,13 +264,14 @@ def test_replay_stuck_witness_delivery() -> None:
     path = BROKEN / "delivery-goto-right-only.map"
     v = verify(path).first("stuck")
     assert "move(1) is not possible" in v["message"]
+    assert v["reason"]["type"] == "stuck" and v["reason"]["attempt"] == "move(1)"
     ex = explain(v["ll_trace"], path)
     assert ex["status"] == "incomplete"
     assert _reads_as(ex, v["hl_trace"][:-1], v["hl_action"])
     assert ex["next"] == ["move(1)"]
     worlds = [compact(",".join(w["world"])) for w in ex["steps"][-1]["worlds"]]
-    assert _world(v["message"]) in worlds
-    assert "Pos(5)" in _world(v["message"])
+    assert _world(v) in worlds
+    assert "Pos(5)" in _world(v)
 
 
 def test_replay_stuck_witness_full_gripper() -> None:
@@ -296,6 +299,8 @@ def test_replay_non_termination_witness() -> None:
     assert v["ll_trace"] and v["ll_trace"][-1] == "grasp(letter,slip)"
     cycle = re.search(r"it can go on: (.*?), …", v["details"][0])
     assert cycle and "feel(letter, empty)" in cycle.group(1)
+    assert v["reason"]["type"] == "never ends" and v["reason"]["loop_closes"] is True
+    assert set(v["reason"]["loop"]) == {"feel(letter,empty)"}
     trace = list(v["ll_trace"])
     for _ in range(3):
         ex = explain(trace, path)
@@ -328,6 +333,7 @@ def test_replay_effect_witness() -> None:
     assert ex["hl_trace"] == v["hl_trace"]
     hl_after = ", ".join(ex["hl_states"][-1])
     assert v["message"].endswith(hl_after)
+    assert v["reason"]["type"] == "effect not isomorphic" and v["reason"]["hl_state"] == ex["hl_states"][-1]
     assert "In(letter,office)" in ex["hl_states"][-1]
     for w in ex["steps"][-1]["belief"]:
         assert "ObjIn(letter,mailroom)" in w["world"]

@@ -101,5 +101,7 @@ class Isomorphism:
                     self.margin = margin
             if broken:
                 weights = tuple(b.weights[w] for w in against) if b.weights is not None else None
-                out.append(Mismatch(atom_str(f, args), true_h, belief, n_true, len(ws), against, weights, agree, margin))
+                out.append(
+                    Mismatch(atom_str(f, args), true_h, belief, n_true, len(ws), against, weights, agree, margin)
+                )
         return out

@@ -4,17 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from ...analysis.verify import Verification
+from .. import violations as words
 from ..timeline import Timeline
 from .charts import legend, timeline_svg
 from .page import bullet_list, esc, page
 
 
-def verification_report(v: object, witnesses: Sequence[Timeline | None]) -> str:
+def verification_report(v: Verification, witnesses: Sequence[Timeline | None]) -> str:
     """The HTML report of verify-mapping: the verdict, and each violation with its low-level witness
     as a timeline (``witnesses[k]`` for ``v.violations[k]``)."""
-    from ...analysis.verify import Verification
-
-    assert isinstance(v, Verification)
     tips: dict[str, str] = {}
 
     def word(x: bool | None) -> str:
@@ -30,7 +29,9 @@ def verification_report(v: object, witnesses: Sequence[Timeline | None]) -> str:
         body.append(f'<p class="note">the answer is bounded ({esc(v.bound_reason or "")})</p>')
     body.append("</div>")
     for k, (x, t) in enumerate(zip(v.violations, witnesses), 1):
-        body.append(f'<h2 id="violation-{k}">[{k}] {esc(x.kind)}</h2><p>{esc(x.message)}</p>{bullet_list(x.details)}')
+        body.append(
+            f'<h2 id="violation-{k}">[{k}] {esc(x.kind)}</h2><p>{esc(words.message(x))}</p>{bullet_list(words.details(x))}'
+        )
         body.append(
             f'<p>high-level trace: <span class="trace">⟨{esc(", ".join(a.pretty() for a in x.hl_trace))}⟩</span></p>'
         )

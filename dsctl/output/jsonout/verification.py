@@ -3,22 +3,33 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import assert_never
 
+from ...analysis.verify import (
+    EffectNotIsomorphic,
+    LoopsSilently,
+    NeverEnds,
+    NotAlmostSurely,
+    NotIsomorphic,
+    PossFalse,
+    Reason,
+    Stuck,
+    Verification,
+    Violation,
+)
 from ...diagnostics import Diagnostic
 from ...numbers import to_json
+from .. import violations as words
 from . import SCHEMA_VERSION
 
 
-def _violation_json(x: object) -> dict[str, object]:
-    from ...analysis.verify import Violation
-
-    assert isinstance(x, Violation)
+def _violation_json(x: Violation) -> dict[str, object]:
     return {
         "kind": x.kind,
         "hl_trace": [str(a) for a in x.hl_trace],
         "ll_trace": [str(a) for a in x.ll_trace],
-        "message": x.message,
-        "details": x.details,
+        "message": words.message(x),
+        "details": words.details(x),
         "hl_action": str(x.hl_action) if x.hl_action is not None else None,
         "occurrences": x.occurrences,
         "atoms": [
@@ -26,19 +37,44 @@ def _violation_json(x: object) -> dict[str, object]:
                 "atom": mm.atom.replace(" ", ""),
                 "high": mm.high,
                 "belief": to_json(mm.belief),
+                "agree": to_json(mm.agree),
+                "margin": to_json(mm.margin),
                 "holds_in": mm.holds_in,
                 "worlds": mm.worlds,
                 "against": [w.atom_list() for w in mm.against[:20]],
+                "against_weights": [to_json(p) for p in mm.weights[:20]] if mm.weights is not None else None,
             }
             for mm in x.mismatches
         ],
+        "reason": _reason_json(x.reason),
     }
 
 
-def verification_json(v: object) -> dict[str, object]:
-    from ...analysis.verify import Verification
+def _reason_json(r: Reason) -> dict[str, object]:
+    """What makes the violation, by its ``type`` (docs/cli.md lists the fields of each)."""
+    if isinstance(r, NotIsomorphic):
+        return {"type": "not isomorphic", "hl_state": r.state.atom_list()}
+    out: dict[str, object] = {"action": str(r.action)}
+    if isinstance(r, PossFalse):
+        out.update(type="not possible", hl_state=r.state.atom_list())
+    elif isinstance(r, EffectNotIsomorphic):
+        out.update(type="effect not isomorphic", hl_state=r.after.atom_list())
+    elif isinstance(r, Stuck):
+        out.update(type="stuck", attempt=str(r.attempt) if r.attempt is not None else None, blocked=r.blocked)
+    elif isinstance(r, LoopsSilently):
+        out.update(type="loops without acting", cause=r.cause)
+    elif isinstance(r, NeverEnds):
+        loop = [str(a) for a in r.loop] if r.loop is not None else None
+        out.update(type="never ends", loop=loop, loop_closes=r.closes)
+    elif isinstance(r, NotAlmostSurely):
+        out.update(type="not almost surely")
+    else:
+        assert_never(r)
+    out["world"] = r.world.atom_list()
+    return out
 
-    assert isinstance(v, Verification)
+
+def verification_json(v: Verification) -> dict[str, object]:
     out: dict[str, object] = {
         "schema": SCHEMA_VERSION,
         "mapping": v.mapping,

@@ -7,16 +7,14 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from ...analysis.verify import Verification
 from ...numbers import short
+from .. import violations as words
 from .diagnostics import diagnostics
 from .worlds import trace_str
 
 
-def verification(console: Console, v: object) -> None:
-    from ...analysis.verify import Verification
-
-    assert isinstance(v, Verification)
-
+def verification(console: Console, v: Verification) -> None:
     def word(x: bool | None) -> Text:
         if x is None and v.errors:
             return Text("unknown (the exploration stopped at an error)", style="yellow")
@@ -76,8 +74,8 @@ def verification(console: Console, v: object) -> None:
             if x.occurrences > 1 and v.all_violations is None
             else ""
         )
-        console.print(Text.assemble((f"[{k}] {x.kind}", "bold red"), ": ", x.message, (again, "dim")))
-        for d in x.details:
+        console.print(Text.assemble((f"[{k}] {x.kind}", "bold red"), ": ", words.message(x), (again, "dim")))
+        for d in words.details(x):
             console.print(f"    {d}", markup=False)
         console.print(f"    high-level trace: ⟨{trace_str(x.hl_trace)}⟩")
         console.print(
@@ -94,11 +92,8 @@ def verification(console: Console, v: object) -> None:
         console.print(f"… and {v.truncated} more group{'s' if v.truncated != 1 else ''} (see --all)", style="dim")
 
 
-def _action_errors(console: Console, v: object) -> None:
+def _action_errors(console: Console, v: Verification) -> None:
     """The abstraction error per ground high-level action, as a small table."""
-    from ...analysis.verify import Verification
-
-    assert isinstance(v, Verification)
     if not v.action_errors:
         return
     if all(e.by_construction for e in v.action_errors):
