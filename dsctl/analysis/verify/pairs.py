@@ -28,6 +28,10 @@ from .results import Mismatch, NotIsomorphic, Num, Progress, Verification, Viola
 
 
 class Verifier:
+    """Explores the pairs of one mapping (``max_pairs``, ``max_depth``: bounds on the pairs; ``max_states``
+    on each refinement's states; ``max_violations``: groups listed) and checks each high-level action
+    from each of them; ``run`` gives the verdict."""
+
     def __init__(
         self,
         mapping: C.MappingDef,
@@ -254,7 +258,28 @@ class Verifier:
         return b0[0][0]
 
 
-def verify_mapping(mapping: C.MappingDef, **kw: object) -> Verification:
+def verify_mapping(
+    mapping: C.MappingDef,
+    *,
+    exact: bool = False,
+    threshold: Num = Fraction(1),
+    max_pairs: int | None = None,
+    max_depth: int | None = None,
+    max_states: int = 200_000,
+    max_violations: int = 50,
+    list_all: bool = False,
+    progress: Callable[[Progress], None] | None = None,
+) -> Verification:
     """Whether ``mapping`` (what api.load_mapping returns) is a sound and complete abstraction, with
-    the violations and their witnesses; ``kw``: exact, max_pairs, max_depth, max_states."""
-    return Verifier(mapping, **kw).run()  # type: ignore[arg-type]
+    the violations and their witnesses (the options as for :class:`Verifier`)."""
+    return Verifier(
+        mapping,
+        exact=exact,
+        threshold=threshold,
+        max_pairs=max_pairs,
+        max_depth=max_depth,
+        max_states=max_states,
+        max_violations=max_violations,
+        list_all=list_all,
+        progress=progress,
+    ).run()
