@@ -4,10 +4,12 @@ Markov decision process where the program has choices). What follows from the ch
 
 from __future__ import annotations
 
+import functools
+import gc
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Union
+from typing import ParamSpec, TypeVar, Union
 
 from .. import core as C
 from ..diagnostics import ModelError, error
@@ -112,6 +114,30 @@ class Chain:
         return m
 
 
+P = ParamSpec("P")
+R = TypeVar("R")
+
+
+def without_collector(fn: Callable[P, R]) -> Callable[P, R]:
+    """``fn`` with Python's cycle collector paused while it runs. Exploration and analysis allocate
+    millions of small objects that all stay alive, and the collector's repeated passes over them
+    took up to half of the time of a large analysis. Reference counting still frees what dies; the
+    collector runs as before once ``fn`` returns."""
+
+    @functools.wraps(fn)
+    def paused(*args: P.args, **kwargs: P.kwargs) -> R:
+        was = gc.isenabled()
+        gc.disable()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            if was:
+                gc.enable()
+
+    return paused
+
+
+@without_collector
 def explore(
     engine: Engine,
     *,

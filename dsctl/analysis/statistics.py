@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Union
 
 from .. import core as C
 from ..numbers import one_of, zero_of
-from .chain import Chain, quotient
+from .chain import Chain, quotient, without_collector
 from .markov import INF, MDP, SMALL, Number, can_reach, expected_reward, reach
 from .traces import HLStat, TraceProb, hl_statistics, hl_trace_distribution, top_traces
 
@@ -76,6 +76,7 @@ def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
     return lo, min(hi + gap, 1)  # type: ignore[operator, return-value]
 
 
+@without_collector
 def analyse(
     chain: Chain, *, top: int = 5, max_length: int = 400, hl: bool = True, queries: tuple[Query, ...] = ()
 ) -> Analysis:
@@ -240,8 +241,12 @@ def _length_distribution_float(chain: Chain, rnd: MDP, max_length: int) -> tuple
         cur[t] += float(p)
     dist: dict[int, Num] = {}
     frontier = np.array(sorted(chain.frontier), dtype=int)
+    # the mass that ends in a step is gathered from the few states next to an end, by numpy's own
+    # sum (a BLAS dot product over every state, with its threads, cost ten times the step itself)
+    ends = np.flatnonzero(end)
+    end_p = end[ends]
     for k in range(100 * max_length + 1):
-        ended = float(end @ cur)
+        ended = float((cur[ends] * end_p).sum())
         if ended:
             dist[k] = ended
         cur = step @ cur

@@ -291,6 +291,7 @@ class GroundModel(Model):
         self._nature_map: dict[tuple[str, tuple[C.Value, ...], World], dict[C.GroundAction, Fraction]] = {}
         self._order: dict[tuple[str, tuple[C.Value, ...]], dict[tuple[C.Value, ...], int]] = {}
         self._aidx: dict[tuple[str, tuple[C.Value, ...]], int] | None = None
+        self._oi_bodies: list[tuple[str, C.Expr, tuple[C.VarInfo, ...]]] | None = None
         self.solved = 0  # counters of work, for tests
         self.fallbacks = 0
 
@@ -405,12 +406,9 @@ class GroundModel(Model):
         index = self._action_index()
         found: set[int] = set()
         try:
-            for act in self.theory.actions.values():
-                params = tuple(C.VarInfo(p.name or f"_{i}", p.sort) for i, p in enumerate(act.params))
-                term = C.ActionTerm(act, tuple(C.Var(v) for v in params))
-                body = simplify(substitute(ax.body, {ax.action_var: term}))
+            for name, body, params in self._oi_patterns(ax):
                 for args in self.solver.solutions(body, params, {ax.value_var: a}, self.empty_world):
-                    i = index.get((act.name, args))
+                    i = index.get((name, args))
                     if i is not None:
                         found.add(i)
         except ModelError:
@@ -421,6 +419,17 @@ class GroundModel(Model):
         got = tuple(alls[i] for i in sorted(found))
         self._oi[a] = got
         return got
+
+    def _oi_patterns(self, ax: C.ActionAxiom) -> list[tuple[str, C.Expr, tuple[C.VarInfo, ...]]]:
+        """The oi axiom with its first action an open term of each action, simplified once (the
+        same for every second action)."""
+        if self._oi_bodies is None:
+            self._oi_bodies = []
+            for act in self.theory.actions.values():
+                params = tuple(C.VarInfo(p.name or f"_{i}", p.sort) for i, p in enumerate(act.params))
+                term = C.ActionTerm(act, tuple(C.Var(v) for v in params))
+                self._oi_bodies.append((act.name, simplify(substitute(ax.body, {ax.action_var: term})), params))
+        return self._oi_bodies
 
     def _action_index(self) -> dict[tuple[str, tuple[C.Value, ...]], int]:
         if self._aidx is None:

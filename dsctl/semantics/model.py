@@ -4,7 +4,7 @@ choices and the initial belief, all computed exactly (rationals) and remembered 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from fractions import Fraction
 from typing import cast
 
@@ -96,7 +96,7 @@ class Model:
             if ax is None:
                 got = True
             else:
-                got = bool(self._closed(ax, {ax.action_var: a}, w, None, f"the precondition of {a.pretty()}"))
+                got = bool(self._closed(ax, {ax.action_var: a}, w, None, lambda: f"the precondition of {a.pretty()}"))
             self._poss[key] = got
         return got
 
@@ -122,7 +122,7 @@ class Model:
         assert ax.value_var is not None
         vals = cast(
             frozenset[tuple[C.Value, ...]],
-            self._closed(ax, {ax.action_var: a}, w, ax.value_var, f"the likelihood of {a.pretty()}"),
+            self._closed(ax, {ax.action_var: a}, w, ax.value_var, lambda: f"the likelihood of {a.pretty()}"),
         )
         return self._check_likelihood(a, w, {v[0] for v in vals}, ax.span)
 
@@ -167,13 +167,17 @@ class Model:
             else:
                 assert ax.value_var is not None
                 out = []
+
+                def named(b: C.GroundAction) -> Callable[[], str]:
+                    return lambda: f"oi({b.pretty()}, {a.pretty()})"
+
                 for b in self.all_ground_actions():
                     if self._closed(
                         ax,
                         {ax.action_var: b, ax.value_var: a},
                         self.empty_world,
                         None,
-                        f"oi({b.pretty()}, {a.pretty()})",
+                        named(b),
                     ):
                         out.append(b)
                 if a not in out:
@@ -258,8 +262,11 @@ class Model:
         )
         return set(cast(frozenset[tuple[C.Value, ...]], agreed))
 
-    def _closed(self, ax: C.ActionAxiom, env: Env, w: World, target: C.VarInfo | None, what: str) -> object:
+    def _closed(
+        self, ax: C.ActionAxiom, env: Env, w: World, target: C.VarInfo | None, what: Callable[[], str]
+    ) -> object:
         """Evaluate an action axiom's right-hand side: a truth value, or the set of values of ``target``.
+        ``what`` names the axiom for an error message (written only when there is one).
 
         Variables free on the right only are quantified universally around the axiom, as the paper
         says: the axiom is consistent only if every value of them gives the same answer."""
@@ -295,7 +302,7 @@ class Model:
         self,
         results: list[tuple[tuple[C.Value, ...], object]],
         outer: tuple[C.VarInfo, ...],
-        what: str,
+        what: str | Callable[[], str],
         a: C.GroundAction | None,
         w: World,
         span: object,
@@ -313,7 +320,7 @@ class Model:
 
         names = ", ".join(v.name for v in outer)
         msg = (
-            f"{what} is inconsistent in world {w}: its right-hand side depends on the free variable {names} "
+            f"{what() if callable(what) else what} is inconsistent in world {w}: its right-hand side depends on the free variable {names} "
             f"(with {binding(c1)}: {show(r1)}; with {binding(c2)}: {show(r2)})"  # type: ignore[operator]
         )
         raise ModelError(
