@@ -15,6 +15,7 @@ from .. import core as C
 from ..numbers import zero_of
 from ..semantics.machine import Event
 from .chain import BLOCKED, Chain, Transition
+from .linear import solve
 from .markov import MDP, backward_closure, max_reach_float
 
 Num = Union[Fraction, float]
@@ -154,8 +155,6 @@ def _visits(
     """Expected visits of each state, starting from ``entry``, following only the transitions for
     which ``inner`` holds (the others leave the region); and the probability of entering a part of
     the region that is never left (runs that go on there for ever, visiting it infinitely often)."""
-    from .markov import _solve
-
     exact = chain.exact
     zero: Num = zero_of(exact)
     # v = entry + v Q  ->  transpose system: v_t = entry_t + sum_s v_s Q[s][t]
@@ -199,7 +198,7 @@ def _visits(
             for t, p, _ in tr.outcomes:
                 if t in rows:
                     rows[t][s] = rows[t].get(s, zero) + p * share
-    visits = _solve(rows, {s: m for s, m in entry.items() if s in can_leave}, exact)
+    visits = solve(rows, {s: m for s, m in entry.items() if s in can_leave}, exact)
     for s in can_leave:
         for tr, share in _shares(chain, s):
             if inner(s, tr):
