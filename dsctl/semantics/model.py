@@ -10,7 +10,9 @@ from typing import cast
 
 from .. import core as C
 from ..diagnostics import Diagnostic, ModelError, error
+from .axioms import agree, check_functional, check_likelihood, finite, per_outer, show_atoms
 from .evaluate import Env, Evaluator
+from .initial import initial_weights
 from .world import Atom, World, atom_str
 
 
@@ -60,7 +62,7 @@ class Model:
         if self._all is None:
             out = []
             for act in self.theory.actions.values():
-                doms = [_finite(p.sort, f"parameter {p.name or i + 1} of {act.name}") for i, p in enumerate(act.params)]
+                doms = [finite(p.sort, f"parameter {p.name or i + 1} of {act.name}") for i, p in enumerate(act.params)]
                 for combo in itertools.product(*doms):
                     out.append(self.ground(act, combo))
             self._all = out
@@ -75,7 +77,7 @@ class Model:
             it = iter(agent_args)
             for i, p in enumerate(act.params):
                 if p.nature:
-                    doms.append(_finite(p.sort, f"nature's parameter {p.name or i + 1} of {act.name}"))
+                    doms.append(finite(p.sort, f"nature's parameter {p.name or i + 1} of {act.name}"))
                 else:
                     doms.append((next(it),))
             got = tuple(self.ground(act, combo) for combo in itertools.product(*doms))
@@ -115,7 +117,7 @@ class Model:
             if eq is None:
                 return Fraction(1)
             val = self.ev.ev(eq.value, dict(zip(eq.params, a.args)), w)
-            return self._check_likelihood(a, w, {val}, eq.span)
+            return check_likelihood(a, w, {val}, eq.span)
         ax = th.likelihood
         if ax is None:
             return Fraction(1)
@@ -124,38 +126,7 @@ class Model:
             frozenset[tuple[C.Value, ...]],
             self._closed(ax, {ax.action_var: a}, w, ax.value_var, lambda: f"the likelihood of {a.pretty()}"),
         )
-        return self._check_likelihood(a, w, {v[0] for v in vals}, ax.span)
-
-    def _check_likelihood(self, a: C.GroundAction, w: World, vals: set[C.Value], span: object) -> Fraction:
-        if len(vals) != 1:
-            if not vals:
-                msg = f"the likelihood axiom gives {a.pretty()} no likelihood in world {w}"
-            else:
-                shown = ", ".join(sorted(C.format_value(v) for v in vals))
-                msg = f"the likelihood axiom gives {a.pretty()} several likelihoods in world {w}: {shown}"
-            raise ModelError(
-                error(
-                    "E711",
-                    msg,
-                    span,  # type: ignore[arg-type]
-                    hint="the likelihood axiom must define exactly one u for every action and world",
-                )
-            )
-        (v,) = vals
-        if isinstance(v, bool) or not isinstance(v, (int, Fraction)):
-            raise ModelError(
-                error("E712", f"the likelihood of {a.pretty()} in world {w} is {C.format_value(v)}, not a number", span)  # type: ignore[arg-type]
-            )
-        v = Fraction(v)
-        if not 0 <= v <= 1:
-            raise ModelError(
-                error(
-                    "E712",
-                    f"the likelihood of {a.pretty()} in world {w} is {C.format_value(v)}, outside [0, 1]",
-                    span,  # type: ignore[arg-type]
-                )
-            )
-        return v
+        return check_likelihood(a, w, {v[0] for v in vals}, ax.span)
 
     def oi_class(self, a: C.GroundAction) -> tuple[C.GroundAction, ...]:
         """The actions the agent cannot tell apart from ``a`` (``a`` included)."""
@@ -222,43 +193,22 @@ class Model:
                         )
                 atoms.append((fname, t))
             if f.functional:
-                self._check_functional(f, a, w, sols, ssa)
+                check_functional(f, a, w, sols, ssa)
         return self.world(atoms)
-
-    def _check_functional(
-        self, f: C.FluentSig, a: C.GroundAction, w: World, sols: set[tuple[C.Value, ...]], ssa: C.SSA
-    ) -> None:
-        seen: dict[tuple[C.Value, ...], C.Value] = {}
-        for t in sols:
-            k = t[:-1]
-            if k in seen and seen[k] != t[-1]:
-                raise ModelError(
-                    error(
-                        "E714",
-                        f"after {a.pretty()} in world {w}, {f.name} has two values: "
-                        f"{C.format_value(seen[k])} and {C.format_value(t[-1])}",
-                        ssa.span,
-                    )
-                )
-            seen[k] = t[-1]
-        for combo in itertools.product(*[s.values for s in f.params]):
-            if combo not in seen:
-                what = f"{f.name}({', '.join(C.format_value(c) for c in combo)})" if combo else f.name
-                raise ModelError(error("E714", f"after {a.pretty()} in world {w}, {what} has no value", ssa.span))
 
     def _closed_ssa(self, ssa: C.SSA, a: C.GroundAction, w: World) -> set[tuple[C.Value, ...]]:
         env: Env = {ssa.action_var: a}
         if not ssa.outer:
             return self.ev.solutions(ssa.body, ssa.head, env, w)
-        results = self._per_outer(ssa.outer, lambda e: frozenset(self.ev.solutions(ssa.body, ssa.head, e, w)), env)
-        agreed = self._agree(
+        results = per_outer(ssa.outer, lambda e: frozenset(self.ev.solutions(ssa.body, ssa.head, e, w)), env)
+        agreed = agree(
             results,
             ssa.outer,
             f"the successor state axiom of {ssa.fluent.name}",
             a,
             w,
             ssa.span,
-            lambda r: _show_atoms(ssa.fluent.name, r),
+            lambda r: show_atoms(ssa.fluent.name, r),
         )
         return set(cast(frozenset[tuple[C.Value, ...]], agreed))
 
@@ -279,59 +229,13 @@ class Model:
         if not ax.outer:
             return run(dict(env))
         a = env.get(ax.action_var)
-        results = self._per_outer(ax.outer, run, env)
+        results = per_outer(ax.outer, run, env)
         show = (
             (lambda r: str(r).lower())
             if target is None
             else (lambda r: ("u = " + ", ".join(sorted(C.format_value(v[0]) for v in r))) if r else "no value")
         )
-        return self._agree(results, ax.outer, what, a, w, ax.span, show)  # type: ignore[arg-type]
-
-    def _per_outer(
-        self, outer: tuple[C.VarInfo, ...], run: object, env: Env
-    ) -> list[tuple[tuple[C.Value, ...], object]]:
-        doms = [_finite(v.sort, f"the free variable {v.name}") if v.sort is not None else _no_sort(v) for v in outer]
-        out = []
-        for combo in itertools.product(*doms):
-            e = dict(env)
-            e.update(zip(outer, combo))
-            out.append((combo, run(e)))  # type: ignore[operator]
-        return out
-
-    def _agree(
-        self,
-        results: list[tuple[tuple[C.Value, ...], object]],
-        outer: tuple[C.VarInfo, ...],
-        what: str | Callable[[], str],
-        a: C.GroundAction | None,
-        w: World,
-        span: object,
-        show: object,
-    ) -> object:
-        distinct: dict[object, tuple[C.Value, ...]] = {}
-        for combo, r in results:
-            distinct.setdefault(r, combo)
-        if len(distinct) == 1:
-            return results[0][1]
-        (r1, c1), (r2, c2) = list(distinct.items())[:2]
-
-        def binding(c: tuple[C.Value, ...]) -> str:
-            return ", ".join(f"{v.name} = {C.format_value(x)}" for v, x in zip(outer, c))
-
-        names = ", ".join(v.name for v in outer)
-        msg = (
-            f"{what() if callable(what) else what} is inconsistent in world {w}: its right-hand side depends on the free variable {names} "
-            f"(with {binding(c1)}: {show(r1)}; with {binding(c2)}: {show(r2)})"  # type: ignore[operator]
-        )
-        raise ModelError(
-            error(
-                "E710",
-                msg,
-                span,  # type: ignore[arg-type]
-                hint=f"bind {names} on the right with exists, where it is used",
-                notes=("free variables of an axiom are quantified universally around the whole axiom",),
-            )
-        )
+        return agree(results, ax.outer, what, a, w, ax.span, show)  # type: ignore[arg-type]
 
     # ------------------------------------------------------------ nature
 
@@ -399,97 +303,7 @@ class Model:
 
     def initial_weights(self) -> dict[World, Fraction]:
         """The initial worlds with their weights as written (an alternative without one weighs 1)."""
-        th = self.theory
-        acc: dict[World, Fraction] = {}
-        for alt in th.initial:
-            doms = [vals for _, vals in alt.generators]
-            for combo in itertools.product(*doms):
-                env: Env = {v: x for (v, _), x in zip(alt.generators, combo)}
-                w = self._initial_world(alt, env)
-                weight: C.Value = 1
-                if alt.weight is not None:
-                    weight = self.ev.ev(alt.weight, env, self.empty_world)
-                if isinstance(weight, bool) or not isinstance(weight, (int, Fraction)) or weight < 0:
-                    raise ModelError(
-                        error(
-                            "E307", f"an initial weight must be a number >= 0, got {C.format_value(weight)}", alt.span
-                        )
-                    )
-                acc[w] = acc.get(w, Fraction(0)) + Fraction(weight)
-        total = sum(acc.values(), Fraction(0))
-        if total == 0:
-            raise ModelError(
-                error(
-                    "E308",
-                    "the initial belief has no world of positive weight",
-                    th.initial[0].span if th.initial else None,
-                )
-            )
-        return acc
-
-    def _initial_world(self, alt: C.InitialAlternative, env: Env) -> World:
-        atoms: set[Atom] = set()
-        for fact in alt.facts:
-            atoms.add((fact.fluent.name, tuple(self.ev.ev(a, env, self.empty_world) for a in fact.args)))
-        facts_world = self.world(atoms)
-        for f, vs, psi in alt.defs:
-            for t in self.ev.solutions(psi, vs, dict(env), facts_world):
-                atoms.add((f.name, t))
-        for name, args in atoms:
-            f = self.theory.fluents[name]
-            sorts = list(f.params) + ([f.result] if f.result is not None else [])
-            for v, s in zip(args, sorts):
-                if v not in s:
-                    raise ModelError(
-                        error(
-                            "E306",
-                            f"initially {atom_str((name, args))}, but {C.format_value(v)} is not in {s.describe()}",
-                            alt.span,
-                        )
-                    )
-        w = self.world(atoms)
-        if not self.ev.holds(alt.formula, dict(env), w):
-            gen = ", ".join(f"{v.name} = {C.format_value(x)}" for v, x in env.items())
-            raise ModelError(
-                error(
-                    "E306",
-                    f"the initial state is not true in its closed-world reading {w}" + (f" (for {gen})" if gen else ""),
-                    alt.span,
-                    hint="state the true atoms as a conjunction of atoms or of  forall x (F(x) <-> ...);  "
-                    "for several possible worlds write  initially uniform { ... }",
-                    notes=("every atom the formula does not make true is false",),
-                )
-            )
-        for f in self.theory.fluents.values():
-            if f.functional:
-                for combo in itertools.product(*[s.values for s in f.params]):
-                    w.value_of(f, combo, alt.span)
-        return w
-
-
-def _finite(sort: C.Sort, what: str) -> tuple[C.Value, ...]:
-    if not sort.finite:
-        raise ModelError(error("E717", f"{what} ranges over {sort.name}, which is not finite"))
-    return sort.values
-
-
-def _no_sort(v: C.VarInfo) -> tuple[C.Value, ...]:
-    raise ModelError(
-        error(
-            "E717",
-            f"the free variable {v.name} has no sort that dsctl could infer",
-            v.span,
-            hint=f"bind {v.name} with exists where it is used",
-        )
-    )
-
-
-def _show_atoms(name: str, r: object) -> str:
-    tuples = sorted(r, key=lambda t: tuple(str(x) for x in t))  # type: ignore[call-overload]
-    if not tuples:
-        return f"no {name} atom holds"
-    verb = " holds" if len(tuples) == 1 else " hold"
-    return ", ".join(atom_str((name, t)) for t in tuples[:4]) + (" …" if len(tuples) > 4 else "") + verb
+        return initial_weights(self)
 
 
 def model_error_with(exc: ModelError, context: str) -> ModelError:

@@ -1,0 +1,86 @@
+"""The initial belief of a theory: each alternative of its initially axiom read as a closed world
+(its facts and definitions, checked against its formula), for every value of its generators,
+with its weight."""
+
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+from typing import TYPE_CHECKING
+
+from .. import core as C
+from ..diagnostics import ModelError, error
+from .evaluate import Env
+from .world import Atom, World, atom_str
+
+if TYPE_CHECKING:
+    from .model import Model
+
+
+def initial_weights(model: Model) -> dict[World, Fraction]:
+    """The initial worlds with their weights as written (an alternative without one weighs 1)."""
+    th = model.theory
+    acc: dict[World, Fraction] = {}
+    for alt in th.initial:
+        doms = [vals for _, vals in alt.generators]
+        for combo in itertools.product(*doms):
+            env: Env = {v: x for (v, _), x in zip(alt.generators, combo)}
+            w = _initial_world(model, alt, env)
+            weight: C.Value = 1
+            if alt.weight is not None:
+                weight = model.ev.ev(alt.weight, env, model.empty_world)
+            if isinstance(weight, bool) or not isinstance(weight, (int, Fraction)) or weight < 0:
+                raise ModelError(
+                    error("E307", f"an initial weight must be a number >= 0, got {C.format_value(weight)}", alt.span)
+                )
+            acc[w] = acc.get(w, Fraction(0)) + Fraction(weight)
+    total = sum(acc.values(), Fraction(0))
+    if total == 0:
+        raise ModelError(
+            error(
+                "E308",
+                "the initial belief has no world of positive weight",
+                th.initial[0].span if th.initial else None,
+            )
+        )
+    return acc
+
+
+def _initial_world(model: Model, alt: C.InitialAlternative, env: Env) -> World:
+    atoms: set[Atom] = set()
+    for fact in alt.facts:
+        atoms.add((fact.fluent.name, tuple(model.ev.ev(a, env, model.empty_world) for a in fact.args)))
+    facts_world = model.world(atoms)
+    for f, vs, psi in alt.defs:
+        for t in model.ev.solutions(psi, vs, dict(env), facts_world):
+            atoms.add((f.name, t))
+    for name, args in atoms:
+        f = model.theory.fluents[name]
+        sorts = list(f.params) + ([f.result] if f.result is not None else [])
+        for v, s in zip(args, sorts):
+            if v not in s:
+                raise ModelError(
+                    error(
+                        "E306",
+                        f"initially {atom_str((name, args))}, but {C.format_value(v)} is not in {s.describe()}",
+                        alt.span,
+                    )
+                )
+    w = model.world(atoms)
+    if not model.ev.holds(alt.formula, dict(env), w):
+        gen = ", ".join(f"{v.name} = {C.format_value(x)}" for v, x in env.items())
+        raise ModelError(
+            error(
+                "E306",
+                f"the initial state is not true in its closed-world reading {w}" + (f" (for {gen})" if gen else ""),
+                alt.span,
+                hint="state the true atoms as a conjunction of atoms or of  forall x (F(x) <-> ...);  "
+                "for several possible worlds write  initially uniform { ... }",
+                notes=("every atom the formula does not make true is false",),
+            )
+        )
+    for f in model.theory.fluents.values():
+        if f.functional:
+            for combo in itertools.product(*[s.values for s in f.params]):
+                w.value_of(f, combo, alt.span)
+    return w
