@@ -139,7 +139,7 @@ def paper(quick: bool) -> None:
 
 def one_size(name: str, n: int) -> dict[str, object]:
     """Explore and analyse one member of a family in this process (a child of the benchmark, so
-    that its peak memory is its own)."""
+    that its peak memory is its own), then let Storm build and check the chain dsctl exports."""
     import resource
 
     with tempfile.TemporaryDirectory() as d:
@@ -151,6 +151,7 @@ def one_size(name: str, n: int) -> dict[str, object]:
         st = storm_time(chain)
         return {
             "states": chain.n_states,
+            "transitions": chain.n_transitions,
             "explore": t_e,
             "analyse": t_a,
             "expected": float(an.expected_actions),
@@ -159,8 +160,23 @@ def one_size(name: str, n: int) -> dict[str, object]:
         }
 
 
+def slope(points: list[tuple[int, float]]) -> float:
+    """The least-squares slope of log time over log states: time grows as states^slope."""
+    xs = [math.log(s) for s, _ in points]
+    ys = [math.log(max(t, 1e-9)) for _, t in points]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+
+
 def family(name: str, sizes: list[int]) -> None:
-    print(f"{name}: exact analysis (each size in a process of its own)")
+    """One family, size by size, each in a process of its own; dsctl's explore + analyse side by side
+    with Storm's build + check of the same chain (DRN), as a ratio."""
+    print(f"{name}: explore + analyse (dsctl) beside DRN build + check (Storm), CPU seconds")
+    print(
+        f"  {'size':>7} {'states':>8} {'trans':>8} {'explore':>8} {'analyse':>8} {'total':>8} "
+        f"{'states/s':>9} {'peak MB':>8} {'Storm':>7} {'dsctl/Storm':>11}",
+        flush=True,
+    )
     points = []
     for n in sizes:
         proc = subprocess.run(
@@ -172,24 +188,34 @@ def family(name: str, sizes: list[int]) -> None:
         r = json.loads(proc.stdout.strip().splitlines()[-1])
         states, t_e, t_a, st = r["states"], r["explore"], r["analyse"], r["storm"]
         total = t_e + t_a
-        ratio = f"; Storm {st:.3f} s, dsctl/Storm {total / st:.1f}" if st else ""
-        row(
-            f"{name} explore + analyse",
-            f"n={n}",
-            states,
-            total,
-            f"{states / t_e:,.0f} states/s explored, analysis {t_a:.2f} s, peak {r['peak_mb']:.0f} MB; "
-            f"E[actions] {r['expected']:.2f}{ratio}",
+        ratio = f"{total / st:11.1f}" if st else f"{'':>11}"
+        storm = f"{st:7.3f}" if st else f"{'-':>7}"
+        print(
+            f"  {n:>7} {states:>8} {r['transitions']:>8} {t_e:8.3f} {t_a:8.3f} {total:8.3f} "
+            f"{states / total:9,.0f} {r['peak_mb']:8.0f} {storm} {ratio}",
+            flush=True,
+        )
+        ROWS.append(
+            (
+                f"{name} explore + analyse",
+                f"n={n}",
+                str(states),
+                f"{total:.3f}",
+                f"explore {t_e:.2f} s, analyse {t_a:.2f} s, {states / total:,.0f} states/s, peak {r['peak_mb']:.0f} MB"
+                + (f"; Storm {st:.3f} s, dsctl/Storm {total / st:.1f}" if st else "")
+                + f"; E[actions] {r['expected']:.2f}",
+            )
         )
         points.append((states, t_e, total, st))
     big = [p for p in points if p[0] >= 1000]
     if len(big) >= 2:
-        xs = [math.log(p[0]) for p in big]
-        ys = [math.log(p[1]) for p in big]
-        mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
-        slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
-        row(f"{name} exploration growth", f"{big[0][0]}-{big[-1][0]}", "", None, f"time ~ states^{slope:.2f}")
-        target(f"{name}: exploration growth exponent", slope, 1.1, "")
+        e_explore = slope([(p[0], p[1]) for p in big])
+        e_total = slope([(p[0], p[2]) for p in big])
+        span = f"{big[0][0]}-{big[-1][0]}"
+        row(f"{name} growth, explore", span, "", None, f"time ~ states^{e_explore:.2f}")
+        row(f"{name} growth, explore + analyse", span, "", None, f"time ~ states^{e_total:.2f}")
+        target(f"{name}: exploration growth exponent", e_explore, 1.1, "")
+        target(f"{name}: explore + analyse growth exponent", e_total, 1.1, "")
     for states, _t_e, total, st in points:
         if states >= 10_000 and st:
             target(f"{name} at {states} states: explore+analyse / Storm DRN build+check", total / st, 10, "x")
@@ -274,7 +300,10 @@ def gripper() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes")
-    ap.add_argument("--only", choices=["paper", "gripper", "corridor", "grid", "explain", "verify"], help="one part only")
+    ap.add_argument(
+        "--only", choices=["paper", "gripper", "corridor", "grid", "explain", "verify"], help="one part only"
+    )
+    ap.add_argument("--sizes", help="the sizes of the families, comma-separated (e.g. 640,2560)")
     ap.add_argument("--one", nargs=2, metavar=("FAMILY", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
@@ -286,10 +315,13 @@ def main() -> None:
         paper(args.quick)
     if "gripper" in parts:
         gripper()
+    chosen = [int(x) for x in args.sizes.split(",")] if args.sizes else None
     if "corridor" in parts:
-        family("corridor", [10, 40, 160, 640] if args.quick else [10, 40, 160, 640, 1280, 2560, 5600])
+        # n cells give about 18 n states: 5,600 cells about 100,000
+        family("corridor", chosen or ([10, 40, 160, 640] if args.quick else [10, 40, 160, 640, 1280, 2560, 5600]))
     if "grid" in parts:
-        family("grid", [3, 5, 8] if args.quick else [3, 5, 8, 16, 32, 64])
+        # a k x k grid gives about 2.5 k^2 states: k = 200 about 100,000
+        family("grid", chosen or ([3, 5, 8, 16] if args.quick else [3, 8, 16, 32, 64, 128, 200]))
     if "explain" in parts:
         explain_long(args.quick)
     if "verify" in parts:

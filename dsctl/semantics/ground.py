@@ -47,6 +47,20 @@ def substitute(e: C.Expr, sub: dict[C.VarInfo, C.Expr]) -> C.Expr:
     return C.map_children(e, lambda c: substitute(c, sub))
 
 
+def rigid(e: C.Expr, seen: set[int] | None = None) -> bool:
+    """Whether ``e`` reads no fluent and no belief, in itself or in a definition it calls: its value
+    is the same in every world."""
+    if isinstance(e, (C.Atom, C.FluentValue, C.Mapped, C.Know, C.Bel, C.Expect)):
+        return False
+    if isinstance(e, C.DefCall):
+        seen = set() if seen is None else seen
+        if id(e.defn) not in seen:
+            seen.add(id(e.defn))
+            if e.defn.body is None or not rigid(e.defn.body, seen):
+                return False
+    return all(rigid(c, seen) for c in C.children(e))
+
+
 def _is(e: C.Expr, v: bool) -> bool:
     return isinstance(e, C.Const) and e.value is v
 
@@ -292,8 +306,56 @@ class GroundModel(Model):
         self._order: dict[tuple[str, tuple[C.Value, ...]], dict[tuple[C.Value, ...], int]] = {}
         self._aidx: dict[tuple[str, tuple[C.Value, ...]], int] | None = None
         self._oi_bodies: list[tuple[str, C.Expr, tuple[C.VarInfo, ...]]] | None = None
+        # per axiom kind and action name: whether the axiom reads no fluent for that action (then its
+        # answer for a ground action is the same in every world, and is computed once)
+        self._rigid: dict[tuple[str, str], bool] = {}
+        self._rigid_poss: dict[C.GroundAction, bool] = {}
+        self._rigid_lik: dict[C.GroundAction, Fraction] = {}
         self.solved = 0  # counters of work, for tests
         self.fallbacks = 0
+
+    # ------------------------------------------------------------ axioms that read no fluent
+
+    def poss(self, a: C.GroundAction, w: World) -> bool:
+        if not self._world_free("poss", a.name):
+            return super().poss(a, w)
+        got = self._rigid_poss.get(a)
+        if got is None:
+            got = self._rigid_poss[a] = super().poss(a, w)
+        return got
+
+    def likelihood(self, a: C.GroundAction, w: World) -> Fraction:
+        if not self._world_free("likelihood", a.name):
+            return super().likelihood(a, w)
+        got = self._rigid_lik.get(a)
+        if got is None:
+            got = self._rigid_lik[a] = super().likelihood(a, w)
+        return got
+
+    def _world_free(self, kind: str, name: str) -> bool:
+        """Whether the precondition (``poss``) or likelihood axiom, for actions named ``name``, reads
+        no fluent: then the reference computes it in the first world asked and that answer holds in
+        every world (its errors too, which are raised before anything is kept)."""
+        key = (kind, name)
+        got = self._rigid.get(key)
+        if got is None:
+            got = self._rigid[key] = self._reads_no_fluent(kind, name)
+        return got
+
+    def _reads_no_fluent(self, kind: str, name: str) -> bool:
+        th = self.theory
+        if kind == "likelihood" and th.likelihood_eqs:
+            eq = th.likelihood_eqs.get(name)
+            return eq is None or rigid(eq.value)
+        ax = th.poss if kind == "poss" else th.likelihood
+        if ax is None:
+            return True
+        if ax.outer:
+            return False  # (the reference checks that every value of the free variables agrees)
+        act = th.actions[name]
+        params = tuple(C.VarInfo(p.name or f"_{i}", p.sort) for i, p in enumerate(act.params))
+        term = C.ActionTerm(act, tuple(C.Var(v) for v in params))
+        return rigid(simplify(substitute(ax.body, {ax.action_var: term})))
 
     # ------------------------------------------------------------ nature
 
