@@ -163,10 +163,114 @@ def max_reach_float(mdp: MDP, targets: set[int]) -> list[float]:
                 if lose:
                     inside.append((k + 1, lose))
                 sub.choices[i].append((inside, 0))
-        vals = reach(sub, {k}, "max", exact=False)
+        vals = max_reach_small(sub, k) if k <= SMALL_COMPONENT else reach(sub, {k}, "max", exact=False)
         for s, i in local.items():
             h[s] = float(vals[i])
     return h
+
+
+SMALL_COMPONENT = 12
+"""Cyclic components up to this many states are solved by ``max_reach_small``; larger ones by
+``reach``, its reference."""
+
+
+def max_reach_small(mdp: MDP, target: int) -> list[float]:
+    """The maximal probability of reaching the one absorbing state ``target`` of a small process, in
+    floats: the policy iteration of ``reach`` without its general precomputations, each policy's
+    system solved densely. States that cannot reach the target have value 0; under a policy, the
+    states that reach the target with positive probability form a system with a unique solution,
+    and the others have value 0 (``reach(mdp, {target}, "max")`` is the reference)."""
+    n = mdp.n
+    choices = [[[(t, float(p)) for t, p in succ if p] for succ, _ in chs] for chs in mdp.choices]
+    choices[target] = []
+    pre: list[set[int]] = [set() for _ in range(n)]
+    for s, chs in enumerate(choices):
+        for succ in chs:
+            for t, _p in succ:
+                pre[t].add(s)
+    able = backward_closure(pre, {target})
+    # the first policy moves towards the target (a choice with a successor nearest to it)
+    dist = {target: 0}
+    frontier = [target]
+    while frontier:
+        nxt = []
+        for t in frontier:
+            for s in pre[t]:
+                if s not in dist:
+                    dist[s] = dist[t] + 1
+                    nxt.append(s)
+        frontier = nxt
+    far = 1 << 30
+    pol = [
+        min(range(len(chs)), key=lambda c: min((dist.get(t, far) for t, _p in chs[c]), default=far)) if chs else 0
+        for chs in choices
+    ]
+    for _ in range(10_000):
+        vals = _policy_values(choices, pol, target)
+        changed = False
+        for s, chs in enumerate(choices):
+            if len(chs) <= 1 or s not in able or s == target:
+                continue
+            best_c, best_v = pol[s], vals[s]
+            for c, succ in enumerate(chs):
+                v = sum(p * vals[t] for t, p in succ)
+                if v > best_v + 1e-12:
+                    best_c, best_v = c, v
+            if best_c != pol[s]:
+                pol[s] = best_c
+                changed = True
+        if not changed:
+            return vals
+    raise ArithmeticError("policy iteration did not converge")  # pragma: no cover
+
+
+def _policy_values(choices: list[list[list[tuple[int, float]]]], pol: list[int], target: int) -> list[float]:
+    """The probability of reaching ``target`` under ``pol``: 0 where it cannot be reached, else the
+    solution of  x = A x + b  over the states that can reach it, by Gaussian elimination with
+    partial pivoting."""
+    n = len(choices)
+    pre: list[list[int]] = [[] for _ in range(n)]
+    for s, chs in enumerate(choices):
+        if chs and s != target:
+            for t, _p in chs[pol[s]]:
+                pre[t].append(s)
+    live = backward_closure(pre, {target}) - {target}
+    vals = [0.0] * n
+    vals[target] = 1.0
+    if not live:
+        return vals
+    order = sorted(live)
+    idx = {s: i for i, s in enumerate(order)}
+    m = len(order)
+    a = [[0.0] * (m + 1) for _ in range(m)]
+    for s, i in idx.items():
+        row = a[i]
+        row[i] += 1.0
+        for t, p in choices[s][pol[s]]:
+            if t == target:
+                row[m] += p
+            else:
+                j = idx.get(t)
+                if j is not None:
+                    row[j] -= p
+    for c in range(m):
+        piv = max(range(c, m), key=lambda r: abs(a[r][c]))
+        a[c], a[piv] = a[piv], a[c]
+        pc = a[c]
+        inv = 1.0 / pc[c]
+        for r in range(c + 1, m):
+            f = a[r][c] * inv
+            if f:
+                ar = a[r]
+                for j in range(c, m + 1):
+                    ar[j] -= f * pc[j]
+    x = [0.0] * m
+    for c in range(m - 1, -1, -1):
+        pc = a[c]
+        x[c] = (pc[m] - sum(pc[j] * x[j] for j in range(c + 1, m))) / pc[c]
+    for s, i in idx.items():
+        vals[s] = x[i]
+    return vals
 
 
 # ---------------------------------------------------------------- expected rewards

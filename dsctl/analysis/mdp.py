@@ -6,7 +6,7 @@ connected components, and distances."""
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Union
@@ -52,7 +52,7 @@ def absorb(mdp: MDP, states: set[int]) -> MDP:
 # ---------------------------------------------------------------- graph precomputations
 
 
-def backward_closure(pre: Sequence[set[int]] | dict[int, set[int]], seeds: set[int]) -> set[int]:
+def backward_closure(pre: Sequence[Iterable[int]] | Mapping[int, Iterable[int]], seeds: set[int]) -> set[int]:
     """``seeds`` and every state with a path into them, given each state's predecessors."""
     seen = set(seeds)
     q = deque(seeds)

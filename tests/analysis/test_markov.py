@@ -28,7 +28,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from dsctl.analysis.markov import INF, MDP, Number, expected_reward, reach
+from dsctl.analysis.markov import INF, MDP, Number, expected_reward, max_reach_float, max_reach_small, reach
 from tests.conftest import ROBOT
 
 SETTINGS = settings(max_examples=100, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
@@ -681,3 +681,27 @@ def test_export_unknown_format(robot_exact) -> None:
 
     with pytest.raises(ValueError, match="unknown export format"):
         export(robot_exact, "json")
+
+
+# ---------------------------------------------------------------- the completion bound's solvers
+
+
+@SETTINGS
+@given(case=mdps(max_states=10))
+@example(case=PMAX_COUNTEREXAMPLE)
+def test_max_reach_small_matches_reach(case: tuple[MDP, set[int]]) -> None:
+    """The dense solver of small components against ``reach``'s maximum, with one target."""
+    mdp, targets = case
+    target = min(targets) if targets else 0
+    got = max_reach_small(to_float(mdp), target)
+    want = reach(mdp, {target}, "max", exact=True)
+    assert_close(got, want, f"Pmax(F {target}) by the small solver")
+
+
+@SETTINGS
+@given(case=mdps(max_states=10))
+@example(case=PMAX_COUNTEREXAMPLE)
+def test_max_reach_float_matches_reach(case: tuple[MDP, set[int]]) -> None:
+    """The per-component maximal reachability of the completion bound against ``reach``'s maximum."""
+    mdp, targets = case
+    assert_close(max_reach_float(to_float(mdp), targets), reach(mdp, targets, "max", exact=True), "Pmax per component")
