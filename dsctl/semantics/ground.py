@@ -314,6 +314,40 @@ class GroundModel(Model):
         self.solved = 0  # counters of work, for tests
         self.fallbacks = 0
 
+    # ------------------------------------------------------------ successor states
+
+    def _successor(self, a: C.GroundAction, w: World) -> World:
+        if all(self._frame(ssa, a.name) for ssa in self.theory.ssas.values()):
+            return w  # (an action that changes no fluent, such as a sensing action)
+        return super()._successor(a, w)
+
+    def _closed_ssa(self, ssa: C.SSA, a: C.GroundAction, w: World) -> set[tuple[C.Value, ...]]:
+        if self._frame(ssa, a.name):
+            return set(w.ext(ssa.fluent.name))
+        return super()._closed_ssa(ssa, a, w)
+
+    def _frame(self, ssa: C.SSA, name: str) -> bool:
+        """Whether the successor state axiom of ``ssa.fluent``, for actions named ``name``, simplifies
+        to the fluent itself (``F(x) <-> ... | ~(a = ...) & F(x)`` for an action it does not
+        mention): then the action leaves the fluent as it is, in every world."""
+        key = ("frame " + ssa.fluent.name, name)
+        got = self._rigid.get(key)
+        if got is None:
+            got = False
+            if not ssa.outer and not ssa.fluent.functional:
+                act = self.theory.actions[name]
+                params = tuple(C.VarInfo(p.name or f"_{i}", p.sort) for i, p in enumerate(act.params))
+                term = C.ActionTerm(act, tuple(C.Var(v) for v in params))
+                body = simplify(substitute(ssa.body, {ssa.action_var: term}))
+                got = (
+                    isinstance(body, C.Atom)
+                    and body.fluent is ssa.fluent
+                    and len(body.args) == len(ssa.head)
+                    and all(isinstance(x, C.Var) and x.var is h for x, h in zip(body.args, ssa.head))
+                )
+            self._rigid[key] = got
+        return got
+
     # ------------------------------------------------------------ axioms that read no fluent
 
     def poss(self, a: C.GroundAction, w: World) -> bool:
