@@ -142,6 +142,11 @@ def one_size(name: str, n: int) -> dict[str, object]:
     that its peak memory is its own), then let Storm build and check the chain dsctl exports."""
     import resource
 
+    # analysing a chain of more than markov.SMALL states imports numpy and scipy: once per process
+    # (about 0.3 s), not counted, as loading stormpy is not counted for Storm
+    import numpy  # noqa: F401
+    import scipy.sparse.linalg  # noqa: F401
+
     with tempfile.TemporaryDirectory() as d:
         path = getattr(families, name)(n, Path(d))
         prog = Loader().program(path)

@@ -113,7 +113,7 @@ def analyse(
         hi = expected_reward(mdp, absorbing, "max", exact)[0]
         explored_part = Interval(lo, hi)
     expected: Value = None if frontier else explored_part
-    rnd = chain.random_policy_chain() if not det else chain.mdp()
+    rnd = chain.random_policy_chain() if not det else mdp
     dist, tail = length_distribution(chain, rnd, max_length)
     traces, mass = top_traces(chain, top)
     an = Analysis(
