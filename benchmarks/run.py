@@ -325,8 +325,9 @@ def main() -> None:
         # n cells give about 18 n states: 5,600 cells about 100,000
         family("corridor", chosen or ([10, 40, 160, 640] if args.quick else [10, 40, 160, 640, 1280, 2560, 5600]))
     if "grid" in parts:
-        # a k x k grid gives about 2.5 k^2 states: k = 200 about 100,000
-        family("grid", chosen or ([3, 5, 8, 16] if args.quick else [3, 8, 16, 32, 64, 128, 200]))
+        # a k x k grid gives about 163 k states (the runs keep to the bottom row and the right
+        # column): k = 620 about 100,000
+        family("grid", chosen or ([3, 5, 8, 16] if args.quick else [3, 8, 16, 32, 64, 128, 256, 620]))
     if "explain" in parts:
         explain_long(args.quick)
     if "verify" in parts:

@@ -27,6 +27,7 @@ from typing import cast
 
 from .. import core as C
 from ..diagnostics import ModelError
+from .axioms import finite
 from .evaluate import Env, Evaluator, _admits, _eq
 from .model import Model, World
 
@@ -303,8 +304,8 @@ class GroundModel(Model):
         self.solver = SolvingEvaluator(self.ground)
         self._patterns: dict[str, _Pattern | None] = {}
         self._nature_map: dict[tuple[str, tuple[C.Value, ...], World], dict[C.GroundAction, Fraction]] = {}
-        self._order: dict[tuple[str, tuple[C.Value, ...]], dict[tuple[C.Value, ...], int]] = {}
-        self._aidx: dict[tuple[str, tuple[C.Value, ...]], int] | None = None
+        self._pos: dict[tuple[str, bool], list[dict[C.Value, int]]] = {}
+        self._action_rank = {name: i for i, name in enumerate(theory.actions)}
         self._oi_bodies: list[tuple[str, C.Expr, tuple[C.VarInfo, ...]]] | None = None
         # per axiom kind and action name: whether the axiom reads no fluent for that action (then its
         # answer for a ground action is the same in every world, and is computed once)
@@ -434,11 +435,10 @@ class GroundModel(Model):
             sols = self.solver.solutions(pat.formula, pat.targets, env, w)
         except ModelError:
             return None
-        order = self._instance_order(act, agent_args)
-        found: dict[int, C.GroundAction] = {}
+        found: dict[tuple[int, ...], C.GroundAction] = {}
         for sol in sols:
             nat = sol[:-1]
-            i = order.get(nat)
+            i = self._instance_key(act, nat)
             if i is None or i in found:
                 continue  # outside nature's sorts: not an instance
             it = iter(agent_args)
@@ -457,15 +457,36 @@ class GroundModel(Model):
             return None  # let the reference decide (and explain)
         return tuple((g, lik) for g, lik in weighted if lik > 0)
 
-    def _instance_order(self, act: C.ActionSig, agent_args: tuple[C.Value, ...]) -> dict[tuple[C.Value, ...], int]:
-        """Nature's arguments of each instance, numbered in the reference's order."""
-        key = (act.name, agent_args)
-        got = self._order.get(key)
+    def _instance_key(self, act: C.ActionSig, nat: tuple[C.Value, ...]) -> tuple[int, ...] | None:
+        """Where nature's arguments ``nat`` come among the instances of ``act`` in the reference's
+        order (the positions of the values in nature's sorts, compared as tuples), or None when a
+        value is outside its sort. Nothing is enumerated: a sort of readings may be large."""
+        positions = self._positions(act, nature_only=True)
+        key = []
+        for v, pos in zip(nat, positions):
+            j = pos.get(v)
+            if j is None:
+                return None
+            key.append(j)
+        return tuple(key)
+
+    def _positions(self, act: C.ActionSig, *, nature_only: bool) -> list[dict[C.Value, int]]:
+        """For each parameter of ``act`` (nature's only, if asked), each value's position in its
+        sort; the sorts must be finite, as for enumerating the instances (E717)."""
+        key = (act.name, nature_only)
+        got = self._pos.get(key)
         if got is None:
-            got = {}
-            for i, g in enumerate(self.instances(act, agent_args)):
-                got[tuple(v for v, p in zip(g.args, act.params) if p.nature)] = i
-            self._order[key] = got
+            got = []
+            for i, p in enumerate(act.params):
+                if nature_only and not p.nature:
+                    continue
+                what = (
+                    f"nature's parameter {p.name or i + 1} of {act.name}"
+                    if nature_only
+                    else (f"parameter {p.name or i + 1} of {act.name}")
+                )
+                got.append({v: j for j, v in enumerate(finite(p.sort, what))})
+            self._pos[key] = got
         return got
 
     def _pattern(self, act: C.ActionSig) -> _Pattern | None:
@@ -499,20 +520,19 @@ class GroundModel(Model):
         ax = self.theory.oi
         if ax is None or ax.outer or ax.value_var is None:
             return super().oi_class(a)
-        index = self._action_index()
-        found: set[int] = set()
+        self._check_all_finite()
+        found: dict[tuple[int, tuple[int, ...]], C.GroundAction] = {}
         try:
             for name, body, params in self._oi_patterns(ax):
                 for args in self.solver.solutions(body, params, {ax.value_var: a}, self.empty_world):
-                    i = index.get((name, args))
+                    i = self._action_key(name, args)
                     if i is not None:
-                        found.add(i)
+                        found[i] = self.ground_named(name, args)
         except ModelError:
             return super().oi_class(a)
-        if index.get((a.name, a.args)) not in found:
+        if self._action_key(a.name, a.args) not in found:
             return super().oi_class(a)  # (it reports the error)
-        alls = self.all_ground_actions()
-        got = tuple(alls[i] for i in sorted(found))
+        got = tuple(found[i] for i in sorted(found))
         self._oi[a] = got
         return got
 
@@ -527,10 +547,26 @@ class GroundModel(Model):
                 self._oi_bodies.append((act.name, simplify(substitute(ax.body, {ax.action_var: term})), params))
         return self._oi_bodies
 
-    def _action_index(self) -> dict[tuple[str, tuple[C.Value, ...]], int]:
-        if self._aidx is None:
-            self._aidx = {(g.name, g.args): i for i, g in enumerate(self.all_ground_actions())}
-        return self._aidx
+    def _check_all_finite(self) -> None:
+        """Every action's parameters range over finite sorts (E717 for the first that does not, as
+        enumerating every ground action would say)."""
+        for act in self.theory.actions.values():
+            self._positions(act, nature_only=False)
+
+    def _action_key(self, name: str, args: tuple[C.Value, ...]) -> tuple[int, tuple[int, ...]] | None:
+        """Where the ground action ``name(args)`` comes among all ground actions in the reference's
+        order (actions as declared, then the positions of the arguments in their sorts), or None
+        when it is not one."""
+        act = self.theory.actions.get(name)
+        if act is None or len(args) != len(act.params):
+            return None
+        key = []
+        for v, pos in zip(args, self._positions(act, nature_only=False)):
+            j = pos.get(v)
+            if j is None:
+                return None
+            key.append(j)
+        return self._action_rank[name], tuple(key)
 
     # ------------------------------------------------------------ belief progression
 
