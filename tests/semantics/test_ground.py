@@ -221,3 +221,25 @@ def test_exploration_work_is_linear_in_the_states() -> None:
             work = len(m._poss) + len(m._lik) + len(m._do) + eng.tables.evaluations
             per_state.append(work / (ch.n_states + ch.n_transitions))
     assert per_state[1] <= 1.5 * per_state[0], per_state
+
+
+def test_no_sort_of_readings_is_enumerated() -> None:
+    """The grid's sensor reads a pair of coordinates: (k + 6)^2 readings, of which a world makes at
+    most nine possible. The grounded model finds them and their oi classes without building every
+    instance or every ground action (the reference does both), and gives the reference's chain."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import families
+
+    with tempfile.TemporaryDirectory() as d:
+        prog = Loader().program(families.grid(6, Path(d)))
+        eng = Engine(prog, exact=True)
+        m = eng.model
+        assert isinstance(m, GroundModel)
+        chain = explore(eng)
+        assert m._all is None, "every ground action was built"
+        assert not any(name == "sense" for name, _ in m._inst), "the sensor's instances were enumerated"
+        assert m.solved > 0 and m.fallbacks == 0
+        reference = explore(Engine(prog, exact=True, reference=True))
+        assert _shape(chain) == _shape(reference)
