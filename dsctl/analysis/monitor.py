@@ -17,7 +17,8 @@ from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config
 from ..semantics.model import Model, World
-from .explain import Failure, _decisions, _likelihood_details, _or, _world_weight
+from .explain.reasons import Alternative, DecisionReason, alternative, decisions, likelihoods, weighed
+from .explain.result import Failure
 
 Num = Union[Fraction, float]
 
@@ -29,8 +30,8 @@ class MonitorStep:
     belief: Belief | None  # after the action (None when the step failed)
     hl_events: list[str] = field(default_factory=list)  # "begin goto(near)", "end goto(near)"
     hl_action: str | None = None
-    next_steps: list[str] = field(default_factory=list)
-    why: list[str] = field(default_factory=list)
+    next_steps: list[Alternative] = field(default_factory=list)
+    why: list[DecisionReason] = field(default_factory=list)
     failure: Failure | None = None
     unexplained: Failure | None = None  # no refinement explains the step (a low-level program with a mapping)
 
@@ -40,7 +41,7 @@ class MonitorEnd:
     status: str  # "complete" | "incomplete" | "impossible"
     steps: int
     hl_events: list[str] = field(default_factory=list)
-    next_steps: list[str] = field(default_factory=list)
+    next_steps: list[Alternative] = field(default_factory=list)
     failure: Failure | None = None
 
 
@@ -60,7 +61,7 @@ class _Reader:
         nxt: dict[Config, tuple[str, ...]] = {}
         events: list[str] | None = None
         tag: str | None = None
-        self.expected: list[str] = []
+        self.expected: list[Alternative] = []
         for cfg in self.layer:
             opts, blk = self.engine.options(cfg, b)
             for o in opts:
@@ -71,28 +72,28 @@ class _Reader:
                     if events is None:
                         events, tag = list(evs), o.tag.pretty() if o.tag is not None else None
                 else:
-                    self.expected.append(o.describe())
+                    self.expected.append(alternative(o))
             if not opts:
-                self.expected.extend(f"nothing ({x.reason})" for x in blk[:1])
+                self.expected.extend(Alternative("nothing", blocked=(x.reason,)) for x in blk[:1])
         if not nxt:
             return None
         self.layer = nxt
         return events or [], tag, []
 
-    def options_now(self, b: Belief) -> tuple[list[str], bool, list[str]]:
+    def options_now(self, b: Belief) -> tuple[list[Alternative], bool, list[str]]:
         """What the program would do next, whether it may end here, and the events of ending."""
-        out: list[str] = []
+        out: list[Alternative] = []
         final = False
         end_events: list[str] = []
         for cfg in self.layer:
             opts, blk = self.engine.options(cfg, b)
             for o in opts:
-                out.append(o.describe())
+                out.append(alternative(o))
                 if o.final and not final:
                     final = True
                     end_events = [f"{e.kind} {e.hl.pretty()}" for e in o.events]
             if not opts:
-                out.extend(f"nothing ({x.reason})" for x in blk[:1])
+                out.extend(Alternative("nothing", blocked=(x.reason,)) for x in blk[:1])
         return list(dict.fromkeys(out)), final, end_events
 
 
@@ -120,9 +121,10 @@ class Monitor:
         if got is None:
             st.failure = Failure(
                 i,
-                f"the program does not allow {a.pretty()} here: it would {_or(self.program.expected)}",
                 "program",
-                _decisions(self.engine, self.program.layer, b),
+                a,
+                instead=list(dict.fromkeys(self.program.expected)),
+                decisions=decisions(self.engine, self.program.layer, b),
             )
             self.failure = st.failure
             return st
@@ -139,34 +141,24 @@ class Monitor:
             b2 = b.progress(model, a)
         except ModelError as exc:
             if exc.diagnostics and exc.diagnostics[0].code == "E720":
-                st.failure = Failure(
-                    i,
-                    f"the belief would become empty: {a.pretty()} has probability 0 in every world the agent "
-                    "considers possible",
-                    "belief",
-                    [f"the agent considered possible: {', '.join(_world_weight(b, w) for w in b.worlds()[:6])}"],
-                )
+                st.failure = Failure(i, "belief", a, considered=list(weighed(b, b.worlds()[:6])))
                 self.failure = st.failure
                 return st
             raise with_step(exc, i, a.pretty(), of="trace") from None
         if not nw:
-            where = ", ".join(", ".join(w.atom_list()) for w in sorted(self.worlds, key=lambda w: w.sort_key())[:4])
             st.failure = Failure(
                 i,
-                f"{a.pretty()} has likelihood 0 in every world where the trace so far can have happened "
-                f"({where}), though the agent, not seeing nature's choices, still thinks it possible",
                 "likelihood",
-                _likelihood_details(model, a, list(self.worlds)[:4]),
+                a,
+                where=sorted(self.worlds, key=lambda w: w.sort_key())[:4],
+                likelihoods=likelihoods(model, a, list(self.worlds)[:4]),
             )
             self.failure = st.failure
             return st
         if self.segmenter is not None:
             seg = self.segmenter.advance(a, b)
             if seg is None:
-                st.unexplained = Failure(
-                    i, f"no refinement explains {a.pretty()} here: the refinements would "
-                    f"{_or(self.segmenter.expected, 'end the high-level trace here')}", "refinement",
-                )  # fmt: skip
+                st.unexplained = Failure(i, "refinement", a, instead=list(dict.fromkeys(self.segmenter.expected)))
                 self.segmenter = None
             else:
                 st.hl_events, st.hl_action, _ = seg
@@ -175,7 +167,7 @@ class Monitor:
         self.belief = b2
         st.belief = b2
         st.next_steps, _, _ = self.program.options_now(b2)
-        st.why = _decisions(self.engine, self.program.layer, b2)
+        st.why = decisions(self.engine, self.program.layer, b2)
         self.index += 1
         return st
 

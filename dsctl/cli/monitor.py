@@ -9,6 +9,7 @@ from typing import Any
 import click
 
 from ..diagnostics import DsctlError, InputError, error
+from ..output import explain_text as say
 from .app import CONTEXT, EXIT_NO, State, guarded, main
 from .explain import _explain_engines
 
@@ -70,7 +71,7 @@ def monitor(
                 continue
             st = mon.step(act)
             if as_json:
-                click.echo(jsonout.line(_monitor_json(st)))
+                click.echo(jsonout.line(_monitor_json(st, exact)))
             else:
                 _monitor_print(out, st, worlds)
             if st.failure is not None:
@@ -83,7 +84,14 @@ def monitor(
     end = mon.end()
     if as_json:
         click.echo(
-            jsonout.line({"status": end.status, "steps": end.steps, "hl_events": end.hl_events, "next": end.next_steps})
+            jsonout.line(
+                {
+                    "status": end.status,
+                    "steps": end.steps,
+                    "hl_events": end.hl_events,
+                    "next": say.alternatives(end.next_steps),
+                }
+            )
         )
     else:
         for ev in end.hl_events:
@@ -91,7 +99,7 @@ def monitor(
         style = {"complete": "bold green", "incomplete": "bold yellow", "impossible": "bold red"}[end.status]
         out.print(f"{end.status} after {end.steps} action{'s' if end.steps != 1 else ''}", style=style, markup=False)
         if end.next_steps:
-            out.print(f"  next it would: {', '.join(end.next_steps)}", markup=False)
+            out.print(f"  next it would: {', '.join(say.alternatives(end.next_steps))}", markup=False)
     if end.status == "impossible":
         raise SystemExit(EXIT_NO)
 
@@ -137,25 +145,25 @@ def _action_of(line: str, lineno: int, low: Any, model: Any, sources: Any) -> An
     return model.ground(act, args)
 
 
-def _monitor_json(st: Any) -> dict[str, object]:
+def _monitor_json(st: Any, exact: bool) -> dict[str, object]:
     from ..output import jsonout
+    from ..output.jsonout.explanation import failure_json
 
     obj: dict[str, object] = {"step": st.index, "action": jsonout.ground(st.action)}
     if st.failure is not None:
-        f = st.failure
-        obj["failure"] = {"index": f.index, "kind": f.kind, "reason": f.reason, "details": f.details}
+        obj["failure"] = failure_json(st.failure, exact)
         return obj
     obj.update(
         {
             "belief": jsonout.belief_json(st.belief),
             "hl_events": st.hl_events,
             "hl_action": st.hl_action,
-            "next": st.next_steps,
-            "because": st.why,
+            "next": say.alternatives(st.next_steps),
+            "because": [say.decision(d) for d in st.why],
         }
     )
     if st.unexplained is not None:
-        obj["unexplained"] = st.unexplained.reason
+        obj["unexplained"] = say.unexplained(st.unexplained)
     return obj
 
 
@@ -166,15 +174,15 @@ def _monitor_print(out: Any, st: Any, worlds: Any) -> None:
         out.print(f"      z_h: {ev}", markup=False, style="bold")
     if st.failure is not None:
         f = st.failure
-        out.print(Text.assemble((f"{st.index:4}  {st.action.pretty()}  impossible: ", "bold red"), f.reason))
-        for d in f.details:
-            out.print(f"        because {d}" if f.kind == "program" else f"        {d}", markup=False)
+        out.print(Text.assemble((f"{st.index:4}  {st.action.pretty()}  impossible: ", "bold red"), say.reason(f)))
+        for d in say.details(f):
+            out.print(f"        because {d}" if say.because(f) else f"        {d}", markup=False)
         return
     hl = f"[{st.hl_action}]" if st.hl_action else ""
     out.print(
         f"{st.index:4}  {st.action.pretty():14} {hl:14} {worlds.belief_inline(st.belief, 4)}"
-        f"   next: {', '.join(st.next_steps) or 'nothing'}",
+        f"   next: {', '.join(say.alternatives(st.next_steps)) or 'nothing'}",
         markup=False,
     )
     if st.unexplained is not None:
-        out.print(f"        unexplained: {st.unexplained.reason}", markup=False, style="yellow")
+        out.print(f"        unexplained: {say.unexplained(st.unexplained)}", markup=False, style="yellow")

@@ -375,13 +375,14 @@ def run(
 def _run_noise(engine: Any, r: Any) -> dict[int, str]:
     """The noisy steps of a sampled run, judged as explain judges them."""
     from ..analysis.explain import noise_of
+    from ..output.explain_text import noise
 
     out: dict[int, str] = {}
     before = r.initial_belief
     for st in r.steps:
-        text = noise_of(engine.model, st.action, before)
-        if text:
-            out[st.index] = text
+        n = noise_of(engine.model, st.action, before)
+        if n is not None:
+            out[st.index] = noise(n)
         before = st.belief
     return out
 

@@ -8,9 +8,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..numbers import prob, short
 from ..semantics.belief import Belief
+
+if TYPE_CHECKING:
+    from ..analysis.explain import Explanation
 
 OTHER = "other"
 
@@ -125,17 +129,17 @@ def natural_key(label: str) -> tuple[tuple[int, object], ...]:
     return tuple((0, int(p)) if i % 2 else (1, p) for i, p in enumerate(parts))
 
 
-def from_explanation(ex: object, *, top: int = 8, misreads: dict[int, str] | None = None) -> Timeline:
+def from_explanation(ex: Explanation, *, top: int = 8, misreads: dict[int, str] | None = None) -> Timeline:
     """The timeline of an explanation: its steps up to the failure, the segments of its high-level
-    reading (and the unexplained rest), noise markers, and the failure's position."""
-    from ..analysis.explain import Explanation
+    reading (and the unexplained rest), noise markers (in words), and the failure's position."""
+    from .explain_text import noise
 
-    assert isinstance(ex, Explanation)
     cols: list[Column] = []
     for st in ex.steps:
         b, e = _belief(st.belief)
-        mis = getattr(st, "misread", None) or (misreads or {}).get(st.index)
-        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), st.noise, mis))
+        mis = (misreads or {}).get(st.index)
+        said = noise(st.noise) if st.noise is not None else None
+        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), said, mis))
     bands: list[Band] = []
     for k, s in enumerate(ex.segments):
         after = ex.hl_states[k] if s.complete and k < len(ex.hl_states) else None

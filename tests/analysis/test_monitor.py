@@ -3,6 +3,7 @@ first impossible step and reason, the same beliefs; and it reads its input as it
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -13,8 +14,22 @@ import pytest
 from dsctl import api
 from dsctl.analysis.explain import any_refinement
 from dsctl.analysis.monitor import Monitor
+from dsctl.output import explain_text
 from dsctl.semantics.engine import Engine
+from dsctl.semantics.world import World
 from tests.conftest import DELIVERY, ROBOT, ROOT, dsctl
+
+
+def plain(x: object) -> object:
+    """A result with its worlds as their atoms (worlds of two models are different objects)."""
+    if isinstance(x, World):
+        return tuple(x.atom_list())
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {f.name: plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
+    if isinstance(x, (list, tuple)):
+        return [plain(v) for v in x]
+    return x
+
 
 CASES = [
     (ROBOT / "goto.golog", str(ROBOT / "z_l.trace")),
@@ -48,7 +63,9 @@ def test_monitor_agrees_with_explain(program: Path, trace: str) -> None:
     if ex.failure is not None:
         assert end.failure is not None
         assert (end.failure.index, end.failure.kind) == (ex.failure.index, ex.failure.kind)
-        assert end.failure.reason.split(":")[0] == ex.failure.reason.split(":")[0]
+        # the same reason, part for part: the action, what the program would do instead, the conditions
+        # and worlds
+        assert plain(end.failure) == plain(ex.failure)
     else:
         assert end.next_steps == ex.next_steps
     ok = [s for s in steps if s.failure is None]
@@ -74,7 +91,9 @@ def test_monitor_with_a_mapping_reads_a_low_level_program_as_high_level_actions(
     assert steps[0].hl_events == ["begin goto(near)"] and steps[6].hl_action == "goto(near)"
     # as explain says: no refinement explains move(1, 1) at step 7 (goto(far) begins with sonar())
     assert [s.index for s in steps if s.unexplained] == [7]
-    assert "no refinement explains move(1, 1) here" in steps[7].unexplained.reason  # type: ignore[union-attr]
+    u = steps[7].unexplained
+    assert u is not None and str(u.action) == "move(1,1)"
+    assert "no refinement explains move(1, 1) here" in explain_text.unexplained(u)
     assert mon.end().status == "complete"
 
 

@@ -29,18 +29,18 @@ ROBOT = ROOT / "domains/robot"
 
 
 @pytest.fixture(scope="module")
-def refined() -> object:
+def refined() -> api.Explanation:
     prog = api.load_program(ROBOT / "goto.golog")
     return api.explain(str(ROBOT / "z_l-refined.trace"), prog, exact=True)
 
 
 @pytest.fixture(scope="module")
-def paper() -> object:
+def paper() -> api.Explanation:
     prog = api.load_program(ROBOT / "goto.golog")
     return api.explain(str(ROBOT / "z_l.trace"), prog)
 
 
-def test_timeline_of_the_refined_trace(refined: object) -> None:
+def test_timeline_of_the_refined_trace(refined: api.Explanation) -> None:
     t = timeline.from_explanation(refined)
     assert len(t.columns) == 20
     assert [(b.label, b.start, b.end, b.complete) for b in t.segments] == [
@@ -63,13 +63,13 @@ def test_timeline_of_the_refined_trace(refined: object) -> None:
     assert (rows["Loc(3)"], 1) in marks and (rows["Loc(2)"], 1) not in marks
     # noise as explain judges it, against the actual world (DESIGN.md): the same steps as the explanation's
     assert [c.index for c in t.columns if c.noise] == [1, 9, 11, 14, 17, 18]
-    assert [c.index for c in t.columns if c.noise] == [i for i, s in enumerate(refined.steps) if s.noise]  # type: ignore[attr-defined]
+    assert [c.index for c in t.columns if c.noise] == [i for i, s in enumerate(refined.steps) if s.noise]
     # rows in the order of the worlds, at most 8 and "other"
     assert t.rows[-1] == timeline.OTHER and len(t.rows) == 9
     assert t.rows[:-1] == sorted(t.rows[:-1], key=timeline.natural_key)
 
 
-def test_misreads_judge_the_reading_against_the_actual_world(refined: object) -> None:
+def test_misreads_judge_the_reading_against_the_actual_world(refined: api.Explanation) -> None:
     prog = api.load_program(ROBOT / "goto.golog")
     model = api.Model(prog.mapping.low)  # type: ignore[union-attr]
     m = timeline.misreads(refined, model)
@@ -78,7 +78,7 @@ def test_misreads_judge_the_reading_against_the_actual_world(refined: object) ->
     assert 2 not in m and 0 not in m
 
 
-def test_failure_column_and_band_of_the_paper_trace(paper: object) -> None:
+def test_failure_column_and_band_of_the_paper_trace(paper: api.Explanation) -> None:
     t = timeline.from_explanation(paper)
     assert t.failure_index == 7 and t.failure_action == "move(1, 1)"
     assert len(t.columns) == 7
@@ -87,7 +87,7 @@ def test_failure_column_and_band_of_the_paper_trace(paper: object) -> None:
     assert 'id="t-fail"' in svg and svg.count('class="noise"') == 1  # step 1, move(-1, 0): went off
 
 
-def test_csv_has_every_world_at_every_step(refined: object) -> None:
+def test_csv_has_every_world_at_every_step(refined: api.Explanation) -> None:
     t = timeline.from_explanation(refined)
     rows = list(csv.DictReader(io.StringIO(csvout.beliefs_csv(t))))
     assert tuple(rows[0]) == csvout.HEADER
@@ -109,7 +109,7 @@ def test_csv_cells_that_a_spreadsheet_would_run_are_quoted() -> None:
     assert "'=cmd()" in csvout.beliefs_csv(t)
 
 
-def test_input_text_is_escaped(refined: object) -> None:
+def test_input_text_is_escaped(refined: api.Explanation) -> None:
     hostile = '<script>alert("x")</script><img src=x onerror=alert(1)>'
     t = timeline.from_explanation(refined)
     t.columns[0].action = hostile
@@ -123,7 +123,7 @@ def test_input_text_is_escaped(refined: object) -> None:
     assert "<" not in data and ">" not in data
 
 
-def test_report_is_self_contained(refined: object) -> None:
+def test_report_is_self_contained(refined: api.Explanation) -> None:
     page = explanation_report(refined, timeline.from_explanation(refined), "z_l-refined.trace")
     lowered = page.lower()
     for ref in ("http:", "https:", "src=", "@import", "url("):
@@ -270,7 +270,7 @@ def test_the_browser_check_sees_a_script_error(tmp_path: Path) -> None:
 
 
 @needs_chromium
-def test_report_in_a_headless_browser(tmp_path: Path, refined: object) -> None:
+def test_report_in_a_headless_browser(tmp_path: Path, refined: api.Explanation) -> None:
     prog = api.load_program(ROBOT / "goto.golog")
     model = api.Model(prog.mapping.low)  # type: ignore[union-attr]
     t = timeline.from_explanation(refined, misreads=timeline.misreads(refined, model))
@@ -301,7 +301,7 @@ def test_report_in_a_headless_browser(tmp_path: Path, refined: object) -> None:
     assert abs(int(near.min()) - int(far.min())) < 3  # the two high-level actions side by side
 
 
-def test_actions_after_an_impossible_step_are_shown_unexplained(paper: object) -> None:
+def test_actions_after_an_impossible_step_are_shown_unexplained(paper: api.Explanation) -> None:
     t = timeline.from_explanation(paper)
     assert t.rest[:2] == ["sonar(3)", "move(1, 1)"] and len(t.rest) == 19 - 8
     svg = charts.timeline_svg(t, {})

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ...numbers import short
+from .. import explain_text as say
 from ..timeline import Timeline
 from .charts import legend, timeline_svg
 from .page import bullet_list, esc, page
 
-
-def explanation_report(ex: object, t: Timeline, trace_name: str) -> str:
-    """The HTML report of an explanation, with its timeline ``t`` (see timeline.from_explanation)."""
+if TYPE_CHECKING:
     from ...analysis.explain import Explanation
 
-    assert isinstance(ex, Explanation)
+
+def explanation_report(ex: Explanation, t: Timeline, trace_name: str) -> str:
+    """The HTML report of an explanation, with its timeline ``t`` (see timeline.from_explanation)."""
     tips: dict[str, str] = {}
     against = ex.program or "any sequence of refinements"
     head = (
@@ -29,14 +32,14 @@ def explanation_report(ex: object, t: Timeline, trace_name: str) -> str:
             f'<b class="word">incomplete</b> — the {n} actions are a valid beginning of a run, but the program '
             "would go on."
         )
-        body.append(bullet_list(ex.next_steps, "next it would: "))
-        body.append(bullet_list(ex.why, "because "))
+        body.append(bullet_list(say.alternatives(ex.next_steps), "next it would: "))
+        body.append(bullet_list([say.decision(d) for d in ex.why], "because "))
     else:
         f = ex.failure
         assert f is not None
         body.append(f'<b class="word">impossible</b> at step {f.index} ({esc(ex.trace[f.index].pretty())})')
-        prefix = "because " if f.kind in ("program", "refinement") else ""
-        body.append(bullet_list([f.reason] + [prefix + d for d in f.details]))
+        prefix = "because " if say.because(f) else ""
+        body.append(bullet_list([say.reason(f)] + [prefix + d for d in say.details(f)]))
     if ex.status != "impossible":
         body.append(
             f'<div class="dim">probability that nature makes exactly these choices: {esc(short(ex.probability))}</div>'
@@ -54,7 +57,7 @@ def explanation_report(ex: object, t: Timeline, trace_name: str) -> str:
         body.append("</p>")
         if ex.unexplained is not None:
             body.append(
-                f'<p class="note">unexplained from step {ex.unexplained.index}: {esc(ex.unexplained.reason)}</p>'
+                f'<p class="note">unexplained from step {ex.unexplained.index}: {esc(say.unexplained(ex.unexplained))}</p>'
             )
     body.append("<h2>Timeline</h2>" + legend())
     body.append(f'<div class="scroll" id="timeline">{timeline_svg(t, tips)}</div>')

@@ -3,21 +3,24 @@ after every step, the noise, misreadings and the segmentation."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from rich.console import Console
 from rich.text import Text
 
 from ... import core as C
 from ...numbers import short
 from ...semantics.belief import Belief
+from .. import explain_text as say
 from .layout import WORLD_WIDTH, rest_width, trace_grid, widest, zh_cells
 from .worlds import belief_inline, trace_str, world_str
 
-
-def explanation(console: Console, ex: object, trace_name: str) -> None:
-    """A trace's verdict and why, z_h beside z_l with the belief after every step, and the noise."""
+if TYPE_CHECKING:
     from ...analysis.explain import Explanation
 
-    assert isinstance(ex, Explanation)
+
+def explanation(console: Console, ex: Explanation, trace_name: str) -> None:
+    """A trace's verdict and why, z_h beside z_l with the belief after every step, and the noise."""
     against = ex.program or "any sequence of refinements"
     head = Text.assemble(("explaining ", "bold"), trace_name, (" against ", "bold"), against)
     if ex.mapping:
@@ -39,18 +42,18 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
                 }[ex.stopped],
             )
         )
-        console.print(f"  next it would: {', '.join(ex.next_steps) if ex.next_steps else 'nothing'}")
-        for w in ex.why:
-            console.print(f"  because {w}")
+        console.print(f"  next it would: {', '.join(say.alternatives(ex.next_steps)) or 'nothing'}")
+        for d in ex.why:
+            console.print(f"  because {say.decision(d)}")
     else:
         f = ex.failure
         assert f is not None
         console.print(
             Text.assemble(("verdict: impossible", style), f" at step {f.index} ({ex.trace[f.index].pretty()})")
         )
-        console.print(f"  {f.reason}")
-        for d in f.details:
-            console.print(f"  because {d}" if f.kind in ("program", "refinement") else f"  {d}")
+        console.print(f"  {say.reason(f)}")
+        for line in say.details(f):
+            console.print(f"  because {line}" if say.because(f) else f"  {line}")
     for m in ex.misread:
         said = m.atom if m.z_h else f"¬{m.atom}"
         really = f"¬{m.atom}" if m.z_h else m.atom
@@ -59,7 +62,7 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
             Text.assemble(
                 ("misread: ", "bold red"),
                 f"z_h reads {said} {where} (at the end of {m.hl_action.pretty()}), believed {short(m.belief)}, "
-                f"but actually {really}" + (f": {m.cause}" if m.cause else ""),
+                f"but actually {really}" + (f": {say.cause(m)}" if m.cause else ""),
             )
         )
     if ex.status != "impossible":
@@ -95,7 +98,7 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
         row.append(_actually(ws[st.index]))
         row.append(belief_inline(st.belief))
         if st.noise:
-            noise_notes.append((st.index, st.action, st.noise))
+            noise_notes.append((st.index, st.action, say.noise(st.noise)))
             row.append(Text(f"noise[{len(noise_notes)}]", style="magenta"))
         elif noise_w:
             row.append("")
@@ -144,10 +147,12 @@ def explanation(console: Console, ex: object, trace_name: str) -> None:
             console.print("the segmentation is unique", style="dim")
         if ex.unexplained is not None:
             console.print(
-                Text.assemble(("unexplained from step ", "red"), str(ex.unexplained.index), ": ", ex.unexplained.reason)
+                Text.assemble(
+                    ("unexplained from step ", "red"), str(ex.unexplained.index), ": ", say.unexplained(ex.unexplained)
+                )
             )
-            for d in ex.unexplained.details:
-                console.print(f"  because {d}")
+            for line in say.details(ex.unexplained):
+                console.print(f"  because {line}")
     for note in ex.notes:
         console.print(f"note: {note}", style="yellow")
 
