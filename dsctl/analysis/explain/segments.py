@@ -180,10 +180,10 @@ def _readings(ex: Explanation, engine: Engine, beliefs: list[Belief]) -> None:
     mapping = engine.mapping
     if mapping is None or engine.hl_model is None:
         return
-    from ..verify import _ground_hl_atoms
+    from ..verify import ground_hl_atoms
 
     model = engine.model
-    atoms = _ground_hl_atoms(mapping.high)[:16]
+    atoms = ground_hl_atoms(mapping.high)[:16]
     initial = Belief(frozenset(w for w, _ in model.initial_belief()), None)
     for k, seg in enumerate(ex.segments):
         if not seg.complete or k >= len(ex.hl_states):
