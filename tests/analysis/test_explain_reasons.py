@@ -144,6 +144,7 @@ def test_the_json_has_the_words_and_the_structure_beside_them() -> None:
     code, ex = dsctl_json("explain", "trace", "sonar(3), move(-1,-1), sonar(0)", "--program", ROBOT / "robot.golog")
     f = ex["failure"]
     assert code == 1 and f["reason"].startswith("sonar(0) has likelihood 0 in every world where the trace so far")
+    assert f["message"] == f["reason"]
     assert f["details"] == ["in Loc(2): l(sonar(0)) = 0"]
     assert (f["action"], f["where"], f["agent_too"]) == ("sonar(0)", [["Loc(2)"]], False)
     assert f["likelihoods"] == [{"world": ["Loc(2)"], "possible": True, "likelihood": 0}]

@@ -121,9 +121,11 @@ def failure_json(f: Failure | None, exact: bool, unexplained: bool = False) -> d
     """Why a trace cannot go on (or is not explained) at a step: in words, and the data beside them."""
     if f is None:
         return None
+    words = say.unexplained(f) if unexplained else say.reason(f)
     return {
         "index": f.index,
-        "reason": say.unexplained(f) if unexplained else say.reason(f),
+        "message": words,  # the same words as "reason", under the key every result's reasons use
+        "reason": words,
         "kind": f.kind,
         "details": say.details(f),
         "action": ground(f.action),
