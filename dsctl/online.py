@@ -21,10 +21,10 @@ import subprocess
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from fractions import Fraction
 
 from . import core as C
 from .diagnostics import InputError, ModelError, error
+from .numbers import Rational, fraction_text, rational, rational_of_text, whole
 from .semantics.belief import Belief
 from .semantics.engine import Engine
 from .semantics.machine import Option
@@ -61,8 +61,8 @@ class ExecutorError(Exception):
 def value_json(v: C.Value) -> object:
     if isinstance(v, bool) or isinstance(v, str) or isinstance(v, int):
         return v
-    if isinstance(v, Fraction):
-        return v.numerator if v.denominator == 1 else f"{v.numerator}/{v.denominator}"
+    if isinstance(v, Rational):
+        return whole(v) if v.denominator == 1 else fraction_text(v)
     return str(v)
 
 
@@ -74,13 +74,11 @@ def value_from_json(x: object, sort: C.Sort) -> C.Value:
     if isinstance(x, bool) or isinstance(x, int):
         v = x
     elif isinstance(x, float):
-        v = Fraction(x)
-        v = int(v) if v.denominator == 1 else v
+        v = whole(rational(x))
     elif isinstance(x, str):
         v = x
         if len(x) <= 40 and x.strip().lstrip("-").replace("/", "", 1).replace(".", "", 1).isdigit():
-            f = Fraction(x.strip())
-            v = int(f) if f.denominator == 1 else f
+            v = whole(rational_of_text(x))
     else:
         raise ValueError(f"{json.dumps(x)[:60]} is not a value")
     if v not in sort:

@@ -10,6 +10,7 @@ from typing import Any
 from click.testing import CliRunner
 
 from dsctl.cli import main
+from dsctl.numbers import Rational
 
 ROOT = Path(__file__).resolve().parents[1]
 DOMAINS = ROOT / "domains"
@@ -40,5 +41,5 @@ def write(folder: Path, files: dict[str, str]) -> None:
 
 def num(v: object) -> Fraction | float:
     """A number of a result (an exact or a float value), for arithmetic in assertions."""
-    assert isinstance(v, (Fraction, float, int)) and not isinstance(v, bool), v
+    assert isinstance(v, (Rational, float, int)) and not isinstance(v, bool), v
     return v

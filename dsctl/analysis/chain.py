@@ -8,12 +8,11 @@ import functools
 import gc
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from fractions import Fraction
 from typing import ParamSpec, TypeVar, Union
 
 from .. import core as C
 from ..diagnostics import ModelError, error
-from ..numbers import one_of, zero_of
+from ..numbers import Rational, one_of, rational, zero_of
 from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config, Option
@@ -21,7 +20,7 @@ from ..semantics.world import World
 from .frontier import BreadthFirst, Frontier
 from .markov import MDP, reach
 
-Num = Union[Fraction, float]
+Num = Union[Rational, float]
 
 
 @dataclass
@@ -105,7 +104,7 @@ class Chain:
                 m.choices.append([])
                 continue
             k = len(ts)
-            share: Num = Fraction(1, k) if self.exact else 1.0 / k
+            share: Num = rational(1, k) if self.exact else 1.0 / k
             acc: dict[int, Num] = {}
             for tr in ts:
                 for t, p, _ in tr.outcomes:
@@ -186,7 +185,7 @@ def explore(
         assert b0 is not None
         config0 = engine.machine.initial()
         starts = [(config0, w, b0, p) for w, p in engine.initial_worlds()]
-    total0 = float(sum((p for _, _, _, p in starts), zero_of(exact))) or 1.0
+    total0 = float(sum((p if exact else float(p) for _, _, _, p in starts), zero_of(exact))) or 1.0
     for cfg0, w, b, p in starts:
         t0 = intern(cfg0, w, b, 0, 0, None)
         start_outcomes.append((t0, p if exact else float(p), None))

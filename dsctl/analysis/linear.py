@@ -5,15 +5,15 @@ scipy's sparse solver for large float systems."""
 from __future__ import annotations
 
 import heapq
-from fractions import Fraction
 
+from ..numbers import ZERO, Rational
 from .mdp import Number
 
 
-def _solve_exact(rows: dict[int, dict[int, Fraction]], rhs: dict[int, Fraction]) -> dict[int, Fraction]:
+def _solve_exact(rows: dict[int, dict[int, Rational]], rhs: dict[int, Rational]) -> dict[int, Rational]:
     """Solve  x_i = sum_j rows[i][j] x_j + rhs[i]  over the states in ``rows`` (a contraction), by
     sparse Gaussian elimination in rationals."""
-    return _eliminate(rows, rhs, Fraction(0))  # type: ignore[arg-type, return-value]
+    return _eliminate(rows, rhs, ZERO)  # type: ignore[arg-type, return-value]
 
 
 def _eliminate(rows: dict[int, dict[int, Number]], rhs: dict[int, Number], zero: Number) -> dict[int, Number]:

@@ -6,9 +6,8 @@ defined. The linear systems are solved in ``linear``."""
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from fractions import Fraction
 
-from ..numbers import one_of, zero_of
+from ..numbers import ZERO, one_of, rational, zero_of
 from .linear import SMALL, solve
 from .mdp import (
     MDP,
@@ -304,7 +303,7 @@ def _reward_policy(mdp: MDP, absorbing: set[int], pol: Sequence[int], exact: boo
             for t, p in succ:
                 if t not in absorbing and p:
                     rows[s][t] = rows[s].get(t, zero_of(exact)) + p
-            rhs[s] = Fraction(r) if exact else float(r)
+            rhs[s] = rational(r) if exact else float(r)
     for s, v in solve(rows, rhs, exact).items():
         x[s] = v
     return x
@@ -358,7 +357,7 @@ def _improve(
     switches. A choice's value is the expectation of the successors' values, plus its reward when
     ``rewards``. Returns the values of the last policy."""
     better = (lambda a, b: a > b) if mode == "max" else (lambda a, b: a < b)
-    eps = Fraction(0) if exact else 1e-12
+    eps = ZERO if exact else 1e-12
     margin = eps if mode == "max" else -eps
     zero = zero_of(exact)
     for _ in range(10_000):

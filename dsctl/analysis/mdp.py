@@ -8,10 +8,11 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from fractions import Fraction
 from typing import Union
 
-Number = Union[Fraction, float]
+from ..numbers import Rational
+
+Number = Union[Rational, float]
 
 
 @dataclass

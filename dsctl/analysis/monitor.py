@@ -7,12 +7,11 @@ incrementally: each step costs the same, however long the trace already is."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from fractions import Fraction
 from typing import Union
 
 from .. import core as C
 from ..diagnostics import ModelError
-from ..numbers import one_of, zero_of
+from ..numbers import Rational, one_of, zero_of
 from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config
@@ -20,7 +19,7 @@ from ..semantics.model import Model, World
 from .explain.reasons import Alternative, DecisionReason, alternative, decisions, likelihoods, weighed
 from .explain.result import Failure
 
-Num = Union[Fraction, float]
+Num = Union[Rational, float]
 
 
 @dataclass

@@ -130,9 +130,8 @@ def misread_probability(chain: Chain) -> MisreadResult | None:
     this walks the product of the chain with it; for a program with choices, under the random
     strategy (as the distributions of the analysis)."""
     from collections import deque
-    from fractions import Fraction
 
-    from ..numbers import one_of
+    from ..numbers import one_of, rational
     from .markov import MDP
     from .verify import _ground_hl_atoms
 
@@ -187,7 +186,7 @@ def misread_probability(chain: Chain) -> MisreadResult | None:
         if not ts:
             choices[index[(s, h)]] = [([(3, one_of(exact))], 0)]
             continue
-        share: Num = Fraction(1, len(ts)) if exact else 1.0 / len(ts)
+        share: Num = rational(1, len(ts)) if exact else 1.0 / len(ts)
         succ: dict[int, Num] = {}
         for tr in ts:
             h2 = h

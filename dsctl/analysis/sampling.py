@@ -6,11 +6,11 @@ import random
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from fractions import Fraction
 from typing import TYPE_CHECKING, Literal, Union
 
 from .. import core as C
 from ..diagnostics import ModelError
+from ..numbers import ZERO, Rational
 from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Event, Option
@@ -19,7 +19,7 @@ from ..semantics.world import World
 if TYPE_CHECKING:  # pragma: no cover
     from .shards import Intervals
 
-Number = Union[Fraction, float]
+Number = Union[Rational, float]
 STRATEGIES = ("random", "first", "last")
 
 
@@ -31,7 +31,7 @@ class Step:
     index: int
     action: C.GroundAction
     agent_action: str
-    likelihood: Fraction
+    likelihood: Rational
     tag: C.GroundAction | None
     events: tuple[Event, ...]
     belief: Belief
@@ -91,7 +91,7 @@ def choose(options: list[Option], strategy: str, rng: random.Random) -> Option:
     return options[rng.randrange(len(options))]
 
 
-def draw(pairs: Sequence[tuple[object, Fraction]], rng: random.Random) -> object:
+def draw(pairs: Sequence[tuple[object, Rational]], rng: random.Random) -> object:
     r = rng.random()
     acc = 0.0
     for x, p in pairs:
@@ -115,7 +115,7 @@ def sample_run(
     if world is None:
         world = draw(b0w, rng)  # type: ignore[assignment]
     assert world is not None
-    p0 = next((p for w, p in b0w if w is world), Fraction(0))
+    p0 = next((p for w, p in b0w if w is world), ZERO)
     belief = engine.initial_belief(support_only=not keep_beliefs and engine.machine.support_decidable)
     b_init = belief
     prob: Number = p0 if engine.exact else float(p0)

@@ -4,11 +4,10 @@ the expected number of actions, and the distribution of run lengths."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from fractions import Fraction
 from typing import TYPE_CHECKING, Union
 
 from .. import core as C
-from ..numbers import one_of, zero_of
+from ..numbers import Rational, one_of, zero_of
 from .chain import Chain, quotient, without_collector
 from .markov import INF, MDP, SMALL, Number, can_reach, expected_reward, reach
 from .traces import HLStat, TraceProb, hl_statistics, hl_trace_distribution, top_traces
@@ -16,7 +15,7 @@ from .traces import HLStat, TraceProb, hl_statistics, hl_trace_distribution, top
 if TYPE_CHECKING:
     from .queries import MisreadResult, Query, QueryResult
 
-Num = Union[Fraction, float]
+Num = Union[Rational, float]
 
 
 @dataclass

@@ -15,15 +15,15 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import replace
-from fractions import Fraction
 from typing import Any
 
 from ..diagnostics import InputError, error
+from ..numbers import ZERO, Rational, fraction_text, rational, rational_of_text
 from .chain import Chain, quotient
 from .markov import INF, MDP
 from .statistics import Analysis, Interval
 
-PRECISION = Fraction(1, 10**12)
+PRECISION = rational(1, 10**12)
 
 
 def import_stormpy() -> Any:
@@ -49,7 +49,7 @@ def storm_model(mdp: MDP, labels: dict[str, set[int]], exact: bool) -> Any:
     from stormpy import models as sm
 
     vt = stormpy.Rational if exact else float
-    conv = (lambda x: stormpy.Rational(str(Fraction(x)))) if exact else float
+    conv = (lambda x: stormpy.Rational(fraction_text(rational(x)))) if exact else float
     det = all(len(c) <= 1 for c in mdp.choices)
     b = ds.SparseMatrixBuilder[vt](
         rows=0, columns=0, entries=0, force_dimensions=False, has_custom_row_grouping=not det, row_groups=0
@@ -95,7 +95,7 @@ def _env(exact: bool) -> Any:
     return env
 
 
-def _value(v: object, exact: bool) -> Fraction | float:
+def _value(v: object, exact: bool) -> Rational | float:
     if isinstance(v, float) or not exact:
         return float(v)  # type: ignore[arg-type]
     text = str(v)
@@ -104,7 +104,7 @@ def _value(v: object, exact: bool) -> Fraction | float:
     limit = sys.get_int_max_str_digits()
     sys.set_int_max_str_digits(0)  # exact values of long runs have thousands of digits
     try:
-        return Fraction(text)
+        return rational_of_text(text)
     finally:
         sys.set_int_max_str_digits(limit)
 
@@ -116,7 +116,7 @@ class StormQueries:
         self.stormpy = import_stormpy()
         self.model, self.exact, self.env = model, exact, _env(exact)
 
-    def value(self, prop: str) -> Fraction | float:
+    def value(self, prop: str) -> Rational | float:
         formula = self.stormpy.parse_properties(prop)[0]
         res = self.stormpy.model_checking(self.model, formula, environment=self.env, only_initial_states=True)
         return _value(res.get_value(0), self.exact)
@@ -131,7 +131,7 @@ def solve_with_storm(chain: Chain, an: Analysis) -> Analysis:
         mdp, _, frontier = quotient(chain)
     labels = {"terminated": {chain.term}, "stuck": {chain.stuck}, "unexplored": frontier}
     q = StormQueries(storm_model(mdp, labels, chain.exact), chain.exact)
-    zero: Fraction | float = Fraction(0) if chain.exact else 0.0
+    zero: Rational | float = ZERO if chain.exact else 0.0
 
     def prob(label: str) -> Any:
         if det:

@@ -8,17 +8,16 @@ import itertools
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
-from fractions import Fraction
 from typing import Literal, Union
 
 from .. import core as C
-from ..numbers import zero_of
+from ..numbers import Rational, rational, zero_of
 from ..semantics.machine import Event
 from .chain import BLOCKED, Chain, Transition
 from .linear import solve
 from .markov import MDP, backward_closure, max_reach_float
 
-Num = Union[Fraction, float]
+Num = Union[Rational, float]
 
 
 @dataclass
@@ -111,7 +110,7 @@ def top_traces(chain: Chain, k: int, max_expansions: int = 200_000) -> tuple[lis
             ts = chain.trans[s]
             if not ts or s in chain.frontier:
                 continue
-            share: Num = Fraction(1, len(ts)) if exact else 1.0 / len(ts)
+            share: Num = rational(1, len(ts)) if exact else 1.0 / len(ts)
             for tr in ts:
                 for t, p, a in tr.outcomes:
                     label: object = a if a is not None else (_end_label(chain, t, idle),)
@@ -212,7 +211,7 @@ def _shares(chain: Chain, s: int) -> list[tuple[Transition, Num]]:
     ts = chain.trans[s]
     if not ts:
         return []
-    share: Num = Fraction(1, len(ts)) if chain.exact else 1.0 / len(ts)
+    share: Num = rational(1, len(ts)) if chain.exact else 1.0 / len(ts)
     return [(tr, share) for tr in ts]
 
 
@@ -378,4 +377,4 @@ def _begin_share(chain: Chain, s: int, name: str) -> Num:
     """The fraction of the agent's options in ``s`` that begin ``name`` (under the random strategy)."""
     ts = chain.trans[s]
     k = sum(1 for tr in ts if any(e.kind == "begin" and e.hl.pretty() == name for e in tr.option.events))
-    return Fraction(k, len(ts)) if chain.exact else k / len(ts)
+    return rational(k, len(ts)) if chain.exact else k / len(ts)

@@ -14,17 +14,18 @@ from .app import CONTEXT, State, _write, guarded, main, output_file_option
 def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     """θ as an exact number in (1/2, 1]: a decimal (0.95) or a fraction (19/20)."""
     import re
-    from fractions import Fraction
+
+    from ..numbers import HALF, rational_of_text
 
     text = value.strip()
     # digits only (no exponent: '1e-999999999' would take for ever to make exact)
     if len(text) > 60 or not re.fullmatch(r"(\d+\.?\d*|\.\d+)(/\d+)?", text):
         raise click.BadParameter(f"{value[:60]!r} is not a number (write 0.95 or 19/20)")
     try:
-        th = Fraction(text)
+        th = rational_of_text(text)
     except (ValueError, ZeroDivisionError):
         raise click.BadParameter(f"{value[:60]!r} is not a number (write 0.95 or 19/20)") from None
-    if not Fraction(1, 2) < th <= 1:
+    if not HALF < th <= 1:
         raise click.BadParameter(f"{value} is not in (1/2, 1]: below 1/2 a belief and its negation could both pass")
     return th
 

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from fractions import Fraction
 from typing import Literal, Union
 
-from ..numbers import int_text
+from ..numbers import RATIONALS, Rational, int_text
 
-Value = Union[int, Fraction, float, str, bool, "GroundAction"]
+Value = Union[int, Rational, float, str, bool, "GroundAction"]
 SortKind = Literal[
     "enum", "int", "real", "action", "bool", "unknown"
 ]  # unknown: a reference to an undeclared sort, already reported
@@ -43,7 +42,7 @@ class Sort:
 
     def __contains__(self, v: object) -> bool:
         if self.kind == "real":
-            return isinstance(v, (int, Fraction, float)) and not isinstance(v, bool)
+            return isinstance(v, (int, float, *RATIONALS)) and not isinstance(v, bool)
         if self.kind == "action":
             return isinstance(v, GroundAction)
         return v in self._members
@@ -97,7 +96,7 @@ def format_value(v: object) -> str:
     """Values as the languages write them: ``-1``, ``0.8``, ``2/3``, ``near``."""
     if isinstance(v, bool):
         return "true" if v else "false"
-    if isinstance(v, Fraction):
+    if isinstance(v, RATIONALS):
         if v.denominator == 1:
             return int_text(v.numerator)
         d = v.denominator
@@ -115,7 +114,7 @@ def format_value(v: object) -> str:
     return str(v)
 
 
-def _decimal(v: Fraction) -> str:
+def _decimal(v: Rational) -> str:
     sign = "-" if v < 0 else ""
     v = abs(v)
     whole = v.numerator // v.denominator

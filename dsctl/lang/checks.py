@@ -115,22 +115,21 @@ def model_checks(theory: C.TheoryDef, max_instances: int = 5000) -> list[Diagnos
 
 def _initial_weights_check(theory: C.TheoryDef, model: Model) -> list[Diagnostic]:
     """A warning when initial weights are written but do not sum to 1: say how they are read."""
-    from fractions import Fraction
-
     from ..diagnostics import warning
+    from ..numbers import ZERO, Rational, rational
 
     if not any(alt.weight is not None for alt in theory.initial):
         return []  # no weights written: the alternatives are equally likely, as documented
     raw = model.initial_weights()
-    total = sum(raw.values(), Fraction(0))
+    total = sum(raw.values(), ZERO)
     if total == 1:
         return []
     written = []
     for alt in theory.initial:
         if alt.weight is not None and not alt.generators:
             v = model.ev.ev(alt.weight, {}, model.empty_world)
-            if isinstance(v, (int, Fraction)) and not isinstance(v, bool):
-                written.append(f"{C.format_value(v)} as {C.format_value(Fraction(v) / total)}")
+            if isinstance(v, (int, Rational)) and not isinstance(v, bool):
+                written.append(f"{C.format_value(v)} as {C.format_value(rational(v) / total)}")
     read = ", ".join(written[:6]) + (", ..." if len(written) > 6 else "") if written else "normalised"
     return [
         warning(

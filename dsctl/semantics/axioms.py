@@ -6,15 +6,15 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
-from fractions import Fraction
 
 from .. import core as C
 from ..diagnostics import ModelError, error
+from ..numbers import Rational, rational
 from .evaluate import Env
 from .world import World, atom_str
 
 
-def check_likelihood(a: C.GroundAction, w: World, vals: set[C.Value], span: object) -> Fraction:
+def check_likelihood(a: C.GroundAction, w: World, vals: set[C.Value], span: object) -> Rational:
     """The likelihood of ``a`` in ``w`` from the values the axiom gives it: exactly one, a number in [0, 1]."""
     if len(vals) != 1:
         if not vals:
@@ -31,11 +31,11 @@ def check_likelihood(a: C.GroundAction, w: World, vals: set[C.Value], span: obje
             )
         )
     (v,) = vals
-    if isinstance(v, bool) or not isinstance(v, (int, Fraction)):
+    if isinstance(v, bool) or not isinstance(v, (int, Rational)):
         raise ModelError(
             error("E712", f"the likelihood of {a.pretty()} in world {w} is {C.format_value(v)}, not a number", span)  # type: ignore[arg-type]
         )
-    v = Fraction(v)
+    v = rational(v)
     if not 0 <= v <= 1:
         raise ModelError(
             error(

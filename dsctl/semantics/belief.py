@@ -5,17 +5,16 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable
-from fractions import Fraction
 from typing import Union, assert_never, cast
 
 from .. import core as C
 from ..diagnostics import ModelError, error
-from ..numbers import one_of, zero_of
+from ..numbers import HALF, Num, Rational, less, one_of, zero_of
 from .evaluate import Env
 from .model import Model
 from .world import World
 
-Number = Union[Fraction, float]
+Number = Union[Rational, float]
 
 
 class Belief:
@@ -53,7 +52,7 @@ class Belief:
     def exact(self) -> bool:
         if self.weights is None:
             return False
-        return all(isinstance(p, Fraction) for p in self.weights.values())
+        return all(isinstance(p, Rational) for p in self.weights.values())
 
     def ordered(self) -> list[World]:
         """The support in the order of the worlds' atoms: the order in which sums are taken, the same
@@ -83,7 +82,7 @@ class Belief:
                 self._key = self.support
             else:
                 self._key = frozenset(
-                    (w, p if isinstance(p, Fraction) else float(f"{p:.12g}")) for w, p in self.weights.items()
+                    (w, p if isinstance(p, Rational) else float(f"{p:.12g}")) for w, p in self.weights.items()
                 )
         return self._key
 
@@ -97,7 +96,7 @@ class Belief:
                 new_support.add(s2)
                 if self.weights is not None:
                     ws = self.weights[s]
-                    acc[s2] = acc.get(s2, 0) + ws * (p if isinstance(ws, Fraction) else float(p))
+                    acc[s2] = acc.get(s2, 0) + ws * (p if isinstance(ws, Rational) else float(p))
         if not new_support:
             raise ModelError(
                 error(
@@ -234,9 +233,9 @@ class View:
         total: Number = 0
         for w in b.ordered():
             v = self.model.ev.ev(t, env, w)
-            if isinstance(v, bool) or not isinstance(v, (int, Fraction, float)):
+            if isinstance(v, bool) or not isinstance(v, (int, Rational, float)):
                 raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}", t.span))
-            total += b.weights[w] * (v if isinstance(b.weights[w], Fraction) else float(v))
+            total += b.weights[w] * (v if isinstance(b.weights[w], Rational) else float(v))
         return total
 
 
@@ -260,7 +259,7 @@ def _compare(op: str, x: object, y: object, e: C.Expr) -> bool:
                 error("E724", "this condition needs the degree of belief, but only the support is known", e.span)
             )
         # Against 0 or 1, any degree strictly between them compares alike: take 1/2.
-        half = Fraction(1, 2)
+        half = HALF
         x, y = (half if x is _BETWEEN else x), (half if y is _BETWEEN else y)
     if isinstance(x, float) or isinstance(y, float):
         # A degree of belief or an expected value in floating point that is within rounding of the
@@ -272,13 +271,15 @@ def _compare(op: str, x: object, y: object, e: C.Expr) -> bool:
         return x == y
     if op == "!=":
         return x != y
+    # a float degree against a rational constant: exactly, whatever the rational arithmetic
+    a, b = cast(Num, x), cast(Num, y)
     if op == "<":
-        return x < y  # type: ignore[operator]
+        return less(a, b)
     if op == "<=":
-        return x <= y  # type: ignore[operator]
+        return not less(b, a)
     if op == ">":
-        return x > y  # type: ignore[operator]
-    return x >= y  # type: ignore[operator]
+        return less(b, a)
+    return not less(a, b)
 
 
 TIE = 1e-9

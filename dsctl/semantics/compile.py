@@ -11,10 +11,9 @@ the reference's, so both decide every condition alike.
 
 from __future__ import annotations
 
-from fractions import Fraction
-
 from .. import core as C
 from ..diagnostics import ModelError, error
+from ..numbers import Rational
 from .belief import Belief, Number, View, degree
 from .evaluate import Env
 from .model import Model, World
@@ -81,9 +80,9 @@ class CompiledView(View):
         total: Number = 0
         for w in b.ordered():
             v = tables.value(t, env, w, row)
-            if isinstance(v, bool) or not isinstance(v, (int, Fraction, float)):
+            if isinstance(v, bool) or not isinstance(v, (int, Rational, float)):
                 raise ModelError(error("E725", f"E(...) needs a number, got {C.format_value(v)}", t.span))
-            total += b.weights[w] * (v if isinstance(b.weights[w], Fraction) else float(v))
+            total += b.weights[w] * (v if isinstance(b.weights[w], Rational) else float(v))
         return total
 
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 import bisect
 import random
 from dataclasses import dataclass
-from fractions import Fraction
 
 from .. import core as C
 from ..diagnostics import ModelError, error
+from ..numbers import Rational
 from ..sources import SourceMap
 from .belief import Belief, View
 from .compile import CompiledView, Tables
@@ -121,7 +121,7 @@ class Engine:
             got = self._initial[so] = Belief.initial(self.model, exact=self.exact, support_only=so)
         return got
 
-    def initial_worlds(self) -> list[tuple[World, Fraction]]:
+    def initial_worlds(self) -> list[tuple[World, Rational]]:
         return self.model.initial_belief()
 
     def progress(self, b: Belief, a: C.GroundAction) -> Belief:
@@ -163,13 +163,13 @@ class Engine:
                 self._options[key] = got
         return got
 
-    def nature(self, option: Option, w: World) -> tuple[tuple[C.GroundAction, Fraction], ...]:
+    def nature(self, option: Option, w: World) -> tuple[tuple[C.GroundAction, Rational], ...]:
         assert option.action is not None
         return self.model.nature(option.action, option.args, w)
 
     def draw_nature(
-        self, nat: tuple[tuple[C.GroundAction, Fraction], ...], rng: random.Random
-    ) -> tuple[C.GroundAction, Fraction]:
+        self, nat: tuple[tuple[C.GroundAction, Rational], ...], rng: random.Random
+    ) -> tuple[C.GroundAction, Rational]:
         """Nature's pick among ``nat`` for a uniform draw of ``rng``: the first instance whose
         cumulative likelihood (added up in floats, in order) exceeds it, else the last."""
         cum = self._cumulative.get(id(nat))

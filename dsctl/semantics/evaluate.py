@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable, Generator, Iterator
-from fractions import Fraction
 from typing import assert_never
 
 from .. import core as C
 from ..diagnostics import ModelError, error
+from ..numbers import Rational, rational, whole
 from .world import World
 
 Env = dict[C.VarInfo, C.Value]
@@ -30,8 +30,8 @@ def _fail(msg: str, span: object = None, hint: str | None = None) -> EvaluationE
     return EvaluationError(error("E700", msg, span, hint=hint))  # type: ignore[arg-type]
 
 
-def _num(v: C.Value, what: str, span: object) -> int | Fraction | float:
-    if isinstance(v, bool) or not isinstance(v, (int, Fraction, float)):
+def _num(v: C.Value, what: str, span: object) -> int | Rational | float:
+    if isinstance(v, bool) or not isinstance(v, (int, Rational, float)):
         raise _fail(f"{what} needs a number, got {C.format_value(v)}", span)
     return v
 
@@ -83,6 +83,8 @@ class Evaluator:
             case C.Arith(op, a, b):
                 x = _num(self.ev(a, env, w), f"'{op}'", e.span)
                 y = _num(self.ev(b, env, w), f"'{op}'", e.span)
+                if isinstance(x, float) != isinstance(y, float):
+                    x, y = float(x), float(y)  # a float belief with a number: in floats, as Python mixes them
                 if op == "+":
                     return x + y
                 if op == "-":
@@ -92,8 +94,8 @@ class Evaluator:
                 if y == 0:
                     raise _fail("division by zero", e.span)
                 if isinstance(x, int) and isinstance(y, int):
-                    q = Fraction(x, y)
-                    return q.numerator if q.denominator == 1 else q
+                    q = rational(x, y)
+                    return whole(q)
                 return x / y
             case C.Negate(a):
                 return -_num(self.ev(a, env, w), "'-'", e.span)
@@ -101,7 +103,7 @@ class Evaluator:
                 vals = [_num(self.ev(a, env, w), name, e.span) for a in args]
                 if name == "abs":
                     return abs(vals[0])  # type: ignore[return-value]
-                best: int | Fraction | float = vals[0]
+                best: int | Rational | float = vals[0]
                 for x in vals[1:]:
                     if (x < best) if name == "min" else (x > best):
                         best = x

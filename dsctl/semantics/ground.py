@@ -22,11 +22,11 @@ is grounded once per world.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from fractions import Fraction
 from typing import cast
 
 from .. import core as C
 from ..diagnostics import ModelError
+from ..numbers import ZERO, Rational
 from .axioms import finite
 from .evaluate import Env, Evaluator, _admits, _eq
 from .model import Model, World
@@ -250,7 +250,7 @@ def _invertible(x: C.Expr, ub: set[C.VarInfo]) -> bool:
 
 
 def _num(v: C.Value) -> bool:
-    return isinstance(v, (int, Fraction)) and not isinstance(v, bool)
+    return isinstance(v, (int, Rational)) and not isinstance(v, bool)
 
 
 def _invert(ev: Evaluator, x: C.Expr, val: C.Value, env: Env, w: World, out: list[tuple[C.VarInfo, C.Value]]) -> None:
@@ -259,7 +259,7 @@ def _invert(ev: Evaluator, x: C.Expr, val: C.Value, env: Env, w: World, out: lis
         return
     if not _num(val):
         return
-    n = cast(int | Fraction, val)
+    n = cast(int | Rational, val)
     ub = {v for v in C.free_vars(x) if v not in env}
     match x:
         case C.Arith(op, p, q):
@@ -303,7 +303,7 @@ class GroundModel(Model):
         super().__init__(theory)
         self.solver = SolvingEvaluator(self.ground)
         self._patterns: dict[str, _Pattern | None] = {}
-        self._nature_map: dict[tuple[str, tuple[C.Value, ...], World], dict[C.GroundAction, Fraction]] = {}
+        self._nature_map: dict[tuple[str, tuple[C.Value, ...], World], dict[C.GroundAction, Rational]] = {}
         self._pos: dict[tuple[str, bool], list[dict[C.Value, int]]] = {}
         self._action_rank = {name: i for i, name in enumerate(theory.actions)}
         self._oi_bodies: list[tuple[str, C.Expr, tuple[C.VarInfo, ...]]] | None = None
@@ -311,7 +311,7 @@ class GroundModel(Model):
         # answer for a ground action is the same in every world, and is computed once)
         self._rigid: dict[tuple[str, str], bool] = {}
         self._rigid_poss: dict[C.GroundAction, bool] = {}
-        self._rigid_lik: dict[C.GroundAction, Fraction] = {}
+        self._rigid_lik: dict[C.GroundAction, Rational] = {}
         self.solved = 0  # counters of work, for tests
         self.fallbacks = 0
 
@@ -359,7 +359,7 @@ class GroundModel(Model):
             got = self._rigid_poss[a] = super().poss(a, w)
         return got
 
-    def likelihood(self, a: C.GroundAction, w: World) -> Fraction:
+    def likelihood(self, a: C.GroundAction, w: World) -> Rational:
         if not self._world_free("likelihood", a.name):
             return super().likelihood(a, w)
         got = self._rigid_lik.get(a)
@@ -396,7 +396,7 @@ class GroundModel(Model):
 
     def nature(
         self, act: C.ActionSig, agent_args: tuple[C.Value, ...], w: World
-    ) -> tuple[tuple[C.GroundAction, Fraction], ...]:
+    ) -> tuple[tuple[C.GroundAction, Rational], ...]:
         key = (act.name, agent_args, w)
         got = self._nature.get(key)
         if got is None:
@@ -409,7 +409,7 @@ class GroundModel(Model):
                 self._nature[key] = got
         return got
 
-    def nature_map(self, act: C.ActionSig, agent_args: tuple[C.Value, ...], w: World) -> dict[C.GroundAction, Fraction]:
+    def nature_map(self, act: C.ActionSig, agent_args: tuple[C.Value, ...], w: World) -> dict[C.GroundAction, Rational]:
         """Nature's choice as a mapping from instance to likelihood (the possible ones only)."""
         key = (act.name, agent_args, w)
         got = self._nature_map.get(key)
@@ -420,7 +420,7 @@ class GroundModel(Model):
 
     def _solved_nature(
         self, act: C.ActionSig, agent_args: tuple[C.Value, ...], w: World
-    ) -> tuple[tuple[C.GroundAction, Fraction], ...] | None:
+    ) -> tuple[tuple[C.GroundAction, Rational], ...] | None:
         if not act.nature_params:
             return None  # one instance: nothing to search
         pat = self._pattern(act)
@@ -445,8 +445,8 @@ class GroundModel(Model):
             nit = iter(nat)
             args = tuple(next(nit) if q.nature else next(it) for q in act.params)
             found[i] = self.ground(act, args)
-        weighted: list[tuple[C.GroundAction, Fraction]] = []
-        total = Fraction(0)
+        weighted: list[tuple[C.GroundAction, Rational]] = []
+        total = ZERO
         for i in sorted(found):
             g = found[i]
             if self.poss(g, w):
@@ -570,7 +570,7 @@ class GroundModel(Model):
 
     # ------------------------------------------------------------ belief progression
 
-    def observed(self, a: C.GroundAction, s: World) -> tuple[tuple[C.GroundAction, Fraction], ...]:
+    def observed(self, a: C.GroundAction, s: World) -> tuple[tuple[C.GroundAction, Rational], ...]:
         key = (a, s)
         got = self._observed.get(key)
         if got is None:

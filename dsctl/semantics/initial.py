@@ -5,11 +5,11 @@ with its weight."""
 from __future__ import annotations
 
 import itertools
-from fractions import Fraction
 from typing import TYPE_CHECKING
 
 from .. import core as C
 from ..diagnostics import ModelError, error
+from ..numbers import ZERO, Rational, rational
 from .evaluate import Env
 from .world import Atom, World, atom_str
 
@@ -17,10 +17,10 @@ if TYPE_CHECKING:
     from .model import Model
 
 
-def initial_weights(model: Model) -> dict[World, Fraction]:
+def initial_weights(model: Model) -> dict[World, Rational]:
     """The initial worlds with their weights as written (an alternative without one weighs 1)."""
     th = model.theory
-    acc: dict[World, Fraction] = {}
+    acc: dict[World, Rational] = {}
     for alt in th.initial:
         doms = [vals for _, vals in alt.generators]
         for combo in itertools.product(*doms):
@@ -29,12 +29,12 @@ def initial_weights(model: Model) -> dict[World, Fraction]:
             weight: C.Value = 1
             if alt.weight is not None:
                 weight = model.ev.ev(alt.weight, env, model.empty_world)
-            if isinstance(weight, bool) or not isinstance(weight, (int, Fraction)) or weight < 0:
+            if isinstance(weight, bool) or not isinstance(weight, (int, Rational)) or weight < 0:
                 raise ModelError(
                     error("E307", f"an initial weight must be a number >= 0, got {C.format_value(weight)}", alt.span)
                 )
-            acc[w] = acc.get(w, Fraction(0)) + Fraction(weight)
-    total = sum(acc.values(), Fraction(0))
+            acc[w] = acc.get(w, ZERO) + rational(weight)
+    total = sum(acc.values(), ZERO)
     if total == 0:
         raise ModelError(
             error(

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable, Iterable
-from fractions import Fraction
 from typing import cast
 
 from .. import core as C
 from ..diagnostics import Diagnostic, ModelError, error
+from ..numbers import ONE, ZERO, Rational
 from .axioms import agree, check_functional, check_likelihood, finite, per_outer, show_atoms
 from .evaluate import Env, Evaluator
 from .initial import initial_weights
@@ -25,14 +25,14 @@ class Model:
         self._worlds: dict[frozenset[Atom], World] = {}
         self._ground: dict[tuple[str, tuple[C.Value, ...]], C.GroundAction] = {}
         self._poss: dict[tuple[C.GroundAction, World], bool] = {}
-        self._lik: dict[tuple[C.GroundAction, World], Fraction] = {}
+        self._lik: dict[tuple[C.GroundAction, World], Rational] = {}
         self._do: dict[tuple[C.GroundAction, World], World] = {}
         self._oi: dict[C.GroundAction, tuple[C.GroundAction, ...]] = {}
         self._inst: dict[tuple[str, tuple[C.Value, ...]], tuple[C.GroundAction, ...]] = {}
-        self._nature: dict[tuple[str, tuple[C.Value, ...], World], tuple[tuple[C.GroundAction, Fraction], ...]] = {}
+        self._nature: dict[tuple[str, tuple[C.Value, ...], World], tuple[tuple[C.GroundAction, Rational], ...]] = {}
         self._all: list[C.GroundAction] | None = None
-        self._initial: tuple[tuple[World, Fraction], ...] | None = None
-        self._observed: dict[tuple[C.GroundAction, World], tuple[tuple[C.GroundAction, Fraction], ...]] = {}
+        self._initial: tuple[tuple[World, Rational], ...] | None = None
+        self._observed: dict[tuple[C.GroundAction, World], tuple[tuple[C.GroundAction, Rational], ...]] = {}
         self._fluent_order = sorted(theory.fluents)
         self._functional = frozenset(f.name for f in theory.fluents.values() if f.functional)
         self.empty_world = self.world(frozenset())
@@ -102,7 +102,7 @@ class Model:
             self._poss[key] = got
         return got
 
-    def likelihood(self, a: C.GroundAction, w: World) -> Fraction:
+    def likelihood(self, a: C.GroundAction, w: World) -> Rational:
         key = (a, w)
         got = self._lik.get(key)
         if got is None:
@@ -110,17 +110,17 @@ class Model:
             self._lik[key] = got
         return got
 
-    def _likelihood(self, a: C.GroundAction, w: World) -> Fraction:
+    def _likelihood(self, a: C.GroundAction, w: World) -> Rational:
         th = self.theory
         if th.likelihood_eqs:
             eq = th.likelihood_eqs.get(a.name)
             if eq is None:
-                return Fraction(1)
+                return ONE
             val = self.ev.ev(eq.value, dict(zip(eq.params, a.args)), w)
             return check_likelihood(a, w, {val}, eq.span)
         ax = th.likelihood
         if ax is None:
-            return Fraction(1)
+            return ONE
         assert ax.value_var is not None
         vals = cast(
             frozenset[tuple[C.Value, ...]],
@@ -241,7 +241,7 @@ class Model:
 
     def nature(
         self, act: C.ActionSig, agent_args: tuple[C.Value, ...], w: World
-    ) -> tuple[tuple[C.GroundAction, Fraction], ...]:
+    ) -> tuple[tuple[C.GroundAction, Rational], ...]:
         """Nature's choice in world ``w``: the possible instances with positive likelihood, and their
         likelihoods. Empty when no instance is possible (the program is stuck there). The likelihoods of
         the possible instances must sum to 1."""
@@ -250,7 +250,7 @@ class Model:
         if got is None:
             possible = [g for g in self.instances(act, agent_args) if self.poss(g, w)]
             weighted = [(g, self.likelihood(g, w)) for g in possible]
-            total = sum((p for _, p in weighted), Fraction(0))
+            total = sum((p for _, p in weighted), ZERO)
             if possible and total != 1:
                 shown = ", ".join(f"{g.pretty()}: {C.format_value(p)}" for g, p in weighted if p) or "all 0"
                 agent = f"{act.name}({', '.join(C.format_value(v) for v in agent_args)})"
@@ -268,7 +268,7 @@ class Model:
             self._nature[key] = got
         return got
 
-    def observed(self, a: C.GroundAction, s: World) -> tuple[tuple[C.GroundAction, Fraction], ...]:
+    def observed(self, a: C.GroundAction, s: World) -> tuple[tuple[C.GroundAction, Rational], ...]:
         """What the agent may have done in world ``s`` when it did ``a`` and observed its oi class:
         the possible actions of the class with positive likelihood there, and their likelihoods.
         The agent does the action in every world it considers possible, so its instances'
@@ -291,17 +291,17 @@ class Model:
 
     # ------------------------------------------------------------ the initial belief
 
-    def initial_belief(self) -> list[tuple[World, Fraction]]:
+    def initial_belief(self) -> list[tuple[World, Rational]]:
         """The initial worlds with their weights, normalised to sum to 1."""
         if self._initial is None:
             acc = self.initial_weights()
-            total = sum(acc.values(), Fraction(0))
+            total = sum(acc.values(), ZERO)
             self._initial = tuple(
                 sorted(((w, p / total) for w, p in acc.items() if p > 0), key=lambda x: x[0].sort_key())
             )
         return list(self._initial)
 
-    def initial_weights(self) -> dict[World, Fraction]:
+    def initial_weights(self) -> dict[World, Rational]:
         """The initial worlds with their weights as written (an alternative without one weighs 1)."""
         return initial_weights(self)
 

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from fractions import Fraction
-
 from .. import core as C
 from ..diagnostics import ModelError, error
+from ..numbers import Rational
 
 Atom = tuple[str, tuple[C.Value, ...]]
 _EMPTY: frozenset[tuple[C.Value, ...]] = frozenset()
@@ -62,7 +61,7 @@ class World:
 def atom_key(a: Atom) -> tuple[object, ...]:
     return (
         a[0],
-        tuple((0, v) if isinstance(v, (int, Fraction)) and not isinstance(v, bool) else (1, str(v)) for v in a[1]),
+        tuple((0, v) if isinstance(v, (int, Rational)) and not isinstance(v, bool) else (1, str(v)) for v in a[1]),
     )
 
 

@@ -17,6 +17,7 @@ from dsctl.analysis.frontier import BestFirst, BreadthFirst
 from dsctl.analysis.queries import parse_query
 from dsctl.analysis.statistics import analyse
 from dsctl.cli import main
+from dsctl.numbers import Rational
 from tests.conftest import ROOT
 
 GRIP = ROOT / "domains" / "gripper"
@@ -98,11 +99,11 @@ def test_a_smaller_epsilon_explores_more_and_tightens_the_bounds() -> None:
     for eps in (1e-3, 1e-6, 1e-12):
         chain = explore(api.Engine(prog, exact=True), order=BestFirst(eps))
         an = analyse(chain, top=0)
-        assert isinstance(an.unexplored, Fraction) and an.unexplored < eps
+        assert isinstance(an.unexplored, Rational) and an.unexplored < eps
         results.append(an)
     lows = [an.expected_at_least for an in results]
-    assert all(isinstance(x, Fraction) for x in lows)
-    exact_lows = [x for x in lows if isinstance(x, Fraction)]
+    assert all(isinstance(x, Rational) for x in lows)
+    exact_lows = [x for x in lows if isinstance(x, Rational)]
     assert exact_lows == sorted(exact_lows) and all(x <= Fraction(980, 369) for x in exact_lows)
     assert [an.states for an in results] == sorted(an.states for an in results)
 
@@ -128,10 +129,10 @@ def test_the_bound_from_a_cut_off_breadth_first_chain_contains_the_best_first_on
     prog = api.load_program(GRIP / "retry.golog")
     bfs = analyse(explore(api.Engine(prog, exact=True), max_states=60), top=0)
     assert bfs.bound_hit == "--max-states 60"
-    assert isinstance(bfs.termination, Fraction) and isinstance(bfs.unexplored, Fraction)
+    assert isinstance(bfs.termination, Rational) and isinstance(bfs.unexplored, Rational)
     lo, hi = bfs.termination, bfs.termination + bfs.unexplored
     assert lo <= 1 <= hi
-    assert isinstance(bfs.expected_at_least, Fraction) and bfs.expected_at_least <= Fraction(980, 369)
+    assert isinstance(bfs.expected_at_least, Rational) and bfs.expected_at_least <= Fraction(980, 369)
 
 
 def test_choices_in_the_loop_give_intervals_over_the_strategies(tmp_path: Path) -> None:

@@ -29,6 +29,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from dsctl.analysis.markov import INF, MDP, Number, expected_reward, max_reach_float, max_reach_small, reach
+from dsctl.numbers import RATIONALS
 from tests.conftest import ROBOT
 
 SETTINGS = settings(max_examples=100, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
@@ -186,7 +187,7 @@ def assert_exact(got: list, want: list, what: str) -> None:
     for s, (g, w) in enumerate(zip(got, want)):
         assert g == w, f"{what}: state {s}: markov {g}, brute force {w}"
         if w != INF:
-            assert isinstance(g, Fraction), f"{what}: state {s}: {g!r} is not exact"
+            assert isinstance(g, RATIONALS), f"{what}: state {s}: {g!r} is not exact"
 
 
 def assert_close(got: list, want: list, what: str) -> None:

@@ -17,6 +17,8 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+from dsctl.numbers import Rational
+
 stormpy = pytest.importorskip("stormpy", exc_type=ImportError)  # also a broken install (missing libraries)
 
 from dsctl.analysis.chain import explore  # noqa: E402
@@ -132,7 +134,7 @@ def test_robot_programs_agree_with_storm(robot, fmt: str, tmp_path: Path) -> Non
     assert same(stuck, an.stuck, ch.exact), (stuck, an.stuck)
     assert same(actions, an.expected_actions, ch.exact), (actions, an.expected_actions)
     if ch.exact:
-        assert isinstance(actions, Fraction)
+        assert isinstance(actions, Rational)
 
 
 def test_robot_measured_values(robot) -> None:
@@ -278,7 +280,7 @@ def compare(mdp: MDP, targets: set[int], exact: bool, tmp_path: Path, what: str)
             for s, t in pairs:
                 assert same(ours[s], theirs[t], exact), (storm.program is None, f"{what}{mode}", s, ours[s], theirs[t])
             if exact:
-                assert all(isinstance(v, Fraction) or v == INF for v in ours)
+                assert all(isinstance(v, Rational) or v == INF for v in ours)
 
 
 @pytest.mark.parametrize("exact", [False, True], ids=["float", "exact"])
@@ -352,7 +354,7 @@ def test_solver_storm_agrees_with_dsctl(exact: bool, tmp_path: Path) -> None:
             else:
                 assert same(a, b, exact), (name, field, a, b)
                 if exact:
-                    assert isinstance(b, Fraction)
+                    assert isinstance(b, Rational)
 
 
 def test_solver_storm_through_the_cli() -> None:

@@ -4,10 +4,9 @@ agent believed; without an actual world, the agent's most likely world stands in
 
 from __future__ import annotations
 
-from fractions import Fraction
-
 from ... import core as C
 from ...diagnostics import ModelError
+from ...numbers import ZERO
 from ...semantics.belief import Belief
 from ...semantics.model import Model
 from ...semantics.world import World
@@ -31,7 +30,7 @@ def noise_of(model: Model, a: C.GroundAction, before: Belief, actual: World | No
         tops = [g for g, p in nat if p == best]
         if a in tops:
             return None
-        mine = next((p for g, p in nat if g == a), Fraction(0))
+        mine = next((p for g, p in nat if g == a), ZERO)
         reading = tops[0] not in model.oi_class(a)  # the agent sees which it was
         return Noise("unlikely" if reading else "went off", True, actual, tops[0], best, mine)
     ws = before.worlds()
@@ -57,5 +56,5 @@ def noise_of(model: Model, a: C.GroundAction, before: Belief, actual: World | No
     if found is None:
         return None
     w, nat, best, tops = found
-    mine = next((p for g, p in nat if g == a), Fraction(0))
+    mine = next((p for g, p in nat if g == a), ZERO)
     return Noise("disagrees" if not act.agent_params else "went off", False, w, tops[0], best, mine)

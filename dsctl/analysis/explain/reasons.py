@@ -8,12 +8,11 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from fractions import Fraction
 from typing import Literal, Union
 
 from ... import core as C
 from ...diagnostics import ModelError
-from ...numbers import zero_of
+from ...numbers import Rational, zero_of
 from ...semantics.belief import Belief, View
 from ...semantics.engine import Engine
 from ...semantics.machine import Blocked, Config, Decision, Option
@@ -21,7 +20,7 @@ from ...semantics.model import Model
 from ...semantics.world import World
 from ...sources import SourceMap
 
-Num = Union[Fraction, float]
+Num = Union[Rational, float]
 KNOWS_KEPT = 2  # the Know(phi) of a condition judged, in the order they appear
 DEGREES_KEPT = 3  # the degrees of belief B(phi), E(t) of a condition valued
 DECISIONS_OF = 3  # the configurations whose decisions are kept, of those the program may be in
@@ -146,7 +145,7 @@ def decision_reason(d: Decision, view: View, sources: SourceMap | None = None) -
             v = view.value(node, d.env)
         except (ModelError, KeyError, TypeError):
             continue  # mentions a variable bound inside the condition
-        if isinstance(v, (int, Fraction, float)) and not isinstance(v, bool):
+        if isinstance(v, (int, Rational, float)) and not isinstance(v, bool):
             degrees.append(DegreeValue("B" if isinstance(node, C.Bel) else "E", cond_text(node.arg, sources), v))
     return DecisionReason(cond_text(d.cond, sources), d.value, tuple(knows), tuple(degrees))
 

@@ -4,15 +4,15 @@ the noise, the high-level reading, and the reasons, kept as data (see :mod:`.rea
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from fractions import Fraction
 from typing import Literal, Union
 
 from ... import core as C
+from ...numbers import Rational
 from ...semantics.belief import Belief
 from ...semantics.world import World
 from .reasons import Alternative, DecisionReason, Likelihood, Noise, WorldWeight
 
-Num = Union[Fraction, float]
+Num = Union[Rational, float]
 
 
 @dataclass

@@ -6,12 +6,11 @@ world has them (a disagreement is a misreading, caused by the last noisy step)."
 from __future__ import annotations
 
 import itertools
-from fractions import Fraction
 from typing import assert_never
 
 from ... import core as C
 from ...diagnostics import ModelError
-from ...numbers import one_of, zero_of
+from ...numbers import Rational, one_of, zero_of
 from ...semantics.belief import Belief, View
 from ...semantics.engine import Engine
 from ...semantics.machine import Config, Event, Option
@@ -200,7 +199,7 @@ def _readings(ex: Explanation, engine: Engine, beliefs: list[Belief]) -> None:
             z = args in s_h.ext(f.name)
             deg = view.degree(entry.formula, env)
             degree: Num = (
-                deg if isinstance(deg, (Fraction, float)) else (one_of(b.exact) if deg == 1 else zero_of(b.exact))
+                deg if isinstance(deg, (Rational, float)) else (one_of(b.exact) if deg == 1 else zero_of(b.exact))
             )
             truth = model.ev.holds(entry.formula, env, actual) if actual is not None else None
             seg.readings.append(Reading(name, z, degree, truth))

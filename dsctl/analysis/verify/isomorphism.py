@@ -7,10 +7,9 @@ high-level atom F(n); with θ = 1 by Know, decided from the support of b.
 from __future__ import annotations
 
 import itertools
-from fractions import Fraction
 
 from ... import core as C
-from ...numbers import one_of, zero_of
+from ...numbers import Rational, less, one_of, to_float, zero_of
 from ...semantics.belief import Belief
 from ...semantics.model import Model
 from ...semantics.world import World
@@ -51,7 +50,7 @@ class Isomorphism:
     """Decides θ-isomorphism for the pairs of one mapping, caching the mapped atoms by world, and keeps
     the smallest margin B - θ seen where it was not below θ (θ < 1 only)."""
 
-    def __init__(self, mapping: C.MappingDef, low: Model, threshold: Fraction):
+    def __init__(self, mapping: C.MappingDef, low: Model, threshold: Rational):
         self.mapping = mapping
         self.low = low
         self.theta = threshold  # as compared: exactly, with float beliefs too
@@ -89,14 +88,14 @@ class Isomorphism:
                 belief = degree(b, values, True)
                 # B(m(F)) or B(¬m(F)), summed as a program's condition B(...) sums it
                 agree = belief if true_h else degree(b, values, False)
-                margin = agree - self.theta if isinstance(agree, Fraction) else agree - float(self.theta)
+                margin = agree - self.theta if isinstance(agree, Rational) else agree - to_float(self.theta)
             against = tuple(w for w, v in values.items() if v != true_h)
             if self.know:
                 # Know, decided from the support exactly
                 broken = bool(against)
             else:
                 assert agree is not None and margin is not None
-                broken = agree < self.theta  # (a float compares with a Fraction exactly)
+                broken = less(agree, self.theta)  # exactly, for a float belief too
                 if not broken and (self.margin is None or margin < self.margin):
                     self.margin = margin
             if broken:

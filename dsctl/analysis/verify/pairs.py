@@ -12,10 +12,10 @@ import heapq
 import itertools
 import time
 from collections.abc import Callable
-from fractions import Fraction
 
 from ... import core as C
 from ...diagnostics import Diagnostic, ModelError
+from ...numbers import HALF, ONE, less, rational
 from ...semantics.belief import Belief
 from ...semantics.engine import Engine
 from ...semantics.model import Model
@@ -37,7 +37,7 @@ class Verifier:
         mapping: C.MappingDef,
         *,
         exact: bool = False,
-        threshold: Num = Fraction(1),
+        threshold: Num = ONE,
         max_pairs: int | None = None,
         max_depth: int | None = None,
         max_states: int = 200_000,
@@ -45,19 +45,19 @@ class Verifier:
         list_all: bool = False,
         progress: Callable[[Progress], None] | None = None,
     ):
-        if not Fraction(1, 2) < threshold <= 1:
+        if not (less(HALF, threshold) and not less(1, threshold)):
             raise ValueError("the threshold must be in (1/2, 1]")
         self.mapping = mapping
         self.low = Model(mapping.low)
         self.high = Model(mapping.high)
         self.exact = exact
-        self.threshold: Num = Fraction(threshold) if exact else float(threshold)  # as shown
+        self.threshold: Num = rational(threshold) if exact else float(threshold)  # as shown
         self.know = threshold == 1
         self.max_depth = max_depth
         self.max_violations = max_violations
         self.list_all = list_all
         self.progress = progress
-        self.iso = Isomorphism(mapping, self.low, Fraction(threshold))
+        self.iso = Isomorphism(mapping, self.low, rational(threshold))
         self.actions = self.high.all_ground_actions()
         engines: dict[C.GroundAction, Engine] = {}
         decidable = True
@@ -262,7 +262,7 @@ def verify_mapping(
     mapping: C.MappingDef,
     *,
     exact: bool = False,
-    threshold: Num = Fraction(1),
+    threshold: Num = ONE,
     max_pairs: int | None = None,
     max_depth: int | None = None,
     max_states: int = 200_000,

@@ -8,15 +8,15 @@ a refinement can go round): the output modules phrase it for a person or write i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from fractions import Fraction
 from typing import Literal, Union, get_args
 
 from ... import core as C
 from ...diagnostics import Diagnostic
+from ...numbers import Rational
 from ...semantics.world import World
 from ...sources import SourceMap
 
-Num = Union[Fraction, float]
+Num = Union[Rational, float]
 
 ViolationKind = Literal["initial state", "isomorphism", "precondition", "effect", "non-termination", "stuck"]
 KINDS: tuple[ViolationKind, ...] = get_args(ViolationKind)

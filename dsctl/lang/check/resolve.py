@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from fractions import Fraction
 from typing import assert_never
 
 from ... import core as C
+from ...numbers import Rational
 from .. import syntax as S
 from .scope import BUILTINS, Ctx, Scope, did_you_mean
 from .sorts import (
@@ -43,7 +43,7 @@ class Resolver(SortChecker):
             case S.Neg(arg):
                 a, t = self.expr(arg, scope, th, ctx)
                 self._want_num(t, arg, "'-'")
-                if isinstance(a, C.Const) and isinstance(a.value, (int, Fraction)) and not isinstance(a.value, bool):
+                if isinstance(a, C.Const) and isinstance(a.value, (int, Rational)) and not isinstance(a.value, bool):
                     return C.Const(-a.value, e.span), NUM
                 return C.Negate(a, e.span), NUM
             case S.BinOp(op, left, right):

@@ -3,13 +3,12 @@ every language shares. A positional transformer that flattens what grouping does
 
 from __future__ import annotations
 
-from fractions import Fraction
 from typing import Any
 
 from lark import Token, Transformer, v_args
 
 from ...diagnostics import Diagnostic, warning
-from ...numbers import decimal_of
+from ...numbers import Rational, decimal_of
 from .. import syntax as S
 
 
@@ -31,7 +30,7 @@ def token_span(path: str, tok: Token) -> S.Span:
     )
 
 
-def read_number(text: str) -> int | Fraction:
+def read_number(text: str) -> int | Rational:
     """A number literal exactly, however many digits (the parser refuses more than MAX_LITERAL_DIGITS)."""
     return decimal_of(text)
 
@@ -188,6 +187,6 @@ class ExprBuilder(Transformer):
     def false(self, meta: Any, ch: list[Any]) -> S.Bool:
         return S.Bool(False, span=self._s(meta))
 
-    def int_lit(self, ch: list[Any]) -> int | Fraction:
+    def int_lit(self, ch: list[Any]) -> int | Rational:
         value = read_number(str(ch[-1]))
         return -value if len(ch) > 1 else value

@@ -5,11 +5,10 @@ from __future__ import annotations
 import json
 import re
 from collections.abc import Callable
-from fractions import Fraction
 from typing import Any
 
 from ...diagnostics import Diagnostic, error
-from ...numbers import decimal_of, int_of
+from ...numbers import Rational, decimal_of, int_of, rational
 from .. import syntax as S
 from .builder import read_number
 from .result import ParseResult
@@ -46,7 +45,7 @@ def fast_trace(text: str, path: str) -> S.TraceFile | None:
         m = _TRACE_ACTION.match(text, pos)
         if not m:
             return None
-        args: list[int | Fraction | str] = []
+        args: list[int | Rational | str] = []
         if m.group(2) is not None and m.group(2).strip():
             for part in m.group(2).split(","):
                 v = _TRACE_VALUE.match(part.strip())
@@ -65,7 +64,7 @@ def fast_trace(text: str, path: str) -> S.TraceFile | None:
     return S.TraceFile(path, tuple(actions))
 
 
-def _json_float(text: str) -> Fraction:
+def _json_float(text: str) -> Rational:
     """A JSON number with a point or an exponent, exactly; exponents past 1000 are refused (the
     number 10**exponent would have to be built)."""
     mantissa, _, exp = text.lower().partition("e")
@@ -73,7 +72,7 @@ def _json_float(text: str) -> Fraction:
         raise ValueError(f"the exponent of {text[:40]} is too large")
     neg = mantissa.startswith("-")
     value = decimal_of(mantissa.lstrip("-")) * (-1 if neg else 1)
-    return Fraction(value) * Fraction(10) ** int(exp or 0)
+    return rational(value) * rational(10) ** int(exp or 0)
 
 
 def parse_json_trace(text: str, path: str, parse_text: Callable[[str, str, str], ParseResult]) -> ParseResult:
@@ -99,7 +98,7 @@ def parse_json_trace(text: str, path: str, parse_text: Callable[[str, str, str],
         elif isinstance(item, list) and item and isinstance(item[0], str):
             args: list[Any] = []
             for v in item[1:]:
-                if isinstance(v, bool) or not isinstance(v, (int, Fraction, str)):
+                if isinstance(v, bool) or not isinstance(v, (int, Rational, str)):
                     diags.append(error("E105", f"entry {i} of the JSON trace has an argument that is not a value"))
                     break
                 args.append(v)

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
-from fractions import Fraction
 from typing import assert_never
 
+from ...numbers import Rational
 from .. import syntax as S
 
 # Lines longer than this are broken where the layout allows (before ∨ in axioms, between
@@ -21,7 +21,7 @@ _CMP_SYMBOL = {"=": "=", "!=": "≠", "<": "<", "<=": "≤", ">": ">", ">=": "�
 _QUANT_SYMBOL = {"exists": "∃", "forall": "∀"}
 
 
-def decimal_text(value: int | Fraction) -> str:
+def decimal_text(value: int | Rational) -> str:
     """A number as a literal the lexer reads back to the same value, where one exists."""
     if isinstance(value, int) or value.denominator == 1:
         return str(int(value))

@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
-from fractions import Fraction
 from typing import assert_never
 
+from ...numbers import Rational
 from .. import syntax as S
 from .expr import INDENT, LEVEL_IFF, WIDTH, decimal_text, format_expr, iff_broken, sub_expr, var_list
 from .program import format_program
 
 
-def _sort_value(v: str | int | Fraction) -> str:
+def _sort_value(v: str | int | Rational) -> str:
     return v if isinstance(v, str) else decimal_text(v)
 
 
@@ -143,7 +143,7 @@ def _mapping_file(tree: S.MappingFile) -> str:
     return _sections([[_directive(d) for d in tree.directives], fluents, ["\n\n".join(actions)] if actions else []])
 
 
-def _trace_value(v: int | Fraction | str) -> str:
+def _trace_value(v: int | Rational | str) -> str:
     return v if isinstance(v, str) else decimal_text(v)
 
 

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import field
-from fractions import Fraction
 from typing import Union
 
+from ...numbers import Rational
 from .base import Node, Span, node, span_field
 
 
@@ -21,7 +21,7 @@ class Name(Node):
 class Num(Node):
     """A number literal; ``text`` keeps how it was written (``.8``) for printing."""
 
-    value: int | Fraction
+    value: int | Rational
     text: str = field(default="", compare=False)
     span: Span | None = span_field()
 

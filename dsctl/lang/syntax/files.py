@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from fractions import Fraction
 from typing import Union
 
+from ...numbers import Rational
 from .base import Node, Span, node, span_field
 from .expr import Expr, VarDecl
 from .program import Program
@@ -70,7 +70,7 @@ class TraceAction(Node):
     """A ground action with all its arguments, nature's included: ``move(-1, 0)``."""
 
     name: str
-    args: tuple[int | Fraction | str, ...]
+    args: tuple[int | Rational | str, ...]
     span: Span | None = span_field()
 
 

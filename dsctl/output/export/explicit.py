@@ -6,19 +6,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Union
 
 from ...diagnostics import printable
-from ...numbers import one_of
+from ...numbers import Rational, fraction_text, one_of, rational
 
 if TYPE_CHECKING:  # pragma: no cover
     from ...analysis.chain import Chain
     from ...analysis.markov import MDP
 
 
-Num = Union[Fraction, float, int]
+Num = Union[Rational, float, int]
 
 
 LABELS = ("terminated", "stuck", "diverged", "unexplored")
@@ -32,8 +31,8 @@ def number(x: Num) -> str:
     """A probability or reward as PRISM and Storm read it back exactly."""
     if isinstance(x, bool):  # pragma: no cover - a bool is an int, but never a probability
         raise TypeError("not a number")
-    if isinstance(x, Fraction):
-        return str(x.numerator) if x.denominator == 1 else f"{x.numerator}/{x.denominator}"
+    if isinstance(x, Rational):
+        return fraction_text(x)
     if isinstance(x, int):
         return str(x)
     f = float(x)
@@ -47,7 +46,7 @@ def number(x: Num) -> str:
 def _add(a: Num, b: Num) -> Num:
     if isinstance(a, float) or isinstance(b, float):
         # the correctly rounded sum of the two doubles
-        return float(Fraction(a) + Fraction(b))
+        return float(rational(a) + rational(b))
     return a + b
 
 

@@ -4,10 +4,9 @@ worlds with their degrees of belief."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from fractions import Fraction
 
 from ... import core as C
-from ...numbers import prob
+from ...numbers import Rational, prob
 from ...semantics.belief import Belief
 from ...semantics.world import World, atom_str
 
@@ -31,7 +30,7 @@ def world_labels(worlds: Sequence[World]) -> dict[World, str]:
 
 def _ordered(atoms: list[tuple[str, tuple[C.Value, ...]]]) -> list[tuple[str, tuple[C.Value, ...]]]:
     def key(a: tuple[str, tuple[C.Value, ...]]) -> tuple[object, ...]:
-        return (a[0],) + tuple((0, v) if isinstance(v, (int, Fraction)) else (1, str(v)) for v in a[1])
+        return (a[0],) + tuple((0, v) if isinstance(v, (int, Rational)) else (1, str(v)) for v in a[1])
 
     return sorted(atoms, key=key)
 
