@@ -134,7 +134,7 @@ def test_robot_programs_agree_with_storm(robot, fmt: str, tmp_path: Path) -> Non
     assert same(stuck, an.stuck, ch.exact), (stuck, an.stuck)
     assert same(actions, an.expected_actions, ch.exact), (actions, an.expected_actions)
     if ch.exact:
-        assert isinstance(actions, Rational)
+        assert isinstance(actions, Fraction)
 
 
 def test_robot_measured_values(robot) -> None:

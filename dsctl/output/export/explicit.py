@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Union
 
 from ...diagnostics import printable
-from ...numbers import Rational, fraction_text, one_of, rational
+from ...numbers import RATIONALS, Rational, fraction_text, one_of, rational
 
 if TYPE_CHECKING:  # pragma: no cover
     from ...analysis.chain import Chain
@@ -31,7 +31,7 @@ def number(x: Num) -> str:
     """A probability or reward as PRISM and Storm read it back exactly."""
     if isinstance(x, bool):  # pragma: no cover - a bool is an int, but never a probability
         raise TypeError("not a number")
-    if isinstance(x, Rational):
+    if isinstance(x, RATIONALS):
         return fraction_text(x)
     if isinstance(x, int):
         return str(x)
