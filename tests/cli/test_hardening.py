@@ -438,9 +438,11 @@ def test_ctrl_c_to_a_running_dsctl(tmp_path: Path) -> None:
     import subprocess
     import sys
 
-    # a long exact analysis (minutes), interrupted once it runs: the child says on stdout when it
-    # has imported dsctl and is about to start, so a slow machine cannot interrupt it earlier
-    argv = ["dsctl", "run", str(ROOT / "domains" / "textbook" / "sonar3.golog"), "--enumerate", "--exact"]
+    # a long exact analysis (minutes: explored to 1e-300, where the default 1e-10 stops in about a
+    # second with fast rationals), interrupted once it runs: the child says on stdout when it has
+    # imported dsctl and is about to start, so a slow machine cannot interrupt it earlier
+    sonar3 = str(ROOT / "domains" / "textbook" / "sonar3.golog")
+    argv = ["dsctl", "run", sonar3, "--enumerate", "--exact", "--epsilon", "1e-300"]
     child = f"import sys, dsctl.start\nsys.argv = {argv!r}\nprint('ready', flush=True)\ndsctl.start.main()\n"
     p = subprocess.Popen(
         [sys.executable, "-c", child],
