@@ -3,7 +3,13 @@
     python benchmarks/run.py            # everything (a few minutes)
     python benchmarks/run.py --quick    # smaller sizes
 
-Whole-process figures run `python -m dsctl ...` as a user would (best of three); the others time
+Whole-process figures are the CPU time (user + system) of `python -m dsctl ...` run from this
+checkout, best of three, as an installed dsctl runs: with every module's bytecode already compiled.
+pip compiles an installed package's bytecode once, at install time; here the benchmark does it once
+before the first measurement (`compileall` of dsctl/, into its __pycache__ folders), and the child
+processes run with PYTHONDONTWRITEBYTECODE unset, so that they read that bytecode (and the
+libraries' own). With PYTHONDONTWRITEBYTECODE=1, as in a development shell, every process compiles
+every dsctl module again, about 0.1 s more: `--cold` measures that instead. The other figures time
 the library in-process. Where stormpy is installed, the exact-analysis families are also solved by
 Storm on the chain dsctl exports, side by side.
 """
@@ -42,6 +48,25 @@ def row(what: str, size: str, states: object, seconds: float | None, figure: str
     print(f"  {what:<44} {size:<10} {states!s:>8} {'' if seconds is None else f'{seconds:8.3f}'} {figure}", flush=True)
 
 
+COLD = False  # --cold: each process compiles every dsctl module again (see the docstring)
+_COMPILED = False
+
+
+def _child_env() -> dict[str, str]:
+    """The environment of a measured dsctl process (see the docstring)."""
+    global _COMPILED
+    env = dict(os.environ, COLUMNS="100", NO_COLOR="1")
+    env.pop("PYTHONPYCACHEPREFIX", None)
+    if COLD:
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
+        return env
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    if not _COMPILED:
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "dsctl")], env=env, check=True)
+        _COMPILED = True
+    return env
+
+
 def whole(args: list[str], repeat: int = 3) -> tuple[float, str]:
     """Best CPU time (user + system) of a whole dsctl process, and its output. CPU time, not wall
     time: on a machine shared with other work it is what the process itself costs."""
@@ -49,10 +74,11 @@ def whole(args: list[str], repeat: int = 3) -> tuple[float, str]:
 
     best = float("inf")
     out = ""
-    env = dict(os.environ, COLUMNS="100", NO_COLOR="1")
+    env = _child_env()
+    cmd = [sys.executable, "-m", "dsctl", *args]
     for _ in range(repeat):
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        proc = subprocess.run([sys.executable, "-m", "dsctl", *args], cwd=ROOT, capture_output=True, text=True, env=env)
+        proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
         best = min(best, cpu)
@@ -105,7 +131,8 @@ def target(what: str, value: float, limit: float, unit: str, at_most: bool = Tru
 
 
 def paper(quick: bool) -> None:
-    print("the paper's robot (whole process, best of three)")
+    how = "every module compiled again in each process" if COLD else "bytecode compiled once beforehand, as installed"
+    print(f"the paper's robot (whole process, CPU time, best of three; {how})")
     t, _ = whole(["check", "domains/robot/goto.golog", "domains/robot/robot.golog"])
     row("check goto.golog robot.golog", "paper", "", t, "")
     t, _ = whole(["run", "domains/robot/robot.golog", "--seed", "1"])
@@ -119,6 +146,10 @@ def paper(quick: bool) -> None:
     t, _ = whole(["explain", "trace", "domains/robot/z_l.trace", "--program", "domains/robot/robot.golog"])
     row("explain trace z_l.trace", "paper", "", t, "target < 0.25 s")
     target("explain trace of the paper's trace", t, 0.25, "s")
+    short = "sonar(3), move(-1,-1), sonar(2), move(1,1)"
+    t, _ = whole(["explain", "trace", short, "--program", "domains/robot/robot.golog"])
+    row(f"explain trace '{short}'", "paper", "", t, "target < 0.25 s")
+    target("explain trace of an impossible inline trace", t, 0.25, "s")
     t, _ = whole(["verify-mapping", "domains/robot/goto.map"])
     row("verify-mapping goto.map", "paper", "", t, "target < 0.4 s")
     target("verify-mapping goto.map", t, 0.4, "s")
@@ -309,11 +340,16 @@ def main() -> None:
         "--only", choices=["paper", "gripper", "corridor", "grid", "explain", "verify"], help="one part only"
     )
     ap.add_argument("--sizes", help="the sizes of the families, comma-separated (e.g. 640,2560)")
+    ap.add_argument(
+        "--cold", action="store_true", help="whole-process figures with every module compiled again in each process"
+    )
     ap.add_argument("--one", nargs=2, metavar=("FAMILY", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
         print(json.dumps(one_size(args.one[0], int(args.one[1]))))
         return
+    global COLD
+    COLD = args.cold
     print(f"dsctl benchmarks, {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     parts = [args.only] if args.only else ["paper", "gripper", "corridor", "grid", "explain", "verify"]
     if "paper" in parts:
