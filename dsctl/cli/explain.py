@@ -20,7 +20,7 @@ def _explain_engines(
     from ..analysis.explain import any_refinement
     from ..lang.loader import Loader
     from ..semantics.engine import Engine
-    from ..semantics.model import Model
+    from ..semantics.ground import GroundModel
 
     loader = Loader(free_vars=free_vars, sources=state.sources)
     prog = loader.program(program) if program is not None else None
@@ -45,7 +45,7 @@ def _explain_engines(
     else:
         assert m is not None
         low = m.low
-    model = Model(low)
+    model = GroundModel(low)
     if prog is not None:
         engine = Engine(prog, exact=exact, representation="beliefs", model=model)
         if m is not None and engine.mapping is None:
