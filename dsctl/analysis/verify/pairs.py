@@ -18,6 +18,7 @@ from ... import core as C
 from ...diagnostics import Diagnostic, ModelError
 from ...semantics.belief import Belief
 from ...semantics.engine import Engine
+from ...semantics.ground import GroundModel
 from ...semantics.model import Model
 from ...semantics.world import World
 from .error import Errors
@@ -48,7 +49,7 @@ class Verifier:
         if not Fraction(1, 2) < threshold <= 1:
             raise ValueError("the threshold must be in (1/2, 1]")
         self.mapping = mapping
-        self.low = Model(mapping.low)
+        self.low = GroundModel(mapping.low)
         self.high = Model(mapping.high)
         self.exact = exact
         self.threshold: Num = Fraction(threshold) if exact else float(threshold)  # as shown
