@@ -388,6 +388,8 @@ def _run_noise(engine: Any, r: Any) -> dict[int, str]:
 
 
 def _intents(engine: Any) -> dict[str, list[str]]:
+    if engine.mapping is None:
+        return {}  # nothing is refined (and the explanation machinery need not be imported)
     from ..analysis.explain import refinement_intents
 
     return refinement_intents(engine)
