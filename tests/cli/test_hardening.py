@@ -342,6 +342,18 @@ def test_hostile_comment_is_quoted_as_escapes(tmp_path: Path) -> None:
     assert caret.index("^") - caret.index("|") - 2 == len("initially ")
 
 
+def test_emoji_codes_from_input_are_shown_as_written(tmp_path: Path) -> None:
+    (tmp_path / "t.bat").write_text("sort D = {a};\nfluent F;\ninitially G; // :smile: :thumbs_up:\n")
+    code, out = _invoke(["check", str(tmp_path / "t.bat")])
+    assert code == 1 and "// :smile: :thumbs_up:" in out
+    csv = tmp_path / ":smile:.csv"
+    code, out = _invoke(
+        ["explain", "trace", "sonar(3)", "--program", str(ROOT / "domains/robot/robot.golog"), "--csv", str(csv)]
+    )
+    assert code == 0 and csv.is_file()
+    assert f"wrote beliefs to {csv}" in out and "\U0001f604" not in out
+
+
 def test_exports_of_a_hostile_program_still_parse(tmp_path: Path) -> None:
     stormpy = pytest.importorskip("stormpy", exc_type=ImportError)
     # a file name that would end a comment line and start model text, with quotes and escapes

@@ -89,5 +89,6 @@ def make_console(color: bool | None, width: int | None, stderr: bool = False) ->
         color_system="auto" if color is not False else None,
         width=width,
         highlight=False,
+        emoji=False,  # ":smile:" in a file name or a comment is shown as written
         soft_wrap=not tty,
     )
