@@ -55,6 +55,9 @@ EXPRESSIONS: dict[type, str] = {
 }
 
 
+CORE_NODES = (*get_args(C.Expr), *get_args(C.Prog))
+
+
 def nodes(value: object) -> Iterator[object]:
     """Every node below ``value`` (syntax or core), through dataclass fields and tuples."""
     if isinstance(value, (tuple, list)):
@@ -65,6 +68,11 @@ def nodes(value: object) -> Iterator[object]:
         for nf in node_fields(value):
             if nf.name != "span":
                 yield from nodes(getattr(value, nf.name))
+    elif isinstance(value, CORE_NODES):  # (core nodes are not dataclasses: their fields are their match args)
+        yield value
+        for name in type(value).__match_args__:
+            if name != "span":
+                yield from nodes(getattr(value, name))
     elif dataclasses.is_dataclass(value) and not isinstance(value, (type, S.Span)):
         yield value
         for f in dataclasses.fields(value):
