@@ -18,6 +18,7 @@ from ...diagnostics import Diagnostic, ModelError
 from ...numbers import HALF, ONE, less, rational
 from ...semantics.belief import Belief
 from ...semantics.engine import Engine
+from ...semantics.ground import GroundModel
 from ...semantics.model import Model
 from ...semantics.world import World
 from .error import Errors
@@ -48,7 +49,7 @@ class Verifier:
         if not (less(HALF, threshold) and not less(1, threshold)):
             raise ValueError("the threshold must be in (1/2, 1]")
         self.mapping = mapping
-        self.low = Model(mapping.low)
+        self.low = GroundModel(mapping.low)
         self.high = Model(mapping.high)
         self.exact = exact
         self.threshold: Num = rational(threshold) if exact else float(threshold)  # as shown
