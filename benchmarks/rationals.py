@@ -1,7 +1,7 @@
 """Exact arithmetic backends side by side: Python's Fraction, gmpy2's mpq, python-flint's fmpq.
 
-    python benchmarks/numbers.py            # every workload, best of three
-    python benchmarks/numbers.py --quick    # best of one, smaller corridors
+    python benchmarks/rationals.py            # every workload, best of three
+    python benchmarks/rationals.py --quick    # best of one, smaller corridors
 
 The first row is the floor every command pays (start-up: imports, parsing); a backend's import is
 part of it. Each workload is a whole `python -m dsctl ...` process in exact mode, run once per installed
