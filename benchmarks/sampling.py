@@ -39,7 +39,7 @@ def main() -> None:
 
     from dsctl.analysis.sampling import sample_many
     from dsctl.analysis.shards import SamplingJob, sample_sharded
-    from dsctl.cli import _load_program
+    from dsctl.lang.loader import Loader
     from dsctl.semantics.engine import Engine
 
     rows: list[tuple[str, str, float, str]] = []
@@ -48,10 +48,11 @@ def main() -> None:
         rows.append((what, size, seconds, figure))
         print(f"  {what:<52} {size:<12} {seconds:8.3f}  {figure}", flush=True)
 
-    prog, _ = _load_program(ROBOT, None)
+    prog = Loader().program(ROBOT)
     engine = Engine(prog)
     job = SamplingJob(str(ROBOT))
     sample_many(engine, 200, 1)  # warm the caches, as a long session would
+    sample_sharded(engine, job, 200, 1)  # and import what the per-run-seeded summary needs
     t = time.perf_counter()
     sample_many(engine, n, 2)
     dt = time.perf_counter() - t
