@@ -14,7 +14,10 @@ from ..numbers import prob, short
 from ..semantics.belief import Belief
 
 if TYPE_CHECKING:
+    from .. import core as C
     from ..analysis.explain import Explanation
+    from ..analysis.sampling import Run
+    from ..semantics.model import Model
 
 OTHER = "other"
 
@@ -173,11 +176,8 @@ def from_explanation(ex: Explanation, *, top: int = 8, misreads: dict[int, str] 
     )
 
 
-def from_run(r: object, *, top: int = 8, noise: dict[int, str] | None = None) -> Timeline:
+def from_run(r: Run, *, top: int = 8, noise: dict[int, str] | None = None) -> Timeline:
     """The timeline of a sampled run: the true world is known at every step."""
-    from ..analysis.sampling import Run
-
-    assert isinstance(r, Run)
     cols: list[Column] = []
     for st in r.steps:
         b, e = _belief(st.belief)
@@ -229,14 +229,10 @@ def describe_column(t: Timeline, c: Column) -> str:
     return "\n".join(lines)
 
 
-def misreads(ex: object, model: object) -> dict[int, str]:
+def misreads(ex: Explanation, model: Model) -> dict[int, str]:
     """Readings that are not what the sensor most likely gives where the robot actually was: the
     steps whose action senses (its outcome is nature's and the agent gives no arguments) and whose
     world before is known, where the outcome is not the most likely one there."""
-    from ..analysis.explain import Explanation
-    from ..semantics.model import Model
-
-    assert isinstance(ex, Explanation) and isinstance(model, Model)
     out: dict[int, str] = {}
     before: Belief | None = ex.initial_belief
     for st in ex.steps:
@@ -257,16 +253,14 @@ def misreads(ex: object, model: object) -> dict[int, str]:
     return out
 
 
-def witness_timeline(mapping: object, trace: Sequence[object]) -> Timeline | None:
+def witness_timeline(mapping: C.MappingDef, trace: Sequence[object]) -> Timeline | None:
     """A low-level witness trace (of verify-mapping) read through any sequence of refinements of
     ``mapping``, as a timeline; None for the empty witness, or when the theories break a rule on it."""
-    from .. import core as C
     from ..analysis.explain import any_refinement, explain_trace
     from ..diagnostics import ModelError
     from ..semantics.engine import Engine
     from ..semantics.model import Model
 
-    assert isinstance(mapping, C.MappingDef)
     if not trace:
         return None
     model = Model(mapping.low)

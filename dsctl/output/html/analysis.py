@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ...numbers import short
 from .charts import bars_svg
 from .page import esc, page
 
+if TYPE_CHECKING:
+    from ...analysis.statistics import Analysis
 
-def analysis_report(an: object, program: str) -> str:
+
+def analysis_report(an: Analysis, program: str) -> str:
     """The HTML report of ``run --enumerate``: the numbers, the length distribution, the most likely
     traces and high-level traces."""
-    from ...analysis.statistics import Analysis, Interval
+    from ...analysis.statistics import Interval
 
-    assert isinstance(an, Analysis)
     tips: dict[str, str] = {}
 
     def val(v: object) -> str:

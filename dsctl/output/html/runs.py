@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ...numbers import short
 from ..timeline import Timeline
 from .charts import bars_svg, legend, timeline_svg
 from .page import bullet_list, esc, page
 
+if TYPE_CHECKING:
+    from ...analysis.sampling import Run, SampleSummary
 
-def run_report(r: object, t: Timeline, program: str, seed: int | None) -> str:
+
+def run_report(r: Run, t: Timeline, program: str, seed: int | None) -> str:
     """The HTML report of one sampled run."""
-    from ...analysis.sampling import Run
-
-    assert isinstance(r, Run)
     tips: dict[str, str] = {}
     cls = (
         "complete" if r.status == "terminated" else "impossible" if r.status in ("stuck", "diverged") else "incomplete"
@@ -44,11 +46,8 @@ def run_report(r: object, t: Timeline, program: str, seed: int | None) -> str:
     return page(f"dsctl: a run of {program}", "\n".join(body), tips)
 
 
-def samples_report(s: object, program: str, top: int = 5) -> str:
+def samples_report(s: SampleSummary, program: str, top: int = 5) -> str:
     """The HTML report of ``run --samples``: the outcomes, the length distribution, the frequent traces."""
-    from ...analysis.sampling import SampleSummary
-
-    assert isinstance(s, SampleSummary)
     tips: dict[str, str] = {}
     n = s.runs
     body = [

@@ -3,8 +3,13 @@ queries, run lengths and the likely traces."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ...numbers import to_json
 from . import SCHEMA_VERSION, compact
+
+if TYPE_CHECKING:
+    from ...analysis.statistics import Analysis
 
 
 def _val(v: object) -> object:
@@ -15,10 +20,7 @@ def _val(v: object) -> object:
     return to_json(v)  # type: ignore[arg-type]
 
 
-def analysis_json(an: object) -> dict[str, object]:
-    from ...analysis.statistics import Analysis
-
-    assert isinstance(an, Analysis)
+def analysis_json(an: Analysis) -> dict[str, object]:
     out: dict[str, object] = {
         "schema": SCHEMA_VERSION,
         "representation": an.representation,

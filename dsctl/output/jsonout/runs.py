@@ -4,15 +4,17 @@ the counts, the run lengths and the confidence intervals."""
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from ...numbers import to_json
 from . import SCHEMA_VERSION, belief_json
 
+if TYPE_CHECKING:
+    from ...analysis.confidence import Estimate
+    from ...analysis.sampling import Run, SampleSummary
 
-def run_json(r: object) -> dict[str, object]:
-    from ...analysis.sampling import Run
 
-    assert isinstance(r, Run)
+def run_json(r: Run) -> dict[str, object]:
     steps = []
     for st in r.steps:
         s: dict[str, object] = {
@@ -43,7 +45,7 @@ def run_json(r: object) -> dict[str, object]:
     return out
 
 
-def single_run_json(r: object, seed: int | None) -> dict[str, object]:
+def single_run_json(r: Run, seed: int | None) -> dict[str, object]:
     rj = run_json(r)
     return {
         "schema": SCHEMA_VERSION,
@@ -59,10 +61,7 @@ def single_run_json(r: object, seed: int | None) -> dict[str, object]:
     }
 
 
-def samples_json(s: object, top: int) -> dict[str, object]:
-    from ...analysis.sampling import SampleSummary
-
-    assert isinstance(s, SampleSummary)
+def samples_json(s: SampleSummary, top: int) -> dict[str, object]:
     n = s.runs
     summary: dict[str, object] = {
         "runs": n,
@@ -87,10 +86,7 @@ def samples_json(s: object, top: int) -> dict[str, object]:
     return {"schema": SCHEMA_VERSION, "runs": runs, "summary": summary}
 
 
-def _estimate_json(e: object) -> dict[str, object]:
-    from ...analysis.confidence import Estimate
-
-    assert isinstance(e, Estimate)
+def _estimate_json(e: Estimate) -> dict[str, object]:
 
     def f(x: float) -> float | None:  # an unbounded end (fewer than two runs) as null
         return x if math.isfinite(x) else None
@@ -98,12 +94,11 @@ def _estimate_json(e: object) -> dict[str, object]:
     return {"estimate": f(e.value), "low": f(e.low), "high": f(e.high), "method": e.method}
 
 
-def _intervals_json(summary: dict[str, object], s: object, top: int) -> None:
+def _intervals_json(summary: dict[str, object], s: SampleSummary, top: int) -> None:
     """With per-run seeds: the seeding, the 95% intervals and the stopping rule (schema in docs/cli.md)."""
     from ...analysis.confidence import LEVEL, wilson
-    from ...analysis.sampling import SampleSummary
 
-    assert isinstance(s, SampleSummary) and s.intervals is not None
+    assert s.intervals is not None
     iv = s.intervals
     summary["seeding"] = "per-run"
     summary["confidence"] = {

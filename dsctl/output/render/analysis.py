@@ -3,6 +3,8 @@ expected actions, bounds when exploration stopped, queries, run lengths and the 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from rich.console import Console
 from rich.table import Table
 from rich.text import Text
@@ -10,6 +12,9 @@ from rich.text import Text
 from ...numbers import short, zero_of
 from .layout import distribution_chart
 from .worlds import trace_str
+
+if TYPE_CHECKING:
+    from ...analysis.statistics import Analysis
 
 
 def _value(v: object) -> str:
@@ -32,10 +37,9 @@ def between(lo: object, hi: object) -> str:
     return f"at least {a}, at most {b}"
 
 
-def analysis(console: Console, an: object, program: str) -> None:
-    from ...analysis.statistics import Analysis, Interval, bounds
+def analysis(console: Console, an: Analysis, program: str) -> None:
+    from ...analysis.statistics import Interval, bounds
 
-    assert isinstance(an, Analysis)
     rep = (
         f"support abstraction ({an.representation_reason})"
         if an.representation == "support"

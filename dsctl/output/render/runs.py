@@ -4,6 +4,7 @@ belief after each action, run lengths, confidence intervals, the most frequent t
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from rich.console import Console
 from rich.table import Table
@@ -14,10 +15,14 @@ from ...semantics.world import World
 from .layout import WORLD_WIDTH, distribution_chart, rest_width, segments_of_run, trace_grid, widest, zh_cells
 from .worlds import belief_inline, trace_str, world_str
 
+if TYPE_CHECKING:
+    from ...analysis.sampling import Run, SampleSummary
+    from ...analysis.shards import Intervals
+
 
 def run(
     console: Console,
-    r: object,
+    r: Run,
     *,
     intents: dict[str, list[str]] | None = None,
     show_world: bool = True,
@@ -26,9 +31,6 @@ def run(
 ) -> None:
     """One sampled run: the trace with the belief after each action, the high-level actions beside
     the low-level segments that refine them, and how the run ended."""
-    from ...analysis.sampling import Run
-
-    assert isinstance(r, Run)
     hl = r.hl_initial is not None
     how = (
         "given"
@@ -114,10 +116,7 @@ def _state_after(r: object, i: int) -> World | None:
     return r.hl_final  # type: ignore[attr-defined]
 
 
-def samples(console: Console, s: object, top: int = 5) -> None:
-    from ...analysis.sampling import SampleSummary
-
-    assert isinstance(s, SampleSummary)
+def samples(console: Console, s: SampleSummary, top: int = 5) -> None:
     n = s.runs
     st = s.status
     pct = (lambda k: f"{100 * st[k] / n:.1f}%") if n else (lambda k: "–")
@@ -152,10 +151,7 @@ def _ci(e: object) -> Text:
     return Text(f"[{short(lo)}, {short(hi)}]")
 
 
-def _intervals(console: Console, iv: object, n: int) -> None:
-    from ...analysis.shards import Intervals
-
-    assert isinstance(iv, Intervals)
+def _intervals(console: Console, iv: Intervals, n: int) -> None:
     console.print(Text("95% confidence intervals (Wilson for probabilities, Student's t for the mean)", style="bold"))
     t = Table(box=None, show_header=False, pad_edge=False)
     t.add_column("what")
