@@ -21,20 +21,36 @@ from .results import ActionError, Num
 
 def path_prob(chain: Chain, s: int, b: Belief, worlds: list[World]) -> float:
     """The probability of the breadth-first witness run to ``s``, the true world's weight included."""
-    p = 1.0
-    cur = s
-    while True:
-        prev, _ = chain.parents[cur]
-        if prev == 0:
-            k = [t for t, _, _ in chain.trans[0][0].outcomes].index(cur)
-            wgt = b.weights[worlds[k]] if b.weights is not None else 1
-            return p * float(wgt)
-        step = next(
-            (float(q) for tr in chain.trans[prev] for t, q, _ in tr.outcomes if t == cur),
-            1.0,
-        )
-        p *= step
-        cur = prev
+    return PathProbs(chain, b, worlds)(s)
+
+
+class PathProbs:
+    """The probabilities of the breadth-first witness runs of one chain, each state's computed once
+    from its parent's: asking for every final state costs the states of the chain, not the states
+    times the depth (a refinement whose beliefs never settle has runs as long as the chain)."""
+
+    def __init__(self, chain: Chain, b: Belief, worlds: list[World]):
+        self.chain = chain
+        self.memo: dict[int, float] = {}
+        starts = [t for t, _, _ in chain.trans[0][0].outcomes]
+        for k, t in enumerate(starts):
+            if t not in self.memo:
+                wgt = b.weights[worlds[k]] if b.weights is not None else 1
+                self.memo[t] = float(wgt)
+
+    def __call__(self, s: int) -> float:
+        chain, memo = self.chain, self.memo
+        todo = []
+        cur = s
+        while cur not in memo:
+            todo.append(cur)
+            cur = chain.parents[cur][0]
+        p = memo[cur]
+        for t in reversed(todo):
+            prev = chain.parents[t][0]
+            p *= next((float(q) for tr in chain.trans[prev] for u, q, _ in tr.outcomes if u == t), 1.0)
+            memo[t] = p
+        return memo[s]
 
 
 def abstraction_error(

@@ -24,7 +24,7 @@ from ...semantics.model import Model, model_error_with
 from ...semantics.world import World
 from ..chain import BLOCKED, Chain, explore, quotient
 from ..markov import almost_surely, can_reach
-from .error import abstraction_error, path_prob
+from .error import PathProbs, abstraction_error
 from .isomorphism import Isomorphism
 from .results import (
     EffectNotIsomorphic,
@@ -155,6 +155,7 @@ class Refinements:
             s = finals[0]
             found("precondition", witness(s), PossFalse(g, pair.s_h, _true_world(chain, s)))
         succ: dict[object, tuple[Belief, dict[World, list[C.GroundAction]], float]] = {}
+        path_prob = PathProbs(chain, pair.b, worlds)
         for s in finals:
             st = chain.states[s]
             assert st is not None
@@ -168,11 +169,12 @@ class Refinements:
                     res.effect_broken = True
                 key = b.key()
                 entry = succ.get(key)
-                p = path_prob(chain, s, pair.b, worlds)
+                p = path_prob(s)
                 if entry is None:
                     succ[key] = (b, {w: witness(s)}, p)
                 else:
-                    entry[1].setdefault(w, witness(s))
+                    if w not in entry[1]:
+                        entry[1][w] = witness(s)
                     succ[key] = (entry[0], entry[1], max(entry[2], p))
         if poss and s_h2 is not None:
             for b, wit, p in succ.values():
