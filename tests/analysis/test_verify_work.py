@@ -49,7 +49,7 @@ def test_witness_probabilities_cost_the_states_of_the_chain(monkeypatch):
     monkeypatch.setattr(R, "explore", kept)
     v = Verifier(mapping, threshold=F(19, 20), exact=True, max_pairs=1, max_states=600)
     b0 = Belief.initial(v.low, exact=True, support_only=False)
-    first = R.Pair(v._hl_initial(), b0, [], {w: [] for w in b0.support}, 0, 1.0)
+    first = R.Pair(v._hl_initial(), b0, [], {w: R.EMPTY for w in b0.support}, 0, 1.0)
     pick = next(g for g in v.actions if g.name == "pick")
     res = v.refinements.step(first, pick)
     chain, probs = chains[0], made[0]

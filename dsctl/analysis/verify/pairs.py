@@ -23,6 +23,7 @@ from ...semantics.model import Model
 from ...semantics.world import World
 from .error import Errors
 from .isomorphism import Isomorphism
+from .refinement import EMPTY, Trail
 from .refinement import Pair as _Pair
 from .refinement import Refinements
 from .results import Mismatch, NotIsomorphic, Num, Progress, Verification, Violation, ViolationKind
@@ -147,7 +148,7 @@ class Verifier:
     def run(self) -> Verification:
         s_h0 = self._hl_initial()
         b0 = Belief.initial(self.low, exact=self.exact, support_only=self.support)
-        init_w: dict[World, list[C.GroundAction]] = {w: [] for w in b0.support}
+        init_w: dict[World, Trail] = {w: EMPTY for w in b0.support}
         iso_broken = self._iso_violation("initial state", [], [], s_h0, b0, None)
         start = _Pair(s_h0, b0, [], init_w, 0, 1.0)
         seen = {(s_h0, b0.key())}
@@ -201,7 +202,7 @@ class Verifier:
                         continue
                     seen.add(key)
                     pairs += 1
-                    w0 = next(iter(witness.values()))
+                    w0 = next(iter(witness.values())).to_list()
                     if self._iso_violation("isomorphism", pair.hl_trace + [g], w0, s_h2, b2, g):
                         # what follows a pair that is not θ-isomorphic would only repeat this violation's
                         # consequences (a high-level action whose refinement cannot work there): the

@@ -42,6 +42,29 @@ from .results import (
 Found = Callable[[ViolationKind, list[C.GroundAction], Reason], None]  # a violation and its witness
 
 
+@dataclass(frozen=True, eq=False)
+class Trail:
+    """A low-level trace kept as its last action and the trail before it: the witnesses of the end
+    states of one refinement share their common prefixes, so keeping one per end state costs one node
+    per state, not the states times the depth (under θ a refinement whose beliefs never settle has
+    runs as long as its chain)."""
+
+    before: Trail | None
+    action: C.GroundAction | None
+
+    def to_list(self) -> list[C.GroundAction]:
+        acts: list[C.GroundAction] = []
+        cur: Trail | None = self
+        while cur is not None:
+            if cur.action is not None:
+                acts.append(cur.action)
+            cur = cur.before
+        return list(reversed(acts))
+
+
+EMPTY = Trail(None, None)  # the empty trace
+
+
 @dataclass
 class Pair:
     """A pair explored: a high-level state, a low-level belief, and how they were reached."""
@@ -49,7 +72,7 @@ class Pair:
     s_h: World
     b: Belief
     hl_trace: list[C.GroundAction]
-    witness: dict[World, list[C.GroundAction]]  # a low-level trace reaching b with each true world
+    witness: dict[World, Trail]  # a low-level trace reaching b with each true world
     depth: int
     prob: float  # probability of its witness run: the priority of best-first exploration
 
@@ -58,7 +81,7 @@ class Pair:
 class StepResult:
     """What checking one high-level action from one pair found."""
 
-    successors: list[tuple[World, Belief, dict[World, list[C.GroundAction]], float]] = field(default_factory=list)
+    successors: list[tuple[World, Belief, dict[World, Trail], float]] = field(default_factory=list)
     violations: list[Violation] = field(default_factory=list)  # in the order found
     sound_broken: bool = False
     complete_broken: bool = False
@@ -142,9 +165,26 @@ class Refinements:
             if any(tr.option.final and tr.outcomes[0][0] == chain.term for tr in chain.trans[s])
         ]
 
+        trails: dict[int, Trail] = {}
+        for k, t in enumerate(t for t, _, _ in chain.trans[0][0].outcomes):
+            trails.setdefault(t, pair.witness.get(worlds[k], EMPTY))
+
+        def trail(s: int) -> Trail:
+            """The breadth-first witness run to ``s`` (after the pair's own), each state's made once."""
+            todo = []
+            cur = s
+            while cur not in trails:
+                todo.append(cur)
+                cur = chain.parents[cur][0]
+            tr = trails[cur]
+            for t in reversed(todo):
+                a = chain.parents[t][1]
+                tr = Trail(tr, a) if a is not None else tr
+                trails[t] = tr
+            return trails[s]
+
         def witness(s: int) -> list[C.GroundAction]:
-            k, acts = chain.path_to(s)
-            return pair.witness.get(worlds[k], []) + acts
+            return trail(s).to_list()
 
         def found(kind: ViolationKind, ll: list[C.GroundAction], reason: Reason) -> None:
             res.violations.append(Violation(kind, pair.hl_trace + [g], ll, reason, self.threshold, hl_action=g))
@@ -154,7 +194,7 @@ class Refinements:
             res.sound_broken = True
             s = finals[0]
             found("precondition", witness(s), PossFalse(g, pair.s_h, _true_world(chain, s)))
-        succ: dict[object, tuple[Belief, dict[World, list[C.GroundAction]], float]] = {}
+        succ: dict[object, tuple[Belief, dict[World, Trail], float]] = {}
         path_prob = PathProbs(chain, pair.b, worlds)
         for s in finals:
             st = chain.states[s]
@@ -171,10 +211,10 @@ class Refinements:
                 entry = succ.get(key)
                 p = path_prob(s)
                 if entry is None:
-                    succ[key] = (b, {w: witness(s)}, p)
+                    succ[key] = (b, {w: trail(s)}, p)
                 else:
                     if w not in entry[1]:
-                        entry[1][w] = witness(s)
+                        entry[1][w] = trail(s)
                     succ[key] = (entry[0], entry[1], max(entry[2], p))
         if poss and s_h2 is not None:
             for b, wit, p in succ.values():
@@ -242,7 +282,7 @@ class Refinements:
             found("non-termination", witness(s), NeverEnds(g, _true_world(chain, s), loop, closes))
         elif not stuck_states:
             w = worlds[bad[0]]
-            found("non-termination", pair.witness.get(w, []), NotAlmostSurely(g, w))
+            found("non-termination", pair.witness.get(w, EMPTY).to_list(), NotAlmostSurely(g, w))
 
 
 def _true_world(chain: Chain, s: int) -> World:
