@@ -61,6 +61,13 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     help="Bound on the states explored for one refinement from one pair.",
 )
 @click.option(
+    "--max-total-states",
+    type=click.IntRange(1),
+    default=None,
+    help="Bound on the states explored in all refinements together "
+    "[default: 50000 for beliefs with weights, none with the support abstraction].",
+)
+@click.option(
     "--free-vars",
     type=click.Choice(["forall", "exists"]),
     default="forall",
@@ -89,6 +96,7 @@ def verify_mapping_cmd(
     max_pairs: int | None,
     max_depth: int | None,
     max_states: int,
+    max_total_states: int | None,
     free_vars: str,
     list_all: bool,
     as_json: bool,
@@ -137,6 +145,7 @@ def verify_mapping_cmd(
                 max_pairs=max_pairs,
                 max_depth=max_depth,
                 max_states=max_states,
+                max_total_states=max_total_states,
                 list_all=list_all,
                 progress=tick,
             )

@@ -63,3 +63,15 @@ def test_witness_probabilities_cost_the_states_of_the_chain(monkeypatch):
     for s in finals:
         ref = reference_path_prob(chain, s, first.b, worlds)
         assert abs(probs.memo[s] - ref) <= 1e-12 * ref
+
+
+def test_the_states_of_all_refinements_are_bounded_and_the_verdict_says_so():
+    """--max-pairs does not bound the states of one refinement step: --max-total-states bounds them all
+    (the gripper's first pick alone would explore --max-states), and the verdict is bounded by it."""
+    mapping = api.load_mapping(DOMAINS / "gripper" / "pick.map")
+    v = Verifier(mapping, threshold=F(19, 20), exact=True, max_pairs=10, max_total_states=700).run()
+    assert v.bounded and v.sound is None and v.complete is None
+    assert v.bound_reason == "--max-total-states 700"
+    # a step stops once it has the states left, overshooting by at most the outcomes of one expansion
+    assert 700 <= v.ll_states <= 700 + 10
+    assert v.queued > 0  # what was found and not explored is counted

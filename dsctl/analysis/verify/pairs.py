@@ -31,7 +31,8 @@ from .results import Mismatch, NotIsomorphic, Num, Progress, Verification, Viola
 
 class Verifier:
     """Explores the pairs of one mapping (``max_pairs``, ``max_depth``: bounds on the pairs; ``max_states``
-    on each refinement's states; ``max_violations``: groups listed) and checks each high-level action
+    on each refinement's states; ``max_total_states``: on the states of all refinements together;
+    ``max_violations``: groups listed) and checks each high-level action
     from each of them; ``run`` gives the verdict."""
 
     def __init__(
@@ -43,6 +44,7 @@ class Verifier:
         max_pairs: int | None = None,
         max_depth: int | None = None,
         max_states: int = 200_000,
+        max_total_states: int | None = None,
         max_violations: int = 50,
         list_all: bool = False,
         progress: Callable[[Progress], None] | None = None,
@@ -80,6 +82,10 @@ class Verifier:
             support=self.support,
             max_states=max_states,
         )
+        # the refinements' states over the whole run: with weights a refinement whose beliefs never
+        # settle explores up to --max-states from every pair, so --max-pairs alone does not bound the work
+        self.max_total_states = max_total_states if max_total_states is not None else (None if self.support else 50_000)
+        self.refinements.max_total_states = self.max_total_states
         self.errors = Errors(self.actions, exact=exact, know=self.know, support=self.support)
         # supports are few and cheap; beliefs with weights may never repeat
         self.max_pairs = max_pairs if max_pairs is not None else (20_000 if self.support else 2_000)
@@ -174,11 +180,21 @@ class Verifier:
             if self.max_depth is not None and pair.depth >= self.max_depth:
                 bounded_reason = bounded_reason or f"--max-depth {self.max_depth}"
                 continue
+            if self.max_total_states is not None and self.refinements.ll_states >= self.max_total_states:
+                # the pair is not explored: it counts as queued
+                bounded_reason = bounded_reason or f"--max-total-states {self.max_total_states}"
+                heapq.heappush(heap, (0.0, pair.depth, -1, pair))
+                break
             explored += 1
             depth = max(depth, pair.depth)
             for g in self.actions:
+                budget = None
+                if self.max_total_states is not None:
+                    budget = max(1, self.max_total_states - self.refinements.ll_states)
                 try:
-                    res = self.refinements.step(pair, g, self._report if self.progress is not None else None)
+                    res = self.refinements.step(
+                        pair, g, self._report if self.progress is not None else None, budget=budget
+                    )
                 except ModelError as exc:
                     errors = exc.diagnostics
                     break
@@ -268,6 +284,7 @@ def verify_mapping(
     max_pairs: int | None = None,
     max_depth: int | None = None,
     max_states: int = 200_000,
+    max_total_states: int | None = None,
     max_violations: int = 50,
     list_all: bool = False,
     progress: Callable[[Progress], None] | None = None,
@@ -281,6 +298,7 @@ def verify_mapping(
         max_pairs=max_pairs,
         max_depth=max_depth,
         max_states=max_states,
+        max_total_states=max_total_states,
         max_violations=max_violations,
         list_all=list_all,
         progress=progress,

@@ -104,6 +104,7 @@ class Refinements:
         threshold: Num,
         support: bool,
         max_states: int,
+        max_total_states: int | None = None,
     ):
         self.mapping = mapping
         self.high = high
@@ -113,6 +114,7 @@ class Refinements:
         self.threshold = threshold  # θ as shown
         self.support = support
         self.max_states = max_states
+        self.max_total_states = max_total_states  # for the bound's name only (the budget comes per step)
         self.ll_states = 0  # states of the refinements explored, over all steps
 
     def hl_deterministic(self, g: C.GroundAction, s_h: World) -> None:
@@ -131,8 +133,12 @@ class Refinements:
                 )
             )
 
-    def step(self, pair: Pair, g: C.GroundAction, report: Callable[[int], None] | None = None) -> StepResult:
-        """Check ``g`` from ``pair``; ``report(n)`` is told how many states of m(g) are explored."""
+    def step(
+        self, pair: Pair, g: C.GroundAction, report: Callable[[int], None] | None = None, *, budget: int | None = None
+    ) -> StepResult:
+        """Check ``g`` from ``pair``; ``report(n)`` is told how many states of m(g) are explored;
+        ``budget``: what is left of --max-total-states, a bound beside --max-states."""
+        limit = self.max_states if budget is None else min(self.max_states, budget)
         eng = self.engines[g]
         cfg0 = eng.machine.initial()
         worlds = pair.b.worlds()
@@ -142,7 +148,7 @@ class Refinements:
             # the weights are kept to the end (a later refinement may choose, or θ < 1 may need them)
             chain = explore(
                 eng,
-                max_states=self.max_states,
+                max_states=limit,
                 starts=starts,
                 keep_weights=not self.support,
                 progress=(lambda n, _depth, _unexplored: report(n)) if report is not None else None,
@@ -153,7 +159,11 @@ class Refinements:
         self.ll_states += chain.n_states
         res = StepResult()
         if chain.frontier:
-            res.bound = f"--max-states {self.max_states}"
+            res.bound = (
+                f"--max-states {self.max_states}"
+                if limit == self.max_states
+                else (f"--max-total-states {self.max_total_states}")
+            )
         poss = self.high.poss(g, pair.s_h)
         if poss:
             self.hl_deterministic(g, pair.s_h)
