@@ -23,9 +23,8 @@ from ...semantics.model import Model
 from ...semantics.world import World
 from .error import Errors
 from .isomorphism import Isomorphism
-from .refinement import EMPTY, Trail
+from .refinement import EMPTY, Refinements, Trail
 from .refinement import Pair as _Pair
-from .refinement import Refinements
 from .results import Mismatch, NotIsomorphic, Num, Progress, Verification, Violation, ViolationKind
 
 
