@@ -18,7 +18,8 @@ from dsctl.analysis.statistics import analyse
 from dsctl.diagnostics import ModelError
 from dsctl.lang.loader import Loader
 from dsctl.semantics.engine import Engine
-from dsctl.semantics.ground import GroundModel, cases, positive_cases, simplify
+from dsctl.semantics.ground import GroundModel
+from dsctl.semantics.rewrite import cases, positive_cases, simplify
 
 ROOT = Path(__file__).resolve().parents[2]
 
