@@ -148,6 +148,7 @@ MAX_LITERAL_DIGITS = 100_000
 numeral takes time quadratic in its length, so input could otherwise stall dsctl."""
 
 _CHUNK = 2000  # well below Python's limit on int <-> str conversions (4300 digits by default)
+_SMALL = 10**_CHUNK  # below it, str() is enough (computed once: it is a 2,001-digit number)
 
 
 def int_of(digits: str) -> int:
@@ -172,7 +173,7 @@ def int_text(n: int) -> str:
     n = int(n)  # a backend's own integer type (gmpy2's mpz) too
     if n < 0:
         return "-" + int_text(-n)
-    if n < 10**_CHUNK:
+    if n < _SMALL:
         return str(n)
     k = (n.bit_length() * 3 // 10) // 2  # about half of the digits
     hi, lo = divmod(n, 10**k)
