@@ -21,6 +21,7 @@ from .frontier import BreadthFirst, Frontier
 from .markov import MDP, reach
 
 Num = Union[Rational, float]
+V = TypeVar("V")
 
 
 @dataclass
@@ -69,6 +70,20 @@ class Chain:
             if a is not None:
                 acts.append(a)
             s = prev
+
+    def along_path(self, s: int, memo: dict[int, V], step: Callable[[V, int], V]) -> V:
+        """A value defined along the breadth-first path to ``s``: ``memo`` holds it for the starts (at
+        least), each other state's is ``step(its parent's value, the state)``, and each is computed
+        once and kept in ``memo`` (so asking for every state costs the states, not states x depth)."""
+        todo = []
+        cur = s
+        while cur not in memo:
+            todo.append(cur)
+            cur = self.parents[cur][0]
+        v = memo[cur]
+        for t in reversed(todo):
+            v = memo[t] = step(v, t)
+        return v
 
     @property
     def n_states(self) -> int:

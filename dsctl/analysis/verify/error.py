@@ -39,18 +39,13 @@ class PathProbs:
                 self.memo[t] = float(wgt)
 
     def __call__(self, s: int) -> float:
-        chain, memo = self.chain, self.memo
-        todo = []
-        cur = s
-        while cur not in memo:
-            todo.append(cur)
-            cur = chain.parents[cur][0]
-        p = memo[cur]
-        for t in reversed(todo):
+        chain = self.chain
+
+        def step(p: float, t: int) -> float:
             prev = chain.parents[t][0]
-            p *= next((float(q) for tr in chain.trans[prev] for u, q, _ in tr.outcomes if u == t), 1.0)
-            memo[t] = p
-        return memo[s]
+            return p * next((float(q) for tr in chain.trans[prev] for u, q, _ in tr.outcomes if u == t), 1.0)
+
+        return chain.along_path(s, self.memo, step)
 
 
 def abstraction_error(

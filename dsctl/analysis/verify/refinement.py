@@ -179,19 +179,13 @@ class Refinements:
         for k, t in enumerate(t for t, _, _ in chain.trans[0][0].outcomes):
             trails.setdefault(t, pair.witness.get(worlds[k], EMPTY))
 
+        def step(tr: Trail, t: int) -> Trail:
+            a = chain.parents[t][1]
+            return Trail(tr, a) if a is not None else tr
+
         def trail(s: int) -> Trail:
             """The breadth-first witness run to ``s`` (after the pair's own), each state's made once."""
-            todo = []
-            cur = s
-            while cur not in trails:
-                todo.append(cur)
-                cur = chain.parents[cur][0]
-            tr = trails[cur]
-            for t in reversed(todo):
-                a = chain.parents[t][1]
-                tr = Trail(tr, a) if a is not None else tr
-                trails[t] = tr
-            return trails[s]
+            return chain.along_path(s, trails, step)
 
         def witness(s: int) -> list[C.GroundAction]:
             return trail(s).to_list()
