@@ -58,19 +58,6 @@ class Chain:
     # the stopping rule, when exploration stopped at it (``--epsilon``)
     epsilon: float | None = None
 
-    def path_to(self, s: int) -> tuple[int, list[C.GroundAction]]:
-        """The start state a breadth-first path to ``s`` leaves from (its index among the starts), and
-        the shortest trace along it."""
-        acts: list[C.GroundAction] = []
-        while True:
-            prev, a = self.parents[s]
-            if prev == 0:
-                starts = [t for t, _, _ in self.trans[0][0].outcomes]
-                return starts.index(s), list(reversed(acts))
-            if a is not None:
-                acts.append(a)
-            s = prev
-
     def along_path(self, s: int, memo: dict[int, V], step: Callable[[V, int], V]) -> V:
         """A value defined along the breadth-first path to ``s``: ``memo`` holds it for the starts (at
         least), each other state's is ``step(its parent's value, the state)``, and each is computed

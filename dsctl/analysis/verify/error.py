@@ -19,11 +19,6 @@ from .isomorphism import Isomorphism
 from .results import ActionError, Num
 
 
-def path_prob(chain: Chain, s: int, b: Belief, worlds: list[World]) -> float:
-    """The probability of the breadth-first witness run to ``s``, the true world's weight included."""
-    return PathProbs(chain, b, worlds)(s)
-
-
 class PathProbs:
     """The probabilities of the breadth-first witness runs of one chain, each state's computed once
     from its parent's: asking for every final state costs the states of the chain, not the states
