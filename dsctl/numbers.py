@@ -80,11 +80,6 @@ def rational(p: int | Rational | Fraction | float = 0, q: int = 1) -> Rational:
     return Rational(int(p), q)
 
 
-def is_exact(x: object) -> bool:
-    """Whether ``x`` is an exact number (a rational or an int, not a bool)."""
-    return isinstance(x, (int, Rational)) and not isinstance(x, bool)
-
-
 def num_den(x: Rational) -> tuple[int, int]:
     """Numerator and denominator (> 0) as Python ints."""
     return int(x.numerator), int(x.denominator)
