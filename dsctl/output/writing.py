@@ -1,0 +1,80 @@
+"""The one way dsctl writes a file: checked before any work starts, never over an input, never over an
+existing file without ``--force``, and always whole (a temporary file beside the target, then a rename),
+so that a reader, a crash or a Ctrl-C never sees half a file.
+
+A target that exists and is not a regular file (a terminal, a pipe, ``/dev/null``) is written to in
+place: it cannot be replaced, and replacing it would not be what the user asked for.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+
+from ..diagnostics import InputError, error
+
+
+def _same_file(a: Path, b: str | os.PathLike[str]) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return os.path.abspath(a) == os.path.abspath(b)
+
+
+def check_target(path: Path, inputs: Iterable[str | os.PathLike[str]], force: bool) -> None:
+    """Refuse, before any work is done (E007, exit 2): an output that is one of the command's inputs
+    (even with ``--force``), a folder, one in a folder that does not exist or cannot be written, and an
+    existing regular file without ``--force``."""
+    for p in inputs:
+        if _same_file(path, p):
+            raise InputError(error("E007", f"will not write over {path}: it is an input file"))
+    if path.is_dir():
+        raise InputError(error("E007", f"cannot write {path}: it is a folder"))
+    folder = path.parent
+    if not folder.is_dir():
+        raise InputError(error("E007", f"cannot write {path}: there is no folder {folder}"))
+    if path.exists() and not path.is_file():
+        if not os.access(path, os.W_OK):
+            raise InputError(error("E007", f"cannot write {path}: permission denied"))
+        return
+    if path.is_file() and not force:
+        raise InputError(
+            error("E007", f"will not write over {path}: the file exists", hint="add --force to overwrite it")
+        )
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(error("E007", f"cannot write {path}: the folder {folder} is not writable"))
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` whole: into a temporary file in the same folder, flushed to disk, then
+    renamed over the target. Raises OSError; the target is untouched when it does."""
+    if path.exists() and not path.is_file():  # a device or a pipe: write to it, never replace it
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+        return
+    folder = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        if path.is_file():  # keep the mode of the file it replaces
+            os.chmod(tmp, path.stat().st_mode & 0o7777)
+        else:
+            os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
