@@ -58,3 +58,24 @@ def test_the_same_tokens_as_lark(kind: str) -> None:
 def test_dsctl_parses_with_the_faster_scanners() -> None:
     for kind in START:
         assert isinstance(lark_parser(kind).parser.lexer.root_lexer, SharedScannerLexer)
+
+
+def test_another_lark_version_lexes_with_larks_own_scanners(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The private method the faster scanners replace may change in any release: outside the tested
+    versions the parser keeps lark's lexer, and parses the same."""
+    import lark as lark_module
+
+    from dsctl.lang.parse import lexer as lexer_module
+
+    assert lexer_module.lark_is_tested()  # the installed lark is one of them: the other tests see the fast path
+    for version in ["1.4.0", "2.0.0", "1.1.8", "1.0", "", "dev"]:
+        assert not lexer_module.lark_is_tested(version), version
+    for version in ["1.1.9", "1.2.2", "1.3.1", "1.3.10rc1"]:
+        assert lexer_module.lark_is_tested(version), version
+    texts = grammar_texts("bat")
+    stock = build_parser("bat", texts)
+    monkeypatch.setattr(lark_module, "__version__", "1.4.0")
+    kept = faster_lexing(build_parser("bat", texts))
+    assert not isinstance(kept.parser.lexer.root_lexer, SharedScannerLexer)
+    text = (ROOT / "domains/robot/robot.bat").read_text(encoding="utf-8")
+    assert repr(kept.parse(text)) == repr(stock.parse(text))

@@ -10,7 +10,10 @@ finds the same token. Likewise the keywords that a name pattern also matches (la
 callbacks) are found by looking the name up instead of matching an alternation of them.
 
 :func:`faster_lexing` switches a built parser to these scanners; tests/lang/test_lexer.py compares
-its tokens, trees and errors with lark's own scanners.
+its tokens, trees and errors with lark's own scanners. It overrides a private method of lark's
+``BasicLexer`` (``_build_scanner``), so it does so only for the versions of lark it was tested with
+(:data:`TESTED_LARK`); with any other version dsctl lexes with lark's own scanners, a little slower and
+otherwise the same.
 """
 
 from __future__ import annotations
@@ -19,8 +22,31 @@ import re
 from functools import cache
 from typing import Any
 
+import lark
 from lark import Lark
 from lark.lexer import BasicLexer, ContextualLexer, PatternRE, PatternStr, TerminalDef, UnlessCallback
+
+# the lark versions whose BasicLexer._build_scanner this module replaces: from 1.1.9 up to, not
+# including, 1.4 (pyproject.toml asks for lark>=1.1.9,<2; a later 1.x falls back to lark's lexer)
+TESTED_LARK = ((1, 1, 9), (1, 4))
+
+
+def _version(text: str) -> tuple[int, ...]:
+    """``"1.3.1"`` as ``(1, 3, 1)``; the numeric prefix of each part (``"0rc1"`` is 0); () when unreadable."""
+    parts = []
+    for part in text.split("."):
+        digits = re.match(r"\d+", part)
+        if digits is None:
+            break
+        parts.append(int(digits.group()))
+    return tuple(parts)
+
+
+def lark_is_tested(version: str | None = None) -> bool:
+    """Whether ``version`` (default: the installed lark's) is one :func:`faster_lexing` was tested with."""
+    v = _version(lark.__version__ if version is None else version)
+    low, high = TESTED_LARK
+    return bool(v) and low <= v < high and callable(getattr(BasicLexer, "_build_scanner", None))
 
 
 @cache
@@ -102,6 +128,8 @@ def faster_lexing(parser: Lark) -> Lark:
     """``parser`` (a built or loaded LALR parser with lark's contextual lexer), set to lex with
     :class:`SharedScannerLexer`; unchanged when it is not of that form (another version of lark, or
     options dsctl does not use: bytes, the regex module, lexer callbacks)."""
+    if not lark_is_tested():
+        return parser
     lexer = getattr(getattr(parser, "parser", None), "lexer", None)
     if not isinstance(lexer, ContextualLexer):
         return parser
