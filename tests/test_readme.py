@@ -15,7 +15,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-GRAMMARS = ROOT / "dsctl" / "lang" / "grammars"
+GRAMMARS = ROOT / "grammars"
 
 
 def setup_commands() -> list[str]:
@@ -136,9 +136,11 @@ def test_relative_links_resolve(doc: Path) -> None:
 
 @pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.relative_to(ROOT).as_posix())
 def test_module_paths_named_in_the_docs_exist(doc: Path) -> None:
-    """A page that names dsctl/x/y.py (or a folder dsctl/x/) names one that is there: the layout is documented as it is."""
+    """A page that names dsctl/x/y.py (or a folder dsctl/x/) names one that is there: the layout is documented as it is.
+    dsctl/grammars/ is where an install puts the files of grammars/ (setup.py maps the one to the other)."""
     named = set(re.findall(r"\bdsctl/[\w/]*\w(?:\.py|/)", doc.read_text(encoding="utf-8")))
-    missing = sorted(n for n in named if not (ROOT / n).exists())
+    installed = {"dsctl/grammars/": "grammars/"}
+    missing = sorted(n for n in named if not (ROOT / installed.get(n, n)).exists())
     assert not missing, f"{doc.name} names modules that do not exist: {missing}"
 
 

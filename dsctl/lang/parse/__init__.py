@@ -1,4 +1,4 @@
-"""Text to syntax trees: the lark grammars in ``dsctl/lang/grammars/``, a positional transformer, and syntax errors
+"""Text to syntax trees: the lark grammars in ``grammars/`` (installed as ``dsctl/grammars/``), a positional transformer, and syntax errors
 turned into diagnostics that say what was expected."""
 
 from __future__ import annotations

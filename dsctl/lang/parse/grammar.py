@@ -1,4 +1,5 @@
-"""The grammars of the four languages, in ``dsctl/lang/grammars/``, and their cached LALR parsers.
+"""The grammars of the four languages, in ``grammars/`` at the top of the source tree (installed inside
+the package as ``dsctl/grammars/``), and their cached LALR parsers.
 
 Each language is one grammar file that takes what it shares with the others through lark's
 ``%import``: ``bat`` and ``trace`` import ``common`` (the lexical syntax and expressions), ``golog``
@@ -28,12 +29,21 @@ KIND_OF_SUFFIX = {".bat": "bat", ".golog": "golog", ".map": "map", ".trace": "tr
 _IMPORT = re.compile(r"^%import\s+\.(\w+)", re.MULTILINE)
 
 
+def grammar_dirs() -> list[Path]:
+    """Where the grammars may be, in order: inside the installed package (``dsctl/grammars/``, where
+    ``pip install .`` puts the files of ``grammars/``), then ``grammars/`` beside the package in a
+    source tree (where an editable install, or a checkout on the path, reads them)."""
+    package = Path(__file__).resolve().parent.parent.parent
+    return [package / "grammars", package.parent / "grammars"]
+
+
 def grammar_dir() -> Path:
-    """The grammars, shipped inside the package in dsctl/lang/grammars/."""
-    d = Path(__file__).resolve().parent.parent / "grammars"
-    if not (d / "common.lark").is_file():
-        raise InputError(error("E001", f"dsctl's grammars are missing (looked in {d})"))
-    return d
+    """The folder the grammars are read from: the first of :func:`grammar_dirs` that has them."""
+    for d in grammar_dirs():
+        if (d / "common.lark").is_file():
+            return d
+    looked = " and ".join(str(d) for d in grammar_dirs())
+    raise InputError(error("E001", f"dsctl's grammars are missing (looked in {looked})"))
 
 
 def grammar_texts(kind: str) -> dict[str, str]:
