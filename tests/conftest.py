@@ -27,6 +27,15 @@ def dsctl(*args: object) -> tuple[int, str]:
     return res.exit_code, res.output
 
 
+def usage_error(code: str, *args: object) -> str:
+    """Run dsctl and require the usage error ``code`` (exit 2 with ``error[CODE]``): exit 2 alone would also
+    pass for an option click does not know, such as one that was renamed."""
+    exit_code, out = dsctl(*args)
+    assert exit_code == 2, out
+    assert f"error[{code}]" in out, out
+    return out
+
+
 def dsctl_json(*args: object) -> tuple[int, Any]:
     """Run dsctl with ``--json``; its exit code and the parsed output."""
     code, out = dsctl(*args, "--json")

@@ -20,7 +20,7 @@ from dsctl.analysis.statistics import analyse
 from dsctl.cli import main
 from dsctl.lang.loader import load_program
 from dsctl.semantics.engine import Engine
-from tests.conftest import ROOT
+from tests.conftest import ROOT, usage_error
 
 ROBOT = ROOT / "domains" / "robot" / "robot.golog"
 GRIPPER = ROOT / "domains" / "gripper" / "gripper.bat"
@@ -121,11 +121,16 @@ def test_without_the_new_options_sampling_is_unchanged() -> None:
 
 
 def test_usage_errors() -> None:
-    assert dsctl("run", str(ROBOT), "--jobs", "2")[0] == 2  # no --samples
-    assert dsctl("run", str(ROBOT), "--enumerate", "--jobs", "2")[0] == 2
-    assert dsctl("run", str(ROBOT), "--samples", "9", "--jobs", "2", "--cluster", "tcp://x:1")[0] == 2
-    assert dsctl("run", str(ROBOT), "--samples", "9", "--solver", "storm")[0] == 2
-    assert dsctl("run", str(ROBOT), "--precision", "0")[0] == 2
+    assert "give --samples N" in usage_error("E010", "run", str(ROBOT), "--jobs", "2")
+    assert "not for --enumerate" in usage_error("E010", "run", str(ROBOT), "--enumerate", "--jobs", "2")
+    assert "exclude each other" in usage_error(
+        "E010", "run", str(ROBOT), "--samples", "9", "--jobs", "2", "--cluster", "tcp://x:1"
+    )
+    assert "--solver storm solves the chain" in usage_error(
+        "E010", "run", str(ROBOT), "--samples", "9", "--solver", "storm"
+    )
+    code, out = dsctl("run", str(ROBOT), "--precision", "0")
+    assert code == 2 and "Invalid value for '--precision'" in out
 
 
 # ---------------------------------------------------------------- intervals

@@ -284,6 +284,7 @@ def test_replay_stuck_witness_full_gripper() -> None:
     assert ex["status"] == "incomplete"
     assert _reads_as(ex, v["hl_trace"][:-1], v["hl_action"])
     assert ex["next"] == ["grasp(letter)"]
+    assert ex["steps"][-1]["worlds"]
     assert all("Holding(letter)" in w["world"] for w in ex["steps"][-1]["worlds"])
     n = len(v["ll_trace"])
     for g in ("ok", "slip"):

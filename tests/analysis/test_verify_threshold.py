@@ -181,6 +181,7 @@ def test_lower_threshold_is_weaker_with_the_margin_shifted_by_the_difference() -
 def test_error_is_zero_by_construction_under_know() -> None:
     code, d = verify_json(str(ROBOT / "goto.map"))
     assert code == 0
+    assert sorted(a["action"] for a in d["actions"]) == ["goto(far)", "goto(near)"]
     assert all(a["error"] == 0 and a["error_by_construction"] for a in d["actions"])
 
 

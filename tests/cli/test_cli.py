@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tests.conftest import GOLDEN, ROOT, dsctl, dsctl_json
+from tests.conftest import GOLDEN, ROOT, dsctl, dsctl_json, usage_error
 
 ROBOT = "domains/robot"  # relative: the goldens show paths as a user types them
 
@@ -38,7 +38,7 @@ def test_exit_codes() -> None:
     assert code == 2 and "E002" in out and "Traceback" not in out
     code, out = dsctl("check", "README.md")
     assert code == 2 and "E003" in out
-    assert dsctl("run", f"{ROBOT}/robot.golog", "--enumerate", "--seed", "1")[0] == 2  # usage
+    usage_error("E010", "run", f"{ROBOT}/robot.golog", "--enumerate", "--seed", "1")
     assert dsctl("verify-mapping", f"{ROBOT}/goto.map")[0] == 0
     assert dsctl("verify-mapping", f"{ROBOT}/goto-as-printed.map")[0] == 1
     code, out = dsctl("run", f"{ROBOT}/robot-as-printed.golog", "--seed", "1")
@@ -62,7 +62,32 @@ def test_show_reparses(tmp_path: Path) -> None:
         original = parse_file(ROOT / ROBOT / name).tree
         again = parse_text(out, name.rsplit(".", 1)[1], str(tmp_path / name)).tree
         assert again is not None and original is not None
-        assert getattr(again, "items", None) == getattr(original, "items", None)
+        assert _shape(again, root=True) == _shape(original, root=True), name
+
+
+def _shape(node: object, root: bool = False) -> object:
+    """A syntax tree with its positions and its file's path left out (the printed file lays it out anew,
+    elsewhere): node classes, fields and values, recursively."""
+    from dsctl.lang.syntax.base import Span
+
+    if isinstance(node, Span):
+        return None
+    if isinstance(node, (list, tuple)):
+        return [_shape(x) for x in node]
+    if isinstance(node, dict):
+        return {k: _shape(v) for k, v in node.items()}
+    slots = [n for c in type(node).__mro__ for n in getattr(c, "__slots__", ())]
+    fields = getattr(node, "__dataclass_fields__", None) or {n: None for n in slots}
+    if not fields:
+        return node
+    return (
+        type(node).__name__,
+        {
+            f: _shape(getattr(node, f))
+            for f in fields
+            if f != "span" and not (root and f == "path") and hasattr(node, f)
+        },
+    )
 
 
 # ---------------------------------------------------------------- run
@@ -243,7 +268,8 @@ def test_golden(name: str) -> None:
     _, out = dsctl("--width", "100", *GOLDEN_CASES[name])
     out = "\n".join(line.rstrip() for line in out.splitlines()) + "\n"
     path = GOLDEN / f"{name}.txt"
-    if os.environ.get("DSCTL_UPDATE_GOLDEN") or not path.exists():
+    if os.environ.get("DSCTL_UPDATE_GOLDEN"):
         path.parent.mkdir(exist_ok=True)
         path.write_text(out, encoding="utf-8")
+    assert path.is_file(), f"no golden output {path.name}: write it with DSCTL_UPDATE_GOLDEN=1 and read it"
     assert out == path.read_text(encoding="utf-8")

@@ -312,6 +312,7 @@ def test_long_inline_trace() -> None:
 # ---------------------------------------------------------------- sampled runs explain as themselves
 
 
+@pytest.mark.slow
 @settings(max_examples=20, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(min_value=0, max_value=2**31 - 1))
 def test_sampled_runs_explain_as_complete_with_their_tags(seed: int) -> None:

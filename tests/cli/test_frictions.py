@@ -15,6 +15,7 @@ from click.testing import CliRunner
 
 from dsctl.cli import main
 from dsctl.output.render.console import make_console
+from tests.conftest import usage_error
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOT = "domains/robot"
@@ -71,7 +72,7 @@ def test_one_exit_code_per_class(tmp_path: Path) -> None:
     # usage: 2
     assert dsctl("run", f"{ROBOT}/robot.golog", "--no-such-option")[0] == 2
     assert dsctl("run", "no/such/file.golog")[0] == 2
-    assert dsctl("explain", "trace", "sonar(3)")[0] == 2
+    usage_error("E011", "explain", "trace", "sonar(3)")
 
 
 def test_internal_errors_exit_70(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -18,7 +18,7 @@ from dsctl.lang.loader import Loader
 from dsctl.lang.parse import parse_text
 from dsctl.lang.printer import format_file
 from dsctl.lang.syntax.base import node_fields
-from tests.conftest import ROBOT
+from tests.conftest import ROBOT, ROOT
 
 # Programs on the robot of the paper (noisy: conditions on the state stand inside Know).
 HEADER = f'theory "{ROBOT / "robot.bat"}";\nproc twice() sonar(); sonar() end\n'
@@ -113,3 +113,50 @@ def test_every_resolved_program_construct_comes_from_a_sample(tmp_path: Path) ->
         seen |= {type(n) for n in nodes(bodies)}
     missing = [c.__name__ for c in get_args(C.Prog) if c not in seen]
     assert not missing, f"no sample resolves to {missing}"
+
+
+# Core formulas the samples above do not resolve to, each from a condition of its own (tested in
+# ``if <condition> then sonar() fi`` over the robot) or, for what only a theory says, from a theory.
+CORE_CONDITIONS: dict[type, str] = {
+    C.IffF: "Know(∃x (Loc(x) ≡ x = 3))",  # under ∀, ≡ is negated into ∧ and ∨
+    C.Builtin: "Know(∃x (Loc(x) ∧ abs(x − 3) ≤ 1))",
+    C.DefCall: "Know(∃x (Loc(x) ∧ Θ(x, 3, 1, 0) = 1))",
+    C.Bel: "B(Loc(3)) ≥ 0.5",
+    C.Expect: "E(if Loc(3) then 1 else 0) ≥ 0.5",
+}
+CORE_THEORIES: dict[type, str] = {
+    C.ActionTerm: "domains/robot/robot.bat",  # Poss(a) ≡ ∃x (a = move(x) ...)
+    C.FluentValue: "domains/textbook/loc.bat",  # the functional fluent loc
+}
+
+
+def test_every_resolved_expression_construct_comes_from_a_sample(tmp_path: Path) -> None:
+    """The twin of the program test for core formulas: a core class no sample resolves to (one the
+    checker makes and nothing here exercises) fails. C.Mapped is made when a high-level condition is
+    read through a mapping (semantics/translate), not by the checker: it comes from a high-level test read through goto.map."""
+    from dsctl.semantics.translate import lift_condition
+
+    seen: set[type] = set()
+    for cls, text in PROGRAMS.items():
+        prog = roundtrip(HEADER + text + "\n", tmp_path, cls)
+        seen |= {type(n) for n in nodes([prog.main, *(p.body for p in prog.procs.values())])}
+    for cls, text in {**EXPRESSIONS, **CORE_CONDITIONS}.items():
+        wanted = cls if cls in EXPRESSIONS else S.Node
+        prog = roundtrip(HEADER + f"if {text} then sonar() fi\n", tmp_path, wanted)
+        made = {type(n) for n in nodes(prog.main)}
+        assert cls in EXPRESSIONS or cls in made, f"the sample for {cls.__name__} does not resolve to it"
+        seen |= made
+    for cls, path in CORE_THEORIES.items():
+        made = {type(n) for n in nodes(Loader().theory(ROOT / path))}
+        assert cls in made, f"{path} does not resolve to {cls.__name__}"
+        seen |= made
+    high = tmp_path / "high.golog"
+    high.write_text(f'mapping "{ROOT / "domains/robot/goto.map"}";\ngoto(near); ?(At(near))\n', encoding="utf-8")
+    refined = Loader().program(high)
+    assert refined.mapping is not None
+    tests = [n.cond for n in nodes(refined.main) if isinstance(n, C.PTest) and C.mentions_fluents(n.cond)]
+    lifted = [lift_condition(t, refined.mapping) for t in tests]
+    assert lifted, "the high-level program has no condition to read through its mapping"
+    seen |= {type(n) for n in nodes(lifted)}
+    missing = [c.__name__ for c in get_args(C.Expr) if c not in seen]
+    assert not missing, f"no sample resolves to {missing}: add one to CORE_CONDITIONS or CORE_THEORIES"

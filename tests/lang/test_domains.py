@@ -27,10 +27,27 @@ def test_domain_file_checks(path: Path) -> None:
     _, diags = check_paths([str(path)])
     errors = [d for d in diags if d.is_error]
     if defective(path):
-        return  # the defects each shows are tested below and in the README walkthrough
-    if path.parent.name == "broken":
-        return  # broken mappings check cleanly or not; verify-mapping's corpus tests judge them
+        # the paper's printed text: its errors are the two E710s of robot-as-printed.bat (tested in detail
+        # below and in the README walkthrough), wherever the file that names it is
+        where = sorted({Path(str(d.span.path)).name for d in errors if d.span is not None})
+        assert sorted(d.code for d in errors) == EXPECTED_AS_PRINTED[path.name], [d.message for d in errors]
+        assert where == (["robot-as-printed.bat"] if errors else [])
+        return
+    # broken/ holds mappings broken in what they mean, not in how they are written: they check cleanly,
+    # and verify-mapping's corpus tests find their defects
     assert not errors, "\n".join(f"{d.span}: {d.code} {d.message}" for d in errors)
+
+
+EXPECTED_AS_PRINTED = {
+    "goto-as-printed.bat": [],
+    "goto-as-printed.map": ["E710", "E710"],
+    "robot-as-printed.bat": ["E710", "E710"],
+    "robot-as-printed.golog": ["E710", "E710"],
+}
+
+
+def test_every_as_printed_file_has_its_expected_errors() -> None:
+    assert sorted(p.name for p in TOP if defective(p)) == sorted(EXPECTED_AS_PRINTED)
 
 
 def test_as_printed_theory_reports_the_defects_check_can_see() -> None:

@@ -143,7 +143,11 @@ def test_grounded_engine_gives_the_reference_chain(dom: tuple[str, str], exact: 
 
 @pytest.mark.parametrize(
     "program",
-    ["domains/robot/robot.golog", "domains/robot/goto.golog", "domains/textbook/loc.golog"],
+    [
+        "domains/robot/robot.golog",
+        "domains/robot/goto.golog",
+        pytest.param("domains/textbook/loc.golog", marks=pytest.mark.slow),  # the suite's longest
+    ],
 )
 def test_grounded_engine_on_the_domains(program: str) -> None:
     prog = Loader().program(ROOT / program)
