@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import pytest
@@ -23,12 +24,22 @@ def at_root(monkeypatch: pytest.MonkeyPatch) -> None:
 # ---------------------------------------------------------------- exit codes and help
 
 
-@pytest.mark.parametrize(
-    "cmd", [[], ["check"], ["show"], ["run"], ["explain"], ["explain", "trace"], ["verify-mapping"], ["export"]]
-)
+def _every_command() -> list[list[str]]:
+    """Every command and subcommand dsctl has, as registered (tests/cli/test_registry.py checks that
+    every declared one is), and the group itself."""
+    from dsctl.cli import main
+
+    out: list[list[str]] = [[]]
+    for name, cmd in sorted(main.commands.items()):
+        out.append([name])
+        out += [[name, sub] for sub in sorted(getattr(cmd, "commands", {}))]
+    return out
+
+
+@pytest.mark.parametrize("cmd", _every_command(), ids=lambda c: " ".join(c) or "dsctl")
 def test_help(cmd: list[str]) -> None:
     code, out = dsctl(*cmd, "--help")
-    assert code == 0 and "Usage:" in out
+    assert code == 0 and re.search(rf"^Usage: \S+{''.join(' ' + c for c in cmd)} \[OPTIONS\]", out, re.MULTILINE), out
 
 
 def test_exit_codes() -> None:
