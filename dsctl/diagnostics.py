@@ -6,8 +6,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Literal
 
-from .lang.syntax import Span
 from .sources import SourceMap
+from .span import Span
 
 Severity = Literal["error", "warning", "note"]
 ERROR: Severity = "error"

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .lang.syntax import Span
+from .span import Span
 
 
 class SourceMap:

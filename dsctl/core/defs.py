@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from ..lang.syntax import Span
+from ..span import Span
 from .expr import Atom, Expr
 from .prog import Prog
 from .symbols import ActionSig, Definition, FluentSig, VarInfo

@@ -6,7 +6,7 @@ from dataclasses import MISSING, Field, FrozenInstanceError, field
 from reprlib import recursive_repr
 from typing import TYPE_CHECKING, Any, TypeVar, Union, cast, dataclass_transform
 
-from ..lang.syntax import Span
+from ..span import Span
 from .symbols import ActionSig, Definition, FluentSig, VarInfo
 from .values import Value
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import field
 from typing import TYPE_CHECKING, Union
 
-from ..lang.syntax import Span
+from ..span import Span
 from .expr import Expr, core
 from .symbols import ActionSig, VarInfo
 

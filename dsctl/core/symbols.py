@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ..lang.syntax import Span
+from ..span import Span
 from .values import Sort
 
 if TYPE_CHECKING:

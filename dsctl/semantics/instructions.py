@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
 from .. import core as C
-from ..lang.syntax import Span
+from ..span import Span
 from .evaluate import Env
 
 UNSET = object()

@@ -14,7 +14,7 @@ from typing import assert_never, cast
 
 from .. import core as C
 from ..diagnostics import ModelError, error
-from ..lang.syntax import Span
+from ..span import Span
 from .evaluate import Env
 from .instructions import (
     UNSET,

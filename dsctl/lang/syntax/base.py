@@ -13,26 +13,12 @@ compares every node class with a dataclass made from the same declaration.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import MISSING, FrozenInstanceError, dataclass, field
+from dataclasses import MISSING, FrozenInstanceError, field
 from dataclasses import Field as _Field
 from operator import attrgetter
 from typing import Any, ClassVar, NamedTuple, TypeVar, dataclass_transform
 
-
-@dataclass(frozen=True, slots=True)
-class Span:
-    """A region of a source file: 1-based line and column of its start and end (end exclusive)."""
-
-    path: str
-    line: int
-    column: int
-    end_line: int
-    end_column: int
-    start: int = 0
-    end: int = 0
-
-    def __str__(self) -> str:
-        return f"{self.path}:{self.line}:{self.column}"
+from ...span import Span
 
 
 def span_field() -> Span | None:
