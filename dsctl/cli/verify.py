@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..diagnostics import DsctlError, InputError
-from .app import CONTEXT, State, _write, guarded, main, output_file_option
+from .app import CONTEXT, DEFAULT_EPSILON, State, _write, guarded, main, output_file_option
 
 
 def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
@@ -68,6 +68,15 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     "[default: 50000 for beliefs with weights, none with the support abstraction].",
 )
 @click.option(
+    "--epsilon",
+    type=click.FloatRange(min=0, min_open=True, max=1),
+    default=DEFAULT_EPSILON,
+    show_default=True,
+    help="With beliefs with weights, each refinement from each pair is explored most probable state first "
+    "and stops once the probability of the runs not followed is proven below this (as run --enumerate); "
+    "an error is then a lower bound and the verdict is bounded.",
+)
+@click.option(
     "--free-vars",
     type=click.Choice(["forall", "exists"]),
     default="forall",
@@ -97,6 +106,7 @@ def verify_mapping_cmd(
     max_depth: int | None,
     max_states: int,
     max_total_states: int | None,
+    epsilon: float,
     free_vars: str,
     list_all: bool,
     as_json: bool,
@@ -115,8 +125,12 @@ def verify_mapping_cmd(
     not is known false; with --threshold θ < 1, believed to degree θ instead. Beside the verdict, the
     abstraction error of each ground high-level action: the largest probability, over the pairs
     explored, that its refinement ends where a mapped atom is in fact not as the high level says
-    (0 by construction for θ = 1). When beliefs never repeat the pairs are infinitely many: they are
-    explored most likely first, and the answer says how far it got.
+    (0 by construction for θ = 1), split into the part introduced by the refinement (the run started
+    in a true world that agreed with the high level) and the part inherited (it already disagreed).
+    When beliefs never repeat the pairs are infinitely many: they are explored most likely first,
+    each refinement up to --epsilon, every action checked where the high level allows it before any
+    is checked again, and the answer says how far it got; an error from a refinement cut short is
+    shown as "at least".
 
     \b
     Examples:
@@ -146,6 +160,7 @@ def verify_mapping_cmd(
                 max_depth=max_depth,
                 max_states=max_states,
                 max_total_states=max_total_states,
+                epsilon=epsilon,
                 list_all=list_all,
                 progress=tick,
             )

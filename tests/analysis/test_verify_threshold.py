@@ -193,7 +193,7 @@ def test_threshold_outside_half_to_one_is_a_usage_error(theta: str) -> None:
 def test_threshold_shown_in_the_output() -> None:
     code, out = dsctl("--width", "200", "verify-mapping", str(GRIPPER / "pick.map"), "-t", "0.95", "--max-pairs", "20")
     assert code == 3
-    assert "θ = 0.95" in out and "bounded (--max-pairs 20)" in out and "abstraction error" in out
+    assert "θ = 0.95" in out and "bounded (--max-pairs 20, --epsilon 1e-10)" in out and "abstraction error" in out
 
 
 # ---------------------------------------------------------------- grouped violations

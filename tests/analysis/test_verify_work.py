@@ -47,7 +47,7 @@ def test_witness_probabilities_cost_the_states_of_the_chain(monkeypatch):
 
     monkeypatch.setattr(R, "PathProbs", Counted)
     monkeypatch.setattr(R, "explore", kept)
-    v = Verifier(mapping, threshold=F(19, 20), exact=True, max_pairs=1, max_states=600)
+    v = Verifier(mapping, threshold=F(19, 20), exact=True, max_pairs=1, max_states=600, epsilon=None)
     b0 = Belief.initial(v.low, exact=True, support_only=False)
     first = R.Pair(v._hl_initial(), b0, [], {w: R.EMPTY for w in b0.support}, 0, 1.0)
     pick = next(g for g in v.actions if g.name == "pick")
@@ -69,9 +69,9 @@ def test_the_states_of_all_refinements_are_bounded_and_the_verdict_says_so():
     """--max-pairs does not bound the states of one refinement step: --max-total-states bounds them all
     (the gripper's first pick alone would explore --max-states), and the verdict is bounded by it."""
     mapping = api.load_mapping(DOMAINS / "gripper" / "pick.map")
-    v = Verifier(mapping, threshold=F(19, 20), exact=True, max_pairs=10, max_total_states=700).run()
+    v = Verifier(mapping, threshold=F(19, 20), exact=True, max_pairs=10, max_total_states=700, epsilon=None).run()
     assert v.bounded and v.sound is None and v.complete is None
-    assert v.bound_reason == "--max-total-states 700"
+    assert "--max-total-states 700" in v.bounds and v.bound_reason in v.bounds
     # a step stops once it has the states left, overshooting by at most the outcomes of one expansion
     assert 700 <= v.ll_states <= 700 + 10
     assert v.queued > 0  # what was found and not explored is counted

@@ -1,6 +1,12 @@
 """The abstraction error of a high-level action A: the largest probability, over the pairs explored,
 that a run of m(A) ends in a true world where a mapped atom disagrees with do(A, s_h).
 
+At one pair it splits by the true world the run starts in (DESIGN.md 1.4): the *inherited* part is
+the probability of the runs that start in a world already disagreeing with s_h on some mapped atom
+and end wrong; the *introduced* part, of the runs that start in a world agreeing with s_h and end
+wrong. Every run starts in one or the other, so the two add up to the error (a run that starts wrong
+and ends right counts in neither).
+
 At one pair the true world is drawn from the belief, then nature chooses; for a refinement with
 choices the number is an upper bound, the largest over all strategies (even those that see the true
 world). With θ = 1 and beliefs kept as their support the error is 0 by construction where no effect
@@ -8,6 +14,8 @@ violation was found: what the agent knows is true in the true world, which the b
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 from ... import core as C
 from ...numbers import zero_of
@@ -43,12 +51,38 @@ class PathProbs:
         return chain.along_path(s, self.memo, step)
 
 
+@dataclass(frozen=True)
+class PairError:
+    """The abstraction error of A at one pair, split by the true world the runs start in."""
+
+    introduced: Num  # runs from a world that agrees with s_h on every mapped atom, ending wrong
+    inherited: Num  # runs from a world that already disagrees with s_h, ending wrong
+    unexplored: Num | None  # the probability of the runs cut off by a bound (None: none were)
+
+    @property
+    def total(self) -> Num:
+        return self.introduced + self.inherited
+
+    @property
+    def bounded(self) -> bool:
+        """Exploration was cut: the parts are what the explored runs give, lower bounds of the values."""
+        return self.unexplored is not None
+
+
 def abstraction_error(
-    iso: Isomorphism, chain: Chain, finals: list[int], s_h2: World, b: Belief, worlds: list[World], exact: bool
-) -> tuple[Num, Num | None]:
+    iso: Isomorphism,
+    chain: Chain,
+    finals: list[int],
+    s_h: World,
+    s_h2: World,
+    b: Belief,
+    worlds: list[World],
+    exact: bool,
+) -> PairError:
     """The probability that m(A), explored as ``chain`` from the belief ``b`` (its start k in the true
-    world ``worlds[k]``), ends in a true world where a mapped atom disagrees with ``s_h2`` = do(A, s_h);
-    and the probability of the runs cut off by a bound (None: none were)."""
+    world ``worlds[k]``), ends in a true world where a mapped atom disagrees with ``s_h2`` = do(A, s_h),
+    split by whether ``worlds[k]`` already disagrees with ``s_h``; and the probability of the runs cut
+    off by a bound."""
     assert b.weights is not None
     wrong = set()
     for s in finals:
@@ -60,15 +94,20 @@ def abstraction_error(
     starts = [t for t, _, _ in chain.trans[0][0].outcomes]
     mdp = chain.mdp()
     mode = "dtmc" if chain.deterministic else "max"
-    value: Num = zero
+    introduced: Num = zero
+    inherited: Num = zero
     if wrong:
         r = reach(mdp, wrong, mode, exact)
-        value = sum((b.weights[w] * r[t] for w, t in zip(worlds, starts)), zero)
+        for w, t in zip(worlds, starts):
+            if iso.wrong(s_h, w):
+                inherited += b.weights[w] * r[t]
+            else:
+                introduced += b.weights[w] * r[t]
     gap: Num | None = None
     if chain.frontier:
         r = reach(mdp, set(chain.frontier), mode, exact)
         gap = sum((b.weights[w] * r[t] for w, t in zip(worlds, starts)), zero)
-    return value, gap
+    return PairError(introduced, inherited, gap)
 
 
 class Errors:
@@ -82,10 +121,18 @@ class Errors:
         self.largest: dict[C.GroundAction, ActionError] = {}
         self.effect_broken: set[C.GroundAction] = set()
 
-    def record(self, g: C.GroundAction, hl_trace: list[C.GroundAction], value: Num, gap: Num | None) -> None:
+    def record(self, g: C.GroundAction, hl_trace: list[C.GroundAction], e: PairError) -> None:
+        """The error of ``g`` at the pair after ``hl_trace``. The largest over the pairs is kept with its
+        parts; it is a lower bound (``bounded``) as soon as one pair's refinement was cut, since the
+        runs not followed there might have made that pair's error the largest."""
         got = self.largest.get(g)
+        value = e.total
+        bounded = e.bounded or (got is not None and got.bounded)
         if got is None or got.error is None or value > got.error:
-            self.largest[g] = ActionError(g, value, hl_trace, False, gap)
+            self.largest[g] = ActionError(
+                g, value, hl_trace, False, e.unexplored, introduced=e.introduced, inherited=e.inherited
+            )
+        self.largest[g].bounded = bounded
 
     def result(self) -> list[ActionError]:
         out = []

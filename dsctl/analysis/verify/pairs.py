@@ -28,10 +28,15 @@ from .refinement import Pair as _Pair
 from .results import Mismatch, NotIsomorphic, Num, Progress, Verification, Violation, ViolationKind
 
 
+# as run --enumerate's --epsilon: small enough that every number shown (four significant digits) is exact
+DEFAULT_EPSILON = 1e-10
+
+
 class Verifier:
     """Explores the pairs of one mapping (``max_pairs``, ``max_depth``: bounds on the pairs; ``max_states``
     on each refinement's states; ``max_total_states``: on the states of all refinements together;
-    ``max_violations``: groups listed) and checks each high-level action
+    ``epsilon``: with beliefs with weights, where each refinement's exploration stops (None: at a
+    bound only); ``max_violations``: groups listed) and checks each high-level action
     from each of them; ``run`` gives the verdict."""
 
     def __init__(
@@ -47,6 +52,7 @@ class Verifier:
         max_violations: int = 50,
         list_all: bool = False,
         progress: Callable[[Progress], None] | None = None,
+        epsilon: float | None = DEFAULT_EPSILON,
     ):
         if not (less(HALF, threshold) and not less(1, threshold)):
             raise ValueError("the threshold must be in (1/2, 1]")
@@ -80,6 +86,7 @@ class Verifier:
             threshold=self.threshold,
             support=self.support,
             max_states=max_states,
+            epsilon=epsilon,
         )
         # the refinements' states over the whole run: with weights a refinement whose beliefs never
         # settle explores up to --max-states from every pair, so --max-pairs alone does not bound the work
@@ -93,6 +100,7 @@ class Verifier:
         self._groups: dict[object, Violation] = {}
         self.truncated = 0
         self.found = 0  # violations found, in all groups
+        self.checked: set[C.GroundAction] = set()  # actions checked from a pair where Poss holds
         self._last = 0.0  # when progress was last reported: at once, then at most every 0.2 s
         self._status = (1, 0, 0, 1)  # pairs found, pairs explored, depth, pairs queued
 
@@ -151,6 +159,14 @@ class Verifier:
     # ------------------------------------------------------------ the exploration
 
     def run(self) -> Verification:
+        """The exploration, as a queue of checks (one ground high-level action from one pair).
+
+        The work is spread over the actions: a check of an action that has not yet been checked where
+        Poss(A) holds goes first (it gives the action its abstraction error and its completeness
+        check), and while such actions are left a check gets only a share of what is left of
+        --max-total-states, so that one refinement whose beliefs never settle cannot take it all.
+        Within that, checks go as the pairs do: breadth-first for supports (a proof: every pair is
+        explored), the pair whose witness run is most likely first for beliefs with weights."""
         s_h0 = self._hl_initial()
         b0 = Belief.initial(self.low, exact=self.exact, support_only=self.support)
         init_w: dict[World, Trail] = {w: EMPTY for w in b0.support}
@@ -158,80 +174,134 @@ class Verifier:
         start = _Pair(s_h0, b0, [], init_w, 0, 1.0)
         seen = {(s_h0, b0.key())}
         counter = itertools.count()
-        # breadth-first for supports (a proof: every pair is explored); best-first for beliefs with
-        # weights: the pair whose witness run is most likely first, ties by depth
-        heap: list[tuple[float, int, int, _Pair]] = []
+        # a check: (0 if it is its action's first where Poss holds else 1, the pair's priority, its
+        # depth, order queued, the action's index, whether Poss holds, the pair's number, the pair)
+        heap: list[tuple[int, float, int, int, int, bool, int, _Pair]] = []
+        left: dict[int, int] = {}  # the checks not yet made of each pair queued, by its number
+        numbers = itertools.count()
+        pair_bounds: list[str] = []  # bounds that left pairs unexplored
+        step_bounds: list[str] = []  # bounds that cut a refinement short
+
+        def first(k: int, poss: bool) -> int:
+            return 0 if poss and self.actions[k] not in self.checked else 1
 
         def push(p: _Pair) -> None:
+            if self.max_depth is not None and p.depth >= self.max_depth:
+                _note(pair_bounds, f"--max-depth {self.max_depth}")
+                return
             prio = float(p.depth) if self.support else -p.prob
-            heapq.heappush(heap, (prio, p.depth, next(counter), p))
+            num = next(numbers)
+            left[num] = len(self.actions)
+            for k, g in enumerate(self.actions):
+                poss = self.high.poss(g, p.s_h)
+                heapq.heappush(heap, (first(k, poss), prio, p.depth, next(counter), k, poss, num, p))
 
         push(start)
         beyond: set[object] = set()  # pairs found beyond --max-pairs
         pairs = 1
         explored = 0
         depth = 0
-        bounded_reason = None
         sound_broken = complete_broken = False
         errors: list[Diagnostic] = []
         while heap and not errors:
-            pair = heapq.heappop(heap)[3]
-            if self.max_depth is not None and pair.depth >= self.max_depth:
-                bounded_reason = bounded_reason or f"--max-depth {self.max_depth}"
+            item = heapq.heappop(heap)
+            cls, _, _, _, k, poss, num, pair = item
+            if cls != first(k, poss):
+                # the action has been checked where Poss holds since this check was queued
+                heapq.heappush(heap, (first(k, poss), *item[1:]))
                 continue
             if self.max_total_states is not None and self.refinements.ll_states >= self.max_total_states:
-                # the pair is not explored: it counts as queued
-                bounded_reason = bounded_reason or f"--max-total-states {self.max_total_states}"
-                heapq.heappush(heap, (0.0, pair.depth, -1, pair))
+                # the check is not made: its pair counts as queued
+                _note(pair_bounds, f"--max-total-states {self.max_total_states}")
                 break
-            explored += 1
-            depth = max(depth, pair.depth)
-            for g in self.actions:
-                budget = None
-                if self.max_total_states is not None:
-                    budget = max(1, self.max_total_states - self.refinements.ll_states)
-                try:
-                    res = self.refinements.step(
-                        pair, g, self._report if self.progress is not None else None, budget=budget
-                    )
-                except ModelError as exc:
-                    errors = exc.diagnostics
-                    break
-                for v in res.violations:
-                    self._add(v)
-                if res.effect_broken:
-                    self.errors.effect_broken.add(g)
-                if res.error is not None:
-                    self.errors.record(g, pair.hl_trace, *res.error)
-                sound_broken |= res.sound_broken
-                complete_broken |= res.complete_broken
-                if res.bound:
-                    bounded_reason = bounded_reason or res.bound
-                for s_h2, b2, witness, p2 in res.successors:
-                    key = (s_h2, b2.key())
-                    if key in seen:
-                        continue
-                    if pairs >= self.max_pairs:
-                        bounded_reason = bounded_reason or f"--max-pairs {self.max_pairs}"
-                        beyond.add(key)
-                        continue
-                    seen.add(key)
-                    pairs += 1
-                    w0 = next(iter(witness.values())).to_list()
-                    if self._iso_violation("isomorphism", pair.hl_trace + [g], w0, s_h2, b2, g):
-                        # what follows a pair that is not θ-isomorphic would only repeat this violation's
-                        # consequences (a high-level action whose refinement cannot work there): the
-                        # pair is reported, not explored
-                        iso_broken = True
-                        continue
-                    push(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1, pair.prob * p2))
-            self._status = (pairs, explored, depth, len(heap))
+            g = self.actions[k]
+            try:
+                res = self.refinements.step(
+                    pair, g, self._report if self.progress is not None else None, budget=self._budget(g, poss)
+                )
+            except ModelError as exc:
+                errors = exc.diagnostics
+                break
+            left[num] -= 1
+            if not left[num]:
+                del left[num]
+                explored += 1
+                depth = max(depth, pair.depth)
+            if res.poss:
+                self.checked.add(g)
+            for v in res.violations:
+                self._add(v)
+            if res.effect_broken:
+                self.errors.effect_broken.add(g)
+            if res.error is not None:
+                self.errors.record(g, pair.hl_trace, res.error)
+            sound_broken |= res.sound_broken
+            complete_broken |= res.complete_broken
+            if res.bound:
+                _note(step_bounds, res.bound)
+            for s_h2, b2, witness, p2 in res.successors:
+                key = (s_h2, b2.key())
+                if key in seen:
+                    continue
+                if pairs >= self.max_pairs:
+                    _note(pair_bounds, f"--max-pairs {self.max_pairs}")
+                    beyond.add(key)
+                    continue
+                seen.add(key)
+                pairs += 1
+                w0 = next(iter(witness.values())).to_list()
+                if self._iso_violation("isomorphism", pair.hl_trace + [g], w0, s_h2, b2, g):
+                    # what follows a pair that is not θ-isomorphic would only repeat this violation's
+                    # consequences (a high-level action whose refinement cannot work there): the
+                    # pair is reported, not explored
+                    iso_broken = True
+                    continue
+                push(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1, pair.prob * p2))
+            self._status = (pairs, explored, depth, len(left))
             self._report(0)
+        bounds = pair_bounds + [b for b in step_bounds if b not in pair_bounds]
         if errors:
-            bounded_reason = "the exploration stopped at an error of the theories"
-        bounded = bounded_reason is not None
-        sound = False if (sound_broken or iso_broken) else (None if bounded else True)
-        complete = False if (complete_broken or iso_broken) else (None if bounded else True)
+            bounds = ["the exploration stopped at an error of the theories"]
+        return self._verdict(
+            pairs=pairs,
+            explored=explored,
+            depth=depth,
+            queued=len(left) + len(beyond),
+            bounds=bounds,
+            sound_broken=sound_broken or iso_broken,
+            complete_broken=complete_broken or iso_broken,
+            errors=errors,
+        )
+
+    def _budget(self, g: C.GroundAction, poss: bool) -> int | None:
+        """What a check of ``g`` may explore of --max-total-states (None: no such bound). While k actions
+        have not been checked where Poss holds, a check gets 1/(k+1) of what is left, and a first check
+        of one of them where Poss holds 1/k: whatever a refinement does, the others keep their share."""
+        if self.max_total_states is None:
+            return None
+        rest = max(1, self.max_total_states - self.refinements.ll_states)
+        k = sum(1 for a in self.actions if a not in self.checked)
+        if k == 0:
+            return rest
+        return max(1, rest // (k if poss and g not in self.checked else k + 1))
+
+    def _verdict(
+        self,
+        *,
+        pairs: int,
+        explored: int,
+        depth: int,
+        queued: int,
+        bounds: list[str],
+        sound_broken: bool,
+        complete_broken: bool,
+        errors: list[Diagnostic],
+    ) -> Verification:
+        """The verdict: False where a violation was found; otherwise True only where nothing was cut (no
+        bound, no --epsilon, no error of the theories), else None (bounded, exit status 3)."""
+        bounded = bool(bounds)
+        sound = False if sound_broken else (None if bounded else True)
+        complete = False if complete_broken else (None if bounded else True)
         return Verification(
             self.mapping.path,
             "support" if self.support else "beliefs",
@@ -242,7 +312,7 @@ class Verifier:
             len(self.actions),
             self.refinements.ll_states,
             self.violations,
-            bounded_reason,
+            bounds[0] if bounds else None,
             self.truncated,
             errors,
             threshold=self.threshold,
@@ -250,10 +320,12 @@ class Verifier:
             margin=self.iso.margin,
             action_errors=self.errors.result(),
             all_violations=self.every if self.list_all else None,
-            queued=len(heap) + len(beyond),
+            queued=queued,
             expanded=explored,
             found=self.found,
             sources=self.mapping.sources,
+            bounds=bounds,
+            epsilon=self.refinements.epsilon if not self.support else None,
         )
 
     def _report(self, ll_now: int) -> None:
@@ -275,6 +347,12 @@ class Verifier:
         return b0[0][0]
 
 
+def _note(bounds: list[str], why: str) -> None:
+    """A bound hit, named once, in the order first hit."""
+    if why not in bounds:
+        bounds.append(why)
+
+
 def verify_mapping(
     mapping: C.MappingDef,
     *,
@@ -287,6 +365,7 @@ def verify_mapping(
     max_violations: int = 50,
     list_all: bool = False,
     progress: Callable[[Progress], None] | None = None,
+    epsilon: float | None = DEFAULT_EPSILON,
 ) -> Verification:
     """Whether ``mapping`` (what api.load_mapping returns) is a sound and complete abstraction, with
     the violations and their witnesses (the options as for :class:`Verifier`)."""
@@ -301,4 +380,5 @@ def verify_mapping(
         max_violations=max_violations,
         list_all=list_all,
         progress=progress,
+        epsilon=epsilon,
     ).run()

@@ -24,7 +24,8 @@ from ...semantics.model import Model, model_error_with
 from ...semantics.world import World
 from ..chain import BLOCKED, Chain, explore, quotient
 from ..markov import almost_surely, can_reach
-from .error import PathProbs, abstraction_error
+from ..frontier import BestFirst
+from .error import PairError, PathProbs, abstraction_error
 from .isomorphism import Isomorphism
 from .results import (
     EffectNotIsomorphic,
@@ -87,7 +88,8 @@ class StepResult:
     complete_broken: bool = False
     effect_broken: bool = False  # some run ends in a belief not θ-isomorphic to do(A, s_h)
     bound: str | None = None
-    error: tuple[Num, Num | None] | None = None  # the abstraction error here, and the unexplored part
+    error: PairError | None = None  # the abstraction error here, its parts and the unexplored part
+    poss: bool = False  # Poss(A) holds in s_h: the refinement was checked where the high level allows A
 
 
 class Refinements:
@@ -105,6 +107,7 @@ class Refinements:
         support: bool,
         max_states: int,
         max_total_states: int | None = None,
+        epsilon: float | None = None,
     ):
         self.mapping = mapping
         self.high = high
@@ -115,6 +118,10 @@ class Refinements:
         self.support = support
         self.max_states = max_states
         self.max_total_states = max_total_states  # for the bound's name only (the budget comes per step)
+        # beliefs with weights: each refinement is explored most probable state first and stops once the
+        # probability of reaching a state not expanded is proven below epsilon, as run --enumerate does
+        # (None, or the support abstraction, whose chains are finite: breadth-first to the end)
+        self.epsilon = epsilon
         self.ll_states = 0  # states of the refinements explored, over all steps
 
     def hl_deterministic(self, g: C.GroundAction, s_h: World) -> None:
@@ -151,6 +158,7 @@ class Refinements:
                 max_states=limit,
                 starts=starts,
                 keep_weights=not self.support,
+                order=BestFirst(self.epsilon) if self.epsilon is not None and not self.support else None,
                 progress=(lambda n, _depth, _unexplored: report(n)) if report is not None else None,
             )
         except ModelError as exc:
@@ -159,12 +167,14 @@ class Refinements:
         self.ll_states += chain.n_states
         res = StepResult()
         if chain.frontier:
-            res.bound = (
-                f"--max-states {self.max_states}"
-                if limit == self.max_states
-                else (f"--max-total-states {self.max_total_states}")
-            )
+            if chain.epsilon is not None:
+                res.bound = f"--epsilon {chain.epsilon:g}"
+            elif limit == self.max_states:
+                res.bound = f"--max-states {self.max_states}"
+            else:
+                res.bound = f"--max-total-states {self.max_total_states}"
         poss = self.high.poss(g, pair.s_h)
+        res.poss = poss
         if poss:
             self.hl_deterministic(g, pair.s_h)
         s_h2 = self.high.do(g, pair.s_h) if poss else None
@@ -224,7 +234,7 @@ class Refinements:
             for b, wit, p in succ.values():
                 res.successors.append((s_h2, b, wit, p))
             if not self.support:
-                res.error = abstraction_error(self.iso, chain, finals, s_h2, pair.b, worlds, self.exact)
+                res.error = abstraction_error(self.iso, chain, finals, pair.s_h, s_h2, pair.b, worlds, self.exact)
             # completeness: from every world the agent considers possible, m(A) terminates with probability
             # 1 and never gets stuck (for a refinement with choices: under the agent's best strategy)
             self._completeness(pair, g, chain, worlds, res, witness, found)

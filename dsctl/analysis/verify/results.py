@@ -147,8 +147,16 @@ class ActionError:
     error: Num | None  # None: not computed (beliefs kept as their support, and an effect violation)
     hl_trace: list[C.GroundAction]  # the pair where the largest error was seen
     by_construction: bool  # θ = 1 and no effect violation: 0 because known atoms are true
-    unexplored: Num | None = None  # probability of runs cut off by --max-states at that pair
+    unexplored: Num | None = None  # probability of the runs cut off (a bound, --epsilon) at that pair
     note: str | None = None  # why there is no number
+    # the error split by the true world the runs start in (DESIGN.md 1.4): runs from a world that agrees
+    # with s_h on every mapped atom (introduced) and from one that already disagrees (inherited); they
+    # add up to ``error``. None where the error is not computed from runs (by construction, or none).
+    introduced: Num | None = None
+    inherited: Num | None = None
+    # the numbers are only lower bounds: a refinement of this action was cut (a bound or --epsilon) at
+    # some pair; at the pair shown the error lies in [error, error + unexplored]
+    bounded: bool = False
 
 
 @dataclass
@@ -174,6 +182,10 @@ class Verification:
     expanded: int = 0  # pairs whose actions were all checked
     found: int = 0  # violations found (each group counts its occurrences)
     sources: SourceMap | None = None  # the texts the mapping was read from, for quoting the errors
+    # every bound that cut the exploration, in the order first hit: those that left pairs unexplored
+    # first (``bound_reason`` is the first), then those that cut a refinement short (--epsilon, ...)
+    bounds: list[str] = field(default_factory=list)
+    epsilon: float | None = None  # where each refinement's exploration stopped (None: breadth-first)
 
     @property
     def ok(self) -> bool:

@@ -83,6 +83,8 @@ def verification_json(v: Verification) -> dict[str, object]:
         "complete": v.complete,
         "bounded": v.bounded,
         "bound": v.bound_reason,
+        "bounds": list(v.bounds),
+        "epsilon": v.epsilon,
         "representation": v.representation,
         "pairs": v.pairs,
         "pairs_expanded": v.expanded,
@@ -98,6 +100,9 @@ def verification_json(v: Verification) -> dict[str, object]:
                 "error_by_construction": e.by_construction,
                 "error_at": [str(a) for a in e.hl_trace],
                 "error_unexplored": to_json(e.unexplored),
+                "error_introduced": to_json(e.introduced),
+                "error_inherited": to_json(e.inherited),
+                "error_bounded": e.bounded,
                 "note": e.note,
             }
             for e in v.action_errors

@@ -50,7 +50,7 @@ def verification(console: Console, v: Verification) -> None:
         console.print(
             Text.assemble(
                 ("bounded", "yellow"),
-                f" ({v.bound_reason}): the verdict holds for the pairs explored, most likely first, to high-level "
+                f" ({', '.join(v.bounds or [v.bound_reason or ''])}): the verdict holds for the pairs explored, most likely first, to high-level "
                 f"depth {v.depth} ({v.expanded} pairs expanded); {v.queued} pair{'s' if v.queued != 1 else ''} found "
                 f"were not explored{margin}",
             )
@@ -102,23 +102,37 @@ def _action_errors(console: Console, v: Verification) -> None:
     table = Table(box=None, padding=(0, 2, 0, 0), show_edge=False)
     table.add_column("action", style="bold")
     table.add_column("abstraction error", justify="right")
+    table.add_column("introduced", justify="right")
+    table.add_column("inherited", justify="right")
+    cut = any(e.unexplored for e in v.action_errors)
+    if cut:
+        table.add_column("unexplored", justify="right")
     table.add_column("largest after the high-level trace")
     for e in v.action_errors:
         if e.error is None:
-            table.add_row(e.action.pretty(), "—", e.note or "")
+            table.add_row(e.action.pretty(), "—", "", "", *([""] if cut else []), e.note or "")
             continue
         val = short(e.error)
-        if e.unexplored:
-            val += f" (+ ≤ {short(e.unexplored)} unexplored)"
+        if e.bounded:
+            val = f"at least {val}"
         if e.by_construction:
             where = "0 by construction"
         elif e.error == 0:
             where = ""
         else:
             where = f"⟨{trace_str(e.hl_trace)}⟩"
-        table.add_row(e.action.pretty(), val, where)
+        parts = [short(x) if x is not None else "" for x in (e.introduced, e.inherited)]
+        if cut:
+            parts.append(f"≤ {short(e.unexplored)}" if e.unexplored else "")
+        table.add_row(e.action.pretty(), val, *parts, where)
     console.print(
         "abstraction error: the probability that the refinement ends where a mapped atom is in fact not as the "
-        "high level says"
+        "high level says; introduced: from a true world that agreed with the high level before the action, "
+        "inherited: from one that already disagreed"
     )
     console.print(table)
+    if any(e.bounded for e in v.action_errors):
+        console.print(
+            "at least: a refinement of the action was cut short (a bound or --epsilon), so the error is only a lower "
+            "bound; at the pair shown it lies between it and it plus the unexplored probability"
+        )
