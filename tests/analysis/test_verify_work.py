@@ -69,7 +69,7 @@ def test_the_states_of_all_refinements_are_bounded_and_the_verdict_says_so():
     """--max-pairs does not bound the states of one refinement step: --max-total-states bounds them all
     (the gripper's first pick alone would explore --max-states), and the verdict is bounded by it."""
     mapping = api.load_mapping(DOMAINS / "gripper" / "pick.map")
-    v = Verifier(mapping, threshold=F(19, 20), exact=True, max_pairs=10, max_total_states=700, epsilon=None).run()
+    v = Verifier(mapping, threshold=F(19, 20), exact=True, max_pairs=100, max_total_states=700, epsilon=None).run()
     assert v.bounded and v.sound is None and v.complete is None
     assert "--max-total-states 700" in v.bounds and v.bound_reason in v.bounds
     # a step stops once it has the states left, overshooting by at most the outcomes of one expansion
