@@ -153,6 +153,20 @@ def test_parts_add_up_to_the_error_at_every_pair() -> None:
     assert E.PairError(F(0), F(0), F(1, 10**9)).bounded
 
 
+def test_a_cut_refinement_is_not_zero_by_construction() -> None:
+    """Under Know the error is 0 by construction for the runs followed; where --max-states cut a
+    refinement the runs not followed are not known, so the 0 is only a lower bound, and not a proof."""
+    code, out = dsctl("verify-mapping", "--json", DOMAINS / "robot" / "goto.map", "--max-states", "30")
+    d = json.loads(out)
+    assert code == 3 and d["representation"] == "support" and d["epsilon"] is None
+    assert d["bounds"] == ["--max-states 30"]
+    assert all(a["error_bounded"] and not a["error_by_construction"] for a in d["actions"])
+    code, out = dsctl("verify-mapping", "--json", DOMAINS / "robot" / "goto.map")
+    d = json.loads(out)
+    assert code == 0 and d["bounds"] == []
+    assert all(not a["error_bounded"] and a["error_by_construction"] for a in d["actions"])
+
+
 # ---------------------------------------------------------------- what the output says
 
 

@@ -120,6 +120,9 @@ class Errors:
         self.support = support
         self.largest: dict[C.GroundAction, ActionError] = {}
         self.effect_broken: set[C.GroundAction] = set()
+        # actions a refinement of which was cut short (a bound, --epsilon) where Poss holds: their
+        # numbers are lower bounds, and not 0 by construction (the runs not followed are not known)
+        self.cut: set[C.GroundAction] = set()
 
     def record(self, g: C.GroundAction, hl_trace: list[C.GroundAction], e: PairError) -> None:
         """The error of ``g`` at the pair after ``hl_trace``. The largest over the pairs is kept with its
@@ -127,24 +130,26 @@ class Errors:
         runs not followed there might have made that pair's error the largest."""
         got = self.largest.get(g)
         value = e.total
-        bounded = e.bounded or (got is not None and got.bounded)
+        if e.bounded:
+            self.cut.add(g)
         if got is None or got.error is None or value > got.error:
             self.largest[g] = ActionError(
                 g, value, hl_trace, False, e.unexplored, introduced=e.introduced, inherited=e.inherited
             )
-        self.largest[g].bounded = bounded
 
     def result(self) -> list[ActionError]:
         out = []
         for g in self.actions:
             got = self.largest.get(g)
+            cut = g in self.cut
             if got is not None:
-                got.by_construction = self.know and g not in self.effect_broken
+                got.bounded = cut
+                got.by_construction = self.know and g not in self.effect_broken and not cut
                 out.append(got)
             elif self.support and g not in self.effect_broken:
                 # θ = 1 and every end belief knows the mapped atoms: they are true in the true world,
-                # which the belief never excludes
-                out.append(ActionError(g, zero_of(self.exact), [], True))
+                # which the belief never excludes (of the runs followed: all of them unless one was cut)
+                out.append(ActionError(g, zero_of(self.exact), [], not cut, bounded=cut))
             elif self.support:
                 out.append(ActionError(g, None, [], False, note="not computed: the beliefs are kept as their support"))
             else:

@@ -27,7 +27,6 @@ from .refinement import EMPTY, Refinements, Trail
 from .refinement import Pair as _Pair
 from .results import Mismatch, NotIsomorphic, Num, Progress, Verification, Violation, ViolationKind
 
-
 # as run --enumerate's --epsilon: small enough that every number shown (four significant digits) is exact
 DEFAULT_EPSILON = 1e-10
 
@@ -239,6 +238,8 @@ class Verifier:
             complete_broken |= res.complete_broken
             if res.bound:
                 _note(step_bounds, res.bound)
+                if res.poss:
+                    self.errors.cut.add(g)
             for s_h2, b2, witness, p2 in res.successors:
                 key = (s_h2, b2.key())
                 if key in seen:

@@ -23,8 +23,8 @@ from ...semantics.engine import Engine
 from ...semantics.model import Model, model_error_with
 from ...semantics.world import World
 from ..chain import BLOCKED, Chain, explore, quotient
-from ..markov import almost_surely, can_reach
 from ..frontier import BestFirst
+from ..markov import almost_surely, can_reach
 from .error import PairError, PathProbs, abstraction_error
 from .isomorphism import Isomorphism
 from .results import (

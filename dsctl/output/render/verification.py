@@ -132,7 +132,8 @@ def _action_errors(console: Console, v: Verification) -> None:
     )
     console.print(table)
     if any(e.bounded for e in v.action_errors):
+        more = "; at the pair shown it is at most that plus the unexplored probability" if cut else ""
         console.print(
             "at least: a refinement of the action was cut short (a bound or --epsilon), so the error is only a lower "
-            "bound; at the pair shown it lies between it and it plus the unexplored probability"
+            f"bound{more}"
         )
