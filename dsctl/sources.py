@@ -15,6 +15,10 @@ class SourceMap:
     def add(self, path: str, text: str) -> None:
         self._texts[path] = text
 
+    def paths(self) -> list[str]:
+        """The path of every text read (inline text has a name in angle brackets: ``<trace>``)."""
+        return list(self._texts)
+
     def text_of(self, path: str) -> str | None:
         """The whole text read from ``path``."""
         return self._texts.get(path)

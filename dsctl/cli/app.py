@@ -187,6 +187,27 @@ def output_file_option(flag: str, dest: str, help: str) -> Callable[[Any], Any]:
     )
 
 
+def force_option(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``--force``, on every command that writes a file."""
+    return click.option(
+        "--force",
+        is_flag=True,
+        help="Write over an output file that exists (never over an input file of the command).",
+    )(fn)
+
+
+def check_outputs(
+    state: State, force: bool, targets: dict[str, Path | None], inputs: tuple[str | Path | None, ...] = ()
+) -> None:
+    """Before any work: refuse every output (option -> file) that is a file this command read (all
+    that went into ``state.sources``, and ``inputs``), an existing file without --force, a file that
+    cannot be written, or the same file as another output (docs/cli.md, "Files dsctl writes")."""
+    from ..output.writing import check_targets
+
+    read = state.sources.paths() + [str(p) for p in inputs if p is not None]
+    check_targets(targets.items(), read, force)
+
+
 def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
     from ..lang.loader import load_program
 
@@ -194,8 +215,11 @@ def _load_program(state: State, program: Path, mapping: Path | None) -> Any:
 
 
 def _write(state: State, path: Path, text: str, what: str) -> None:
+    """Write an output whole (a temporary file renamed over it); ``check_outputs`` came before."""
+    from ..output.writing import write_atomic
+
     try:
-        path.write_text(text, encoding="utf-8")
+        write_atomic(path, text)
     except OSError as exc:
-        raise InputError(error("E003", f"cannot write {path}: {exc.strerror or exc}")) from None
+        raise InputError(error("E007", f"cannot write {path}: {exc.strerror or exc}")) from None
     state.err().print(f"wrote {what} to {path}", markup=False, highlight=False)

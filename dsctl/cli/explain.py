@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..diagnostics import InputError, error
-from .app import CONTEXT, EXIT_NO, State, _write, guarded, main, output_file_option
+from .app import CONTEXT, EXIT_NO, State, _write, check_outputs, force_option, guarded, main, output_file_option
 
 
 def _explain_engines(
@@ -96,6 +96,7 @@ def explain() -> None:
     "csv_out",
     "Also write the belief of every world at every step as CSV.",
 )
+@force_option
 @click.pass_obj
 @guarded
 def explain_trace_cmd(
@@ -108,6 +109,7 @@ def explain_trace_cmd(
     as_json: bool,
     html_out: Path | None,
     csv_out: Path | None,
+    force: bool = False,
 ) -> None:
     """Explain TRACE (a .trace file, or the actions inline: 'sonar(3), move(-1,0), ...').
 
@@ -130,6 +132,7 @@ def explain_trace_cmd(
         raise InputError(error("E011", "explain trace needs --program, --map, or both"))
     engine, segmenter, model, low = _explain_engines(state, program, mapping, exact, free_vars)
     steps = load_trace(trace, low, state.sources)
+    check_outputs(state, force, {"--html": html_out, "--csv": csv_out}, (program, mapping))
     ground = [model.ground(act, args) for act, args in steps]
     ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model)
     try:

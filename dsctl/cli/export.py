@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..diagnostics import InputError, error
-from .app import CONTEXT, State, _load_program, guarded, main
+from .app import CONTEXT, State, _load_program, _write, check_outputs, force_option, guarded, main
 
 
 @main.command(context_settings=CONTEXT)
@@ -25,10 +25,10 @@ from .app import CONTEXT, State, _load_program, guarded, main
     "--output",
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
-    help="Write to this file (default: standard output); never one of the input files, and an existing "
-    "file only with --force.",
+    help="Write to this file (default, or -: standard output); never one of the input files, and an "
+    "existing file only with --force.",
 )
-@click.option("--force", is_flag=True, help="Overwrite the file -o names if it exists.")
+@force_option
 @click.option(
     "--map",
     "mapping",
@@ -82,15 +82,13 @@ def export(
 
     if stream and fmt != "drn":
         raise InputError(error("E010", "--stream writes Storm's DRN format: use it with --format drn"))
+    if output is not None and str(output) == "-":
+        output = None  # standard output, as without -o
     prog, _ = _load_program(state, program, mapping)
-    if output is not None:
-        _check_output(output, _input_files(prog), force)
+    check_outputs(state, force, {"-o": output}, (program, mapping))
     engine = Engine(prog, exact=exact, representation=representation)
     if stream:
-        try:
-            _export_stream(state, engine, output, max_states)
-        except OSError as exc:
-            raise InputError(error("E007", f"cannot write {output}: {exc.strerror or exc}")) from None
+        _export_stream(state, engine, output, max_states)
         return
     from ..output.progress import exploring
 
@@ -100,70 +98,29 @@ def export(
     if output is None:
         click.echo(text, nl=not text.endswith("\n"))
     else:
-        try:
-            with open(output, "w", encoding="utf-8") as f:
-                f.write(text)
-        except OSError as exc:
-            raise InputError(error("E007", f"cannot write {output}: {exc.strerror or exc}")) from None
-        state.err().print(f"wrote {output} ({chain.n_states} states, {chain.n_transitions} transitions)")
+        _write(state, output, text, f"the chain ({chain.n_states} states, {chain.n_transitions} transitions)")
 
 
 def _export_stream(state: State, engine: Any, output: Path | None, max_states: int) -> None:
-    import os
     import sys
-    import tempfile
 
     from ..output.progress import exploring
     from ..output.stream import stream_drn
+    from ..output.writing import open_atomic
 
     with exploring(state.err, output is None) as tick:
         if output is None:
             res = stream_drn(engine, sys.stdout, max_states=max_states, progress=tick)
             sys.stdout.flush()
             return
-        if output.exists() and not output.is_file():  # a device or a pipe: write to it, never replace it
-            with open(output, "w", encoding="utf-8") as f:
-                res = stream_drn(engine, f, max_states=max_states, progress=tick)
-            state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
-            return
-        # into a temporary file beside the output, renamed at the end: no half-written model
-        fd, tmp = tempfile.mkstemp(prefix=".dsctl-", suffix=".drn", dir=output.parent if str(output.parent) else ".")
+        # written as explored, into a temporary file renamed at the end: no half-written model
         try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
+            with open_atomic(output) as f:
                 res = stream_drn(engine, f, max_states=max_states, progress=tick)
-            os.replace(tmp, output)
-        except BaseException:
-            os.unlink(tmp)
-            raise
-    state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
-
-
-def _input_files(prog: Any) -> list[str]:
-    """The files a program was read from: itself, its theory, and its mapping's theories."""
-    paths = [prog.path, prog.theory.path]
-    if prog.mapping is not None:
-        paths += [prog.mapping.path, prog.mapping.high.path, prog.mapping.low.path]
-    return [p for p in paths if p]
-
-
-def _check_output(output: Path, inputs: list[str], force: bool) -> None:
-    """Refuse an output file that is an input, an existing file without --force, a folder, or one in a
-    folder that does not exist (exit 2), before any work is done."""
-    import os
-
-    for p in inputs:
-        try:
-            same = os.path.samefile(output, p)
-        except OSError:
-            same = os.path.abspath(output) == os.path.abspath(p)
-        if same:
-            raise InputError(error("E007", f"will not write over {output}: it is an input file"))
-    if output.is_dir():
-        raise InputError(error("E007", f"cannot write {output}: it is a folder"))
-    folder = output.parent
-    if not folder.is_dir():
-        raise InputError(error("E007", f"cannot write {output}: there is no folder {folder}"))
-    if output.is_file() and not force:
-        raise InputError(
-            error("E007", f"will not write over {output}: the file exists", hint="add --force to overwrite it")
-        )
+        except OSError as exc:
+            raise InputError(error("E007", f"cannot write {output}: {exc.strerror or exc}")) from None
+    state.err().print(
+        f"wrote the chain ({res.states - 3} states, {res.transitions} transitions) to {output}",
+        markup=False,
+        highlight=False,
+    )

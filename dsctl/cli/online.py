@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from .app import EXIT_NO, State, _load_program, _write
+from .app import EXIT_NO, State, _load_program, _write, check_outputs
 
 
 def _run_online(
@@ -22,6 +22,7 @@ def _run_online(
     as_json: bool,
     no_refine: bool,
     exact: bool,
+    force: bool = False,
 ) -> None:
     from ..online import Executor, OnlineStep, printable, run_online, trace_text
     from ..output import jsonout
@@ -29,6 +30,7 @@ def _run_online(
     from ..semantics.engine import Engine
 
     prog, _ = _load_program(state, program, mapping)
+    check_outputs(state, force, {"--trace-out": trace_out}, (program, mapping))  # before the executor starts
     engine = Engine(prog, refine=not no_refine, exact=exact, representation="beliefs")
     out = state.out()
     if not as_json:

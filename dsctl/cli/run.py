@@ -8,7 +8,18 @@ from typing import Any
 import click
 
 from ..diagnostics import InputError, error
-from .app import CONTEXT, DEFAULT_EPSILON, State, _load_program, _write, guarded, main, output_file_option
+from .app import (
+    CONTEXT,
+    DEFAULT_EPSILON,
+    State,
+    _load_program,
+    _write,
+    check_outputs,
+    force_option,
+    guarded,
+    main,
+    output_file_option,
+)
 from .online import _run_online
 
 
@@ -141,6 +152,7 @@ from .online import _run_online
     "trace_out",
     "With --online: write the trace (as far as it got) to FILE, for 'dsctl explain trace'.",
 )
+@force_option
 @click.pass_obj
 @guarded
 def run(
@@ -171,6 +183,7 @@ def run(
     executor: str | None,
     timeout: float,
     trace_out: Path | None,
+    force: bool = False,
 ) -> None:
     """Run PROGRAM: one sampled run by default, many with --samples, or all of them exactly with
     --enumerate.
@@ -223,9 +236,8 @@ def run(
                     "--online runs against the executor: it takes no --enumerate, --samples, --world, --jobs, --precision or --cluster",
                 )
             )
-        return _run_online(
-            state, program, mapping, executor, timeout, trace_out, choice, seed, max_actions, as_json, no_refine, exact
-        )
+        return _run_online(state, program, mapping, executor, timeout, trace_out, choice, seed, max_actions,
+                           as_json, no_refine, exact, force=force)  # fmt: skip
     if trace_out is not None:
         raise InputError(error("E010", "--trace-out writes the trace of an --online run"))
     sharded = jobs is not None or precision is not None or cluster is not None
@@ -242,6 +254,7 @@ def run(
     if queries and not enum:
         raise InputError(error("E012", "--query asks about every run: it needs --enumerate"))
     prog, _ = _load_program(state, program, mapping)
+    check_outputs(state, force, {"--html": html_out, "--csv": csv_out}, (program, mapping))
     qs = []
     if queries:
         from ..analysis.queries import parse_query

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import click
 
 from ..diagnostics import DsctlError, InputError
-from .app import CONTEXT, State, _write, guarded, main, output_file_option
+from .app import CONTEXT, State, _write, check_outputs, force_option, guarded, main, output_file_option
 
 
 def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
@@ -86,6 +86,7 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     "html_out",
     "Also write a self-contained HTML report with each violation's witness as a timeline.",
 )
+@force_option
 @click.pass_obj
 @guarded
 def verify_mapping_cmd(
@@ -101,6 +102,7 @@ def verify_mapping_cmd(
     list_all: bool,
     as_json: bool,
     html_out: Path | None,
+    force: bool = False,
 ) -> None:
     """Prove or refute that MAPPING is a sound and complete abstraction of its low-level theory.
 
@@ -131,12 +133,16 @@ def verify_mapping_cmd(
     from ..analysis.verify import verify_mapping
     from ..lang.loader import Loader
     from ..output import jsonout
-    from ..output.jsonout.verification import verification_input_error_json, verification_json
+    from ..output.jsonout.verification import verification_json
     from ..output.progress import verifying
     from ..output.render.verification import verification
 
     try:
         m = Loader(free_vars=free_vars, sources=state.sources).mapping(mapping)
+        check_outputs(state, force, {"--html": html_out}, (mapping,))
+    except DsctlError as exc:
+        _input_error(mapping, exc, as_json)
+    try:
         with verifying(state.err, as_json) as tick:
             v = verify_mapping(
                 m,
@@ -150,11 +156,7 @@ def verify_mapping_cmd(
                 progress=tick,
             )
     except DsctlError as exc:
-        # input errors are not verdicts: exit 2, and with --json still a JSON object on stdout
-        if as_json:
-            click.echo(jsonout.dumps(verification_input_error_json(str(mapping), exc.diagnostics)))
-            raise SystemExit(2) from None
-        raise InputError(exc.diagnostics) from None
+        _input_error(mapping, exc, as_json)
     if html_out is not None:
         from ..output.html.verification import verification_report
         from ..output.timeline import witness_timeline
@@ -175,3 +177,14 @@ def verify_mapping_cmd(
         raise SystemExit(2)
     if not v.ok:
         raise SystemExit(3)  # verify-mapping's own code: no violation within a bound (not proved)
+
+
+def _input_error(mapping: Path, exc: DsctlError, as_json: bool) -> NoReturn:
+    """Input errors are not verdicts: exit 2, and with --json still a JSON object on stdout."""
+    from ..output import jsonout
+    from ..output.jsonout.verification import verification_input_error_json
+
+    if as_json:
+        click.echo(jsonout.dumps(verification_input_error_json(str(mapping), exc.diagnostics)))
+        raise SystemExit(2) from None
+    raise InputError(exc.diagnostics) from None

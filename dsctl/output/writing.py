@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import TextIO
 
 from ..diagnostics import InputError, error
 
@@ -27,6 +29,12 @@ def check_target(path: Path, inputs: Iterable[str | os.PathLike[str]], force: bo
     """Refuse, before any work is done (E007, exit 2): an output that is one of the command's inputs
     (even with ``--force``), a folder, one in a folder that does not exist or cannot be written, and an
     existing regular file without ``--force``."""
+    if str(path) == "-":
+        raise InputError(
+            error(
+                "E007", "cannot write -: name a file", hint="write ./- for a file named -, /dev/stdout for the terminal"
+            )
+        )
     for p in inputs:
         if _same_file(path, p):
             raise InputError(error("E007", f"will not write over {path}: it is an input file"))
@@ -47,18 +55,38 @@ def check_target(path: Path, inputs: Iterable[str | os.PathLike[str]], force: bo
         raise InputError(error("E007", f"cannot write {path}: the folder {folder} is not writable"))
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` whole: into a temporary file in the same folder, flushed to disk, then
-    renamed over the target. Raises OSError; the target is untouched when it does."""
+def check_targets(targets: Iterable[tuple[str, Path | None]], inputs: Iterable[str | os.PathLike[str]],
+                  force: bool) -> None:  # fmt: skip
+    """``check_target`` for each (option, path) a command writes (None: not asked for), and refuse two
+    options that name the same file (one would silently replace the other)."""
+    inputs = list(inputs)
+    seen: list[tuple[str, Path]] = []
+    for option, path in targets:
+        if path is None:
+            continue
+        check_target(path, inputs, force)
+        if not (path.exists() and not path.is_file()):  # /dev/null twice is harmless
+            for other, p in seen:
+                if _same_file(path, p):
+                    raise InputError(error("E007", f"{other} and {option} both name {path}: give each its own file"))
+        seen.append((option, path))
+
+
+@contextmanager
+def open_atomic(path: Path) -> Iterator[TextIO]:
+    """A text file to write ``path`` through, incrementally: a temporary file in the same folder,
+    flushed to disk and renamed over the target when the block ends without an exception, removed
+    (leaving the target untouched) when it raises. A target that is a device or a pipe is written in
+    place."""
     if path.exists() and not path.is_file():  # a device or a pipe: write to it, never replace it
         with open(path, "w", encoding="utf-8") as f:
-            f.write(text)
+            yield f
         return
     folder = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
+            yield f
             f.flush()
             os.fsync(f.fileno())
         if path.is_file():  # keep the mode of the file it replaces
@@ -72,6 +100,13 @@ def write_atomic(path: Path, text: str) -> None:
         except OSError:
             pass
         raise
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` whole (``open_atomic``). Raises OSError; the target is untouched
+    when it does."""
+    with open_atomic(path) as f:
+        f.write(text)
 
 
 def _umask() -> int:

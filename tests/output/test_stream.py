@@ -95,7 +95,7 @@ def test_stream_cli(tmp_path: Path) -> None:
     assert r.exit_code == 0, r.output
     assert "wrote" in r.output and "176 states" in r.output
     assert out.read_text(encoding="utf-8").count("\nstate ") == 179
-    assert not list(tmp_path.glob(".dsctl-*"))  # the temporary file is gone
+    assert list(tmp_path.iterdir()) == [out]  # the temporary file is gone
     r = CliRunner().invoke(main, ["export", str(PROGRAMS[0]), "--format", "prism", "--stream"])
     assert r.exit_code == 2
 
