@@ -213,8 +213,14 @@ def share(k: int, n: int, exact: bool) -> Rational | float:
     return rational(k, n) if exact else k / n
 
 
+SHOWN_DENOMINATORS = 10**6
+"""The largest denominator ``short`` writes a rational with (``p/q``); beyond it, a decimal marked ≈."""
+
+
 def short(x: Num | None, digits: int = 4) -> str:
-    """For people: ``0.2727``, ``1``, ``3/11`` when exact and small, ``inf``."""
+    """For people: a float as ``0.2727`` (``digits`` places), ``∞``; an exact rational as ``p/q`` when
+    its denominator is at most SHOWN_DENOMINATORS (``3/11``, ``1``), else as a decimal marked as
+    rounded: ``≈0.3333``, ``≈1 - 2.2e-11``, ``≈1e-400`` (docs/cli.md, "How numbers are printed")."""
     if x is None:
         return "–"
     if isinstance(x, float) and x == float("inf"):
@@ -223,12 +229,13 @@ def short(x: Num | None, digits: int = 4) -> str:
         n, d = num_den(x)
         if d == 1:
             return int_text(n)
-        if d <= 10_000 and abs(n) <= 10_000_000:
-            return f"{n}/{d}"
+        if d <= SHOWN_DENOMINATORS:
+            return f"{int_text(n)}/{d}"
         f = to_float(x)
-        if f == 0.0 or f in (1.0, -1.0) and x not in (1, -1):
-            return _tiny(x)  # too close to 0 (or 1) for a float: say how close
-        return _g(f, digits)
+        near = round(f)
+        if f == 0.0 or near != 0 and abs(f - near) < 1e-12 * abs(f):
+            return _tiny(x)  # too close to 0 (or a whole number) for a float: say how close
+        return "≈" + _g(f, digits)
     if isinstance(x, int):
         return str(x)
     return _g(float(x), digits)

@@ -187,3 +187,30 @@ def test_no_module_but_the_number_layer_names_fraction() -> None:
         if p.name != "numbers.py" and "Fraction" in p.read_text(encoding="utf-8")
     ]
     assert named == []
+
+
+def test_exact_numbers_are_printed_by_the_documented_rule() -> None:
+    # denominators up to 10**6 as p/q, larger ones as a decimal marked ≈ (docs/cli.md, issue 17, item 7)
+    assert N.short(N.rational(12_345, 100_003)) == "12345/100003"  # was 0.1234, with nothing to say it is rounded
+    assert N.short(N.rational(999_999, 10**6)) == "999999/1000000"
+    assert N.short(N.rational(123_456_789, 7)) == "123456789/7"
+    assert N.short(N.rational(10**6, 3 * 10**6 + 1)) == "≈0.3333"
+    assert N.short(N.rational(10**12 - 22, 10**12)) == "≈1 - 2.2e-11"
+    assert N.short(N.rational(7 * 10**9 + 1, 10**7 + 1)) == "≈700 - 7.0e-05"
+    assert N.short(N.rational(2 * 10**13, 3 * 10**10 + 1)) == "≈666.6667"
+    assert N.short(1 - N.rational(1, 10**40)) == "1 - ≈1e-40"
+    assert N.short(N.rational(1, 3)) == "1/3" and N.short(N.rational(5)) == "5"
+    assert N.short(1 / 3) == "0.3333"  # a float is a float: never marked
+    for x in (N.rational(1, 10**6 + 1), N.rational(2**70 + 1, 2**71), N.rational(10**30 + 7, 10**31)):
+        assert N.short(x).startswith("≈") and N.to_json(x) == N.fraction_text(x)  # JSON stays exact
+
+
+def test_a_proven_interval_that_looks_like_one_number() -> None:
+    from dsctl.output.render.analysis import between
+
+    eps = N.rational(1, 10**16 * 9)
+    assert between(1 - eps, N.ONE) == "1  (proven to within ≈1.111e-17)"  # one end is 1 exactly
+    third = N.rational(10**6, 3 * 10**6 + 1)
+    assert between(third, third + eps) == "≈0.3333  (proven to within ≈1.111e-17)"
+    assert between(N.rational(1, 4), N.rational(1, 2)) == "at least 1/4, at most 1/2"
+    assert between(third, third) == "≈0.3333"

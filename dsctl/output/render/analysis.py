@@ -30,11 +30,25 @@ def _value(v: object) -> str:
 
 
 def between(lo: object, hi: object) -> str:
-    """A value proven to lie in [lo, hi]: both ends, or one number and the width when they look alike."""
+    """A value proven to lie in [lo, hi]: both ends, or one number and the width when they look alike
+    (marked ≈ unless one end is that very number)."""
     a, b = short(lo), short(hi)  # type: ignore[arg-type]
-    if a == b:
-        return f"{a}  (proven to within {short(hi - lo)})" if hi != lo else a  # type: ignore[operator]
+    if a == b and hi == lo:
+        return a
+    core_a, core_b = _looks(a), _looks(b)
+    if core_a == core_b:
+        shown = core_a if core_a in (a, b) else "≈" + core_a
+        return f"{shown}  (proven to within {short(hi - lo)})"  # type: ignore[operator]
     return f"at least {a}, at most {b}"
+
+
+def _looks(text: str) -> str:
+    """What a number printed by ``short`` looks like to a reader: ``≈0.0244`` and ``1 - ≈1e-16``
+    look like ``0.0244`` and ``1``."""
+    import re
+
+    m = re.fullmatch(r"(-?\d+) [-+] ≈1e-\d+", text)
+    return m.group(1) if m else text.removeprefix("≈")
 
 
 def analysis(console: Console, an: Analysis, program: str) -> None:
