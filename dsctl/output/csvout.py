@@ -6,7 +6,8 @@ One row per step and world the agent considers possible (long format):
 to, ``belief`` the degree of belief in ``world`` and ``actual`` the probability that the robot is
 really in ``world`` (1 or 0 for a sampled run; for an explained trace, over the worlds where the
 trace can have happened). Worlds the trace puts the robot in but the agent rules out get a row with
-belief 0.
+belief 0. With --exact the numbers are exact, ``p/q`` as in JSON (``3/5``, ``1``, ``0``); otherwise
+floats (``0.6``).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import csv
 import io
 
+from ..numbers import Num, fraction_text, rational
 from .timeline import Timeline
 
 HEADER = ("actions", "action", "hl_action", "world", "belief", "actual")
@@ -24,19 +26,27 @@ def _cell(s: str) -> str:
     return "'" + s if s[:1] in ("=", "+", "-", "@", "\t", "\r") else s
 
 
+def _exact(values: dict[str, Num], world: str) -> str:
+    return fraction_text(rational(values.get(world, 0)))
+
+
 def beliefs_csv(t: Timeline) -> str:
+    """The CSV text; with exact degrees (--exact) every number is exact, ``p/q``, as in JSON."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(HEADER)
 
-    def rows(n: int, action: str, hl: str, belief: dict[str, float], actual: dict[str, float]) -> None:
+    def rows(n: int, action: str, hl: str, belief: dict[str, float], actual: dict[str, float],
+             belief_q: dict[str, Num], actual_q: dict[str, Num]) -> None:  # fmt: skip
         for world in list(belief) + [k for k in actual if k not in belief]:
-            w.writerow(
-                (n, _cell(action), _cell(hl), _cell(world), repr(belief.get(world, 0.0)), repr(actual.get(world, 0.0)))
-            )
+            if t.exact:
+                b, a = _exact(belief_q, world), _exact(actual_q, world)
+            else:
+                b, a = repr(belief.get(world, 0.0)), repr(actual.get(world, 0.0))
+            w.writerow((n, _cell(action), _cell(hl), _cell(world), b, a))
 
-    rows(0, "", "", t.initial, t.initial_actual)
+    rows(0, "", "", t.initial, t.initial_actual, t.initial_values, t.initial_actual_values)
     for c in t.columns:
         hl = t.segments[c.segment].label if c.segment is not None else ""
-        rows(c.index + 1, c.action, hl, c.belief, c.actual)
+        rows(c.index + 1, c.action, hl, c.belief, c.actual, c.belief_values, c.actual_values)
     return buf.getvalue()

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from ..numbers import prob, short
+from ..numbers import RATIONALS, Num, prob, rational, short
 from ..semantics.belief import Belief
 
 if TYPE_CHECKING:
@@ -35,6 +35,8 @@ class Column:
     noise: str | None = None
     misread: str | None = None
     segment: int | None = None  # index into Timeline.segments
+    belief_values: dict[str, Num] = field(default_factory=dict)  # the degrees as computed (exact with --exact)
+    actual_values: dict[str, Num] = field(default_factory=dict)  # the same for ``actual``
 
 
 @dataclass
@@ -61,6 +63,9 @@ class Timeline:
     failure_index: int | None = None
     failure_action: str | None = None
     rest: list[str] = field(default_factory=list)  # the actions after an impossible one, not explained
+    initial_values: dict[str, Num] = field(default_factory=dict)  # ``initial`` as computed
+    initial_actual_values: dict[str, Num] = field(default_factory=dict)  # ``initial_actual`` as computed
+    exact: bool = False  # the degrees are exact rationals (--exact)
 
     def heat(self) -> list[list[float]]:
         """``heat()[r][c]``: the belief in row ``r`` after step ``c`` ("other" sums the rest)."""
@@ -96,6 +101,26 @@ def _belief(b: Belief) -> tuple[dict[str, float], dict[str, str]]:
     return (
         {world_label(w): float(b.weights[w]) for w in ws},
         {world_label(w): short(b.weights[w]) for w in ws},
+    )
+
+
+def _values(b: Belief | None, positive: bool = False) -> dict[str, Num]:
+    """The degrees of ``b`` per world label as computed (rationals with --exact; an even spread over
+    the support when only the support is kept)."""
+    if b is None:
+        return {}
+    if b.weights is None:
+        ws = b.worlds() if not positive else list(b.support)
+        return {world_label(w): rational(1, len(ws)) for w in ws}
+    if positive:
+        return {world_label(w): p for w, p in b.weights.items() if p}
+    return {world_label(w): b.weights[w] for w in b.worlds()}
+
+
+def _is_exact(beliefs: Sequence[Belief | None]) -> bool:
+    return any(
+        b is not None and b.weights is not None and any(isinstance(p, RATIONALS) for p in b.weights.values())
+        for b in beliefs
     )
 
 
@@ -142,7 +167,8 @@ def from_explanation(ex: Explanation, *, top: int = 8, misreads: dict[int, str] 
         b, e = _belief(st.belief)
         mis = (misreads or {}).get(st.index)
         said = noise(st.noise) if st.noise is not None else None
-        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), said, mis))
+        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), said, mis,
+                           belief_values=_values(st.belief), actual_values=_values(st.worlds, True)))  # fmt: skip
     bands: list[Band] = []
     for k, s in enumerate(ex.segments):
         after = ex.hl_states[k] if s.complete and k < len(ex.hl_states) else None
@@ -173,6 +199,11 @@ def from_explanation(ex: Explanation, *, top: int = 8, misreads: dict[int, str] 
         f.index if f is not None else None,
         ex.trace[f.index].pretty() if f is not None and f.index < len(ex.trace) else None,
         [a.pretty() for a in ex.trace[f.index + 1 :]] if f is not None else [],
+        _values(ex.initial_belief),
+        {k: v for k, v in _values(ex.initial_belief).items() if v}
+        if ex.initial_belief.weights is not None
+        else _values(ex.initial_belief),
+        _is_exact([ex.initial_belief] + [st.belief for st in ex.steps] + [st.worlds for st in ex.steps]),
     )
 
 
@@ -182,7 +213,16 @@ def from_run(r: Run, *, top: int = 8, noise: dict[int, str] | None = None) -> Ti
     for st in r.steps:
         b, e = _belief(st.belief)
         cols.append(
-            Column(st.index, st.action.pretty(), b, e, {world_label(st.world): 1.0}, (noise or {}).get(st.index))
+            Column(
+                st.index,
+                st.action.pretty(),
+                b,
+                e,
+                {world_label(st.world): 1.0},
+                (noise or {}).get(st.index),
+                belief_values=_values(st.belief),
+                actual_values={world_label(st.world): 1},
+            )
         )
     bands: list[Band] = []
     if r.hl_initial is not None:
@@ -198,7 +238,9 @@ def from_run(r: Run, *, top: int = 8, noise: dict[int, str] | None = None) -> Ti
     b0, e0 = _belief(r.initial_belief)
     actual0 = {world_label(r.initial_world): 1.0}
     rows = choose_rows([b0] + [c.belief for c in cols], [actual0] + [c.actual for c in cols], top)
-    return Timeline(b0, e0, actual0, cols, bands, rows)
+    exact = _is_exact([r.initial_belief] + [st.belief for st in r.steps])
+    init = _values(r.initial_belief)
+    return Timeline(b0, e0, actual0, cols, bands, rows, None, None, [], init, {world_label(r.initial_world): 1}, exact)
 
 
 def _ends(r: object, i: int) -> bool:

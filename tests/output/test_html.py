@@ -11,6 +11,7 @@ import struct
 import subprocess
 import zlib
 from collections import defaultdict
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -91,17 +92,52 @@ def test_csv_has_every_world_at_every_step(refined: api.Explanation) -> None:
     t = timeline.from_explanation(refined)
     rows = list(csv.DictReader(io.StringIO(csvout.beliefs_csv(t))))
     assert tuple(rows[0]) == csvout.HEADER
-    by_step: dict[int, float] = defaultdict(float)
-    actual: dict[int, float] = defaultdict(float)
+    by_step: dict[int, Fraction] = defaultdict(Fraction)
+    actual: dict[int, Fraction] = defaultdict(Fraction)
     for r in rows:
-        by_step[int(r["actions"])] += float(r["belief"])
-        actual[int(r["actions"])] += float(r["actual"])
+        by_step[int(r["actions"])] += Fraction(r["belief"])
+        actual[int(r["actions"])] += Fraction(r["actual"])
     assert sorted(by_step) == list(range(21))
-    assert all(abs(v - 1) < 1e-9 for v in by_step.values())
-    assert all(abs(v - 1) < 1e-9 for v in actual.values())
+    # with --exact the cells are exact (p/q, as in JSON): every step's degrees add up to 1 exactly
+    assert all(v == 1 for v in by_step.values()) and all(v == 1 for v in actual.values())
     worlds_after_2 = {r["world"] for r in rows if r["actions"] == "2"}
     assert worlds_after_2 == {"Loc(1)", "Loc(2)", "Loc(3)"}
     assert {r["hl_action"] for r in rows if r["actions"] == "20"} == {"goto(far)"}
+
+
+def test_csv_with_exact_is_exact_and_without_is_floats(refined: api.Explanation) -> None:
+    rows = list(csv.DictReader(io.StringIO(csvout.beliefs_csv(timeline.from_explanation(refined)))))
+    step2 = {r["world"]: (r["belief"], r["actual"]) for r in rows if r["actions"] == "2"}
+    assert step2 == {"Loc(2)": ("3/5", "0"), "Loc(1)": ("1/5", "0"), "Loc(3)": ("1/5", "1")}  # the move went off
+    from dsctl.output.jsonout.explanation import explanation_json
+
+    final = {item["world"][0]: item["probability"] for item in explanation_json(refined)["steps"][-1]["belief"]}
+    assert {r["world"]: r["belief"] for r in rows if r["actions"] == "20"} == final  # the same numbers as JSON
+    floats = api.explain(str(ROBOT / "z_l-refined.trace"), api.load_program(ROBOT / "goto.golog"))
+    rows = list(csv.DictReader(io.StringIO(csvout.beliefs_csv(timeline.from_explanation(floats)))))
+    assert {r["world"]: r["belief"] for r in rows if r["actions"] == "2"} == {
+        "Loc(2)": "0.6",
+        "Loc(1)": "0.2",
+        "Loc(3)": "0.2",
+    }
+
+
+def test_csv_of_an_exact_sampled_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(ROOT)
+    out = tmp_path / "r.csv"
+    res = CliRunner().invoke(main, ["run", "domains/robot/robot.golog", "--seed", "1", "--exact", "--csv", str(out)])
+    assert res.exit_code == 0, res.output
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    assert rows[0]["belief"] == "1" and rows[0]["actual"] == "1"
+    assert {r["world"]: r["belief"] for r in rows if r["actions"] == "2"} == {
+        "Loc(2)": "3/5",
+        "Loc(1)": "1/5",
+        "Loc(3)": "1/5",
+    }
+    steps: dict[str, Fraction] = defaultdict(Fraction)
+    for r in rows:
+        steps[r["actions"]] += Fraction(r["belief"])
+    assert set(steps.values()) == {1}
 
 
 def test_csv_cells_that_a_spreadsheet_would_run_are_quoted() -> None:
