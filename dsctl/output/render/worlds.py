@@ -40,8 +40,17 @@ def world_str(w: World) -> str:
     return ", ".join(atoms) if atoms else "{} (no atom true)"
 
 
+def certain_atoms(worlds: Sequence[World]) -> list[str]:
+    """The atoms true in every one of several worlds: those ``world_labels`` leaves out."""
+    if len(worlds) < 2:
+        return []
+    common = frozenset.intersection(*[w.atoms for w in worlds])
+    return [atom_str(a, True, worlds[0].functional) for a in _ordered(list(common))]
+
+
 def belief_inline(b: Belief, limit: int = 3, labels: dict[World, str] | None = None) -> str:
-    """The most likely worlds with their degrees of belief: ``Loc(2) .60  Loc(3) .27  +2``."""
+    """The most likely worlds with their degrees of belief, then the atoms true in all of them
+    (certain, so left out of the worlds' names): ``Loc(2) .60  Loc(3) .27  +2  certain: Holding``."""
     ws = b.worlds()
     labels = labels or world_labels(ws)
     parts = []
@@ -52,6 +61,9 @@ def belief_inline(b: Belief, limit: int = 3, labels: dict[World, str] | None = N
             parts.append(f"{labels[w]} {prob(b.weights[w], 2)}")
     if len(ws) > limit:
         parts.append(f"+{len(ws) - limit}")
+    certain = certain_atoms(ws)
+    if certain:
+        parts.append("certain: " + ", ".join(certain))
     return "  ".join(parts)
 
 
