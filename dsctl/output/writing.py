@@ -32,7 +32,9 @@ def check_target(path: Path, inputs: Iterable[str | os.PathLike[str]], force: bo
     if str(path) == "-":
         raise InputError(
             error(
-                "E007", "cannot write -: name a file", hint="write ./- for a file named -, /dev/stdout for the terminal"
+                "E007",
+                "cannot write -: name a file",
+                hint="a file named - by its full path, the terminal as /dev/stdout",
             )
         )
     for p in inputs:

@@ -183,10 +183,12 @@ def test_devices_are_written_in_place(robot: Path) -> None:
 
 def test_dash(robot: Path) -> None:
     code, out = dsctl("run", "robot.golog", "--seed", "1", "--html", "-")
-    assert code == 2 and "cannot write -" in out and "./-" in out
+    assert code == 2 and "cannot write -" in out and "full path" in out
     assert not (robot / "-").exists()
     code, out = dsctl("export", "robot.golog", "--format", "dot", "-o", "-")  # -o -: standard output
     assert code == 0 and out.startswith("// dsctl export") and not (robot / "-").exists()
+    code, out = dsctl("run", "robot.golog", "--seed", "1", "--html", str(robot / "-"))  # a file named -
+    assert code == 0 and (robot / "-").read_text().startswith("<!DOCTYPE html>")
 
 
 # ---------------------------------------------------------------- atomic: a failed write keeps the old file

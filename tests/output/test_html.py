@@ -13,6 +13,7 @@ import zlib
 from collections import defaultdict
 from fractions import Fraction
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -111,7 +112,8 @@ def test_csv_with_exact_is_exact_and_without_is_floats(refined: api.Explanation)
     assert step2 == {"Loc(2)": ("3/5", "0"), "Loc(1)": ("1/5", "0"), "Loc(3)": ("1/5", "1")}  # the move went off
     from dsctl.output.jsonout.explanation import explanation_json
 
-    final = {item["world"][0]: item["probability"] for item in explanation_json(refined)["steps"][-1]["belief"]}
+    js: Any = explanation_json(refined)
+    final = {item["world"][0]: item["probability"] for item in js["steps"][-1]["belief"]}
     assert {r["world"]: r["belief"] for r in rows if r["actions"] == "20"} == final  # the same numbers as JSON
     floats = api.explain(str(ROBOT / "z_l-refined.trace"), api.load_program(ROBOT / "goto.golog"))
     rows = list(csv.DictReader(io.StringIO(csvout.beliefs_csv(timeline.from_explanation(floats)))))
