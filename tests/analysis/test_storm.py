@@ -372,7 +372,7 @@ def test_solver_storm_through_the_cli() -> None:
     assert storm.pop("notes") == ["the probabilities and the expected number of actions are Storm's (--solver storm)"]
     assert storm == own
     text = CliRunner().invoke(main, [*args[:-1], "--solver", "storm"]).output
-    assert "expected number of actions  17.9007" in text and "are Storm's" in text
+    assert "expected number of actions  ≈17.9007" in text and "are Storm's" in text
 
 
 # ---------------------------------------------------------------- export --stream
