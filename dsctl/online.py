@@ -9,27 +9,41 @@ The protocol, one JSON object per line in each direction (documented in docs/cli
                         {"error": "the motor is off"}            (the executor cannot do the action)
     dsctl -> executor   {"end": "terminated", "steps": 19}       (then dsctl closes the executor's input)
 
-Values are JSON numbers, strings (symbols, or numbers such as "1/2") or booleans.
+Values are JSON numbers, strings (symbols, or numbers such as "1/2") or booleans. Every value is
+checked before it is used: a number that is not finite (``Infinity``, ``NaN``, ``1e400``), has more
+than MAX_DIGITS digits or lies outside its sort ends the run with an error naming the step.
+
+The executor is hostile input too: its answers are read with a timeout and at most MAX_LINE bytes
+each, and dsctl's writes to it never block (an executor that stops reading is an error after the
+timeout, not a hang).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import selectors
 import subprocess
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
+from types import FrameType
 
 from . import core as C
 from .diagnostics import InputError, ModelError, error
+from .lang.syntax import Span
 from .numbers import Rational, fraction_text, rational, rational_of_text, whole
 from .semantics.belief import Belief
 from .semantics.engine import Engine
 from .semantics.machine import Option
+from .sources import SourceMap
 
 MAX_LINE = 1 << 20  # an answer longer than this is not an answer
+MAX_DIGITS = 1000  # a number in an answer with more digits than this is refused, unread
+MAX_NESTING = 200  # an answer nested deeper than this (lists in lists) is refused
 
 
 @dataclass
@@ -39,13 +53,14 @@ class OnlineStep:
     tag: C.GroundAction | None
     belief: Belief
     events: tuple[str, ...] = ()  # "begin goto(near)", "end goto(near)" before this action
+    ended: tuple[C.GroundAction, ...] = ()  # the high-level actions that ended before this action
 
 
 @dataclass
 class OnlineRun:
     steps: list[OnlineStep]
-    status: str  # "terminated" | "stuck" | "limit" | "failed"
-    initial_belief: Belief
+    status: str  # "terminated" | "stuck" | "limit" | "failed" | "interrupted"
+    initial_belief: Belief | None  # None for a run that an interrupt or an error ended
     reason: str | None = None
     hl_trace: list[C.GroundAction] = field(default_factory=list)
 
@@ -55,7 +70,72 @@ class OnlineRun:
 
 
 class ExecutorError(Exception):
-    """The executor answered something dsctl cannot use, or stopped answering."""
+    """The executor answered something dsctl cannot use, or stopped answering or reading."""
+
+
+class BadNumber:
+    """A number in an answer that dsctl will not use, kept as its text: ``Infinity``, ``NaN``,
+    ``1e400`` (not finite), or one with more than MAX_DIGITS digits (never converted)."""
+
+    def __init__(self, text: str, why: str):
+        self.text = text[:40] + ("…" if len(text) > 40 else "")
+        self.why = why
+
+    def __str__(self) -> str:
+        return self.text
+
+    __repr__ = __str__
+
+
+def _float(text: str) -> float | BadNumber:
+    if len(text) > MAX_DIGITS:
+        return BadNumber(text, f"has more than {MAX_DIGITS} digits")
+    x = float(text)
+    return x if math.isfinite(x) else BadNumber(text, "is not a finite number")
+
+
+def _int(text: str) -> int | BadNumber:
+    if len(text) > MAX_DIGITS:
+        return BadNumber(text, f"has more than {MAX_DIGITS} digits")
+    return int(text)
+
+
+def _constant(text: str) -> BadNumber:  # NaN, Infinity, -Infinity: JSON has no such numbers
+    return BadNumber(text, "is not a finite number")
+
+
+def loads(text: str) -> object:
+    """JSON as an executor sends it (or a simulator reads it), without trusting it: numbers that are
+    not finite or too long become BadNumber (never a float inf or a slow conversion), and nesting
+    deeper than MAX_NESTING is a ValueError."""
+    old = sys.getrecursionlimit()
+    # the decoder recurses once per level: a low limit bounds the nesting (and the stack)
+    sys.setrecursionlimit(max(MAX_NESTING + _depth() + 50, 100))
+    try:
+        return json.loads(text, parse_float=_float, parse_int=_int, parse_constant=_constant)
+    except RecursionError:
+        raise ValueError(f"it is nested more than {MAX_NESTING} levels deep") from None
+    finally:
+        sys.setrecursionlimit(old)
+
+
+def _depth() -> int:
+    n: int = 0
+    f: FrameType | None = sys._getframe()
+    while f is not None:
+        n, f = n + 1, f.f_back
+    return n
+
+
+def shown(x: object, n: int = 60) -> str:
+    """A short text of a JSON value from an executor, for a message (containers are only named)."""
+    if isinstance(x, list):
+        return "a list"
+    if isinstance(x, dict):
+        return "an object"
+    if isinstance(x, BadNumber):
+        return x.text
+    return json.dumps(x)[:n]
 
 
 def value_json(v: C.Value) -> object:
@@ -69,8 +149,12 @@ def value_json(v: C.Value) -> object:
 def value_from_json(x: object, sort: C.Sort) -> C.Value:
     """A value the executor sent, as a value of ``sort``; ValueError if it is none."""
     v: object
+    if isinstance(x, BadNumber):
+        raise ValueError(f"{x.text} {x.why}")
+    if isinstance(x, float) and not math.isfinite(x):
+        raise ValueError(f"{x} is not a finite number")
     if isinstance(x, bool) != (sort.kind == "bool"):
-        raise ValueError(f"{json.dumps(x)[:60]} is not a value of {sort.describe()}")
+        raise ValueError(f"{shown(x)} is not a value of {sort.describe()}")
     if isinstance(x, bool) or isinstance(x, int):
         v = x
     elif isinstance(x, float):
@@ -80,7 +164,7 @@ def value_from_json(x: object, sort: C.Sort) -> C.Value:
         if len(x) <= 40 and x.strip().lstrip("-").replace("/", "", 1).replace(".", "", 1).isdigit():
             v = whole(rational_of_text(x))
     else:
-        raise ValueError(f"{json.dumps(x)[:60]} is not a value")
+        raise ValueError(f"{shown(x)} is not a value")
     if v not in sort:
         raise ValueError(f"{C.format_value(v) if not isinstance(v, str) else v} is not a value of {sort.describe()}")
     return v
@@ -102,9 +186,12 @@ def ground_reply(engine: Engine, opt: Option, reply: object) -> C.GroundAction:
     act = opt.action
     assert act is not None
     if not isinstance(reply, dict):
-        raise ExecutorError(f"the answer is not a JSON object: {json.dumps(reply)[:80]}")
+        raise ExecutorError(f"the answer is not a JSON object: {shown(reply, 80)}")
     if "error" in reply:
-        raise ExecutorError(f"the executor could not do {opt.describe()}: {str(reply['error'])[:200]}")
+        why = reply["error"]
+        raise ExecutorError(
+            f"the executor could not do {opt.describe()}: {why[:200] if isinstance(why, str) else shown(why)}"
+        )
     nat = reply.get("nature")
     if not isinstance(nat, list):
         raise ExecutorError('the answer has no "nature" list (the values of the nature parameters)')
@@ -127,13 +214,60 @@ def ground_reply(engine: Engine, opt: Option, reply: object) -> C.GroundAction:
     return engine.model.ground(act, tuple(args))
 
 
+def _open_quote(command: str) -> tuple[int, str] | None:
+    """Where ``command`` (split as a POSIX shell would, without running one) has a quote that is
+    never closed, or a backslash with nothing after it: its index and what it is."""
+    quote, start, i = "", 0, 0
+    while i < len(command):
+        c = command[i]
+        if quote == "'":
+            quote = "" if c == "'" else quote
+        elif c == "\\":
+            if i + 1 == len(command):
+                return i, "a backslash with nothing after it"
+            i += 1
+        elif quote == '"':
+            quote = "" if c == '"' else quote
+        elif c in "'\"":
+            quote, start = c, i
+        i += 1
+    return (start, f"a quote {quote} that is never closed") if quote else None
+
+
+def split_command(command: str, sources: SourceMap | None = None) -> list[str]:
+    """``--executor``'s text as a command and its arguments (split like a shell command line, never
+    run through a shell); a located usage error (E010) when it cannot be split or is empty."""
+    import shlex
+
+    path = "<--executor>"
+    try:
+        argv = shlex.split(command)
+    except ValueError as exc:
+        if sources is not None:
+            sources.add(path, command)
+        where = _open_quote(command)
+        at, what = where if where is not None else (0, str(exc).lower())
+        span = Span(path, 1, at + 1, 1, at + 2, at, at + 1)
+        raise InputError(
+            error(
+                "E010",
+                f"--executor cannot be split into a command and its arguments: it has {what}",
+                span,
+                hint="quote and escape as in a shell: --executor 'python3 robot.py --name \"my robot\"'",
+            )
+        ) from None
+    if not argv:
+        raise InputError(error("E010", "--executor needs a command"))
+    return argv
+
+
 class Executor:
-    """A child process spoken to in JSON lines, with a timeout on every answer."""
+    """A child process spoken to in JSON lines: every answer read within ``timeout`` seconds, every
+    message written within ``timeout`` seconds (never a blocking write: an executor that stops
+    reading its input fills the pipe, and dsctl must not wait for it for ever)."""
 
-    def __init__(self, command: Sequence[str] | str, timeout: float):
-        import shlex
-
-        argv = shlex.split(command) if isinstance(command, str) else list(command)
+    def __init__(self, command: Sequence[str] | str, timeout: float, sources: SourceMap | None = None):
+        argv = split_command(command, sources) if isinstance(command, str) else list(command)
         if not argv:
             raise InputError(error("E010", "--executor needs a command"))
         try:
@@ -142,17 +276,35 @@ class Executor:
             raise InputError(error("E004", f"cannot start the executor {argv[0]}: {exc.strerror or exc}")) from None
         self.timeout = timeout
         self.buf = b""
+        self.pending: dict[str, object] | None = None  # the action sent and not (yet) answered
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        os.set_blocking(self.proc.stdin.fileno(), False)
         self.sel = selectors.DefaultSelector()
-        assert self.proc.stdout is not None
         self.sel.register(self.proc.stdout, selectors.EVENT_READ)
+        self.wsel = selectors.DefaultSelector()
+        self.wsel.register(self.proc.stdin, selectors.EVENT_WRITE)
 
-    def send(self, obj: dict[str, object]) -> None:
+    def send(self, obj: dict[str, object], timeout: float | None = None) -> None:
+        """Write one message; ExecutorError if the executor has gone, or has not taken it within
+        ``timeout`` seconds (default: the executor's timeout)."""
         assert self.proc.stdin is not None
-        try:
-            self.proc.stdin.write((json.dumps(obj) + "\n").encode())
-            self.proc.stdin.flush()
-        except (BrokenPipeError, OSError):
-            raise ExecutorError(self._died("before it was sent the action")) from None
+        wait = self.timeout if timeout is None else timeout
+        deadline = time.monotonic() + wait
+        fd = self.proc.stdin.fileno()
+        data = memoryview((json.dumps(obj) + "\n").encode())
+        while data:
+            try:
+                data = data[os.write(fd, data) :]
+            except BlockingIOError:
+                pass
+            except OSError:  # BrokenPipeError: the executor closed its input or exited
+                raise ExecutorError(self._died("before it was sent the action")) from None
+            if data:
+                left = deadline - time.monotonic()
+                if left <= 0 or not self.wsel.select(left):
+                    raise ExecutorError(f"the executor did not read its input within {wait:g} s")
+        if "step" in obj:
+            self.pending = obj
 
     def receive(self) -> object:
         deadline = time.monotonic() + self.timeout
@@ -166,26 +318,32 @@ class Executor:
             if not chunk:
                 raise ExecutorError(self._died("without answering"))
             self.buf += chunk
-            if len(self.buf) > MAX_LINE:
+            if len(self.buf) > MAX_LINE and b"\n" not in self.buf[: MAX_LINE + 1]:
                 raise ExecutorError(f"the answer is longer than {MAX_LINE} bytes")
         line, _, self.buf = self.buf.partition(b"\n")
+        if len(line) > MAX_LINE:
+            raise ExecutorError(f"the answer is longer than {MAX_LINE} bytes")
         try:
-            return json.loads(line.decode("utf-8"))
+            reply = loads(line.decode("utf-8"))
         except (UnicodeDecodeError, ValueError) as exc:
             shown = line[:80].decode("utf-8", "replace")
             raise ExecutorError(f"the answer is not JSON ({exc}): {shown!r}") from None
+        self.pending = None
+        return reply
 
     def _died(self, when: str) -> str:
         try:
             code = self.proc.wait(timeout=1)
         except subprocess.TimeoutExpired:
-            return f"the executor closed its output {when}"
+            return f"the executor closed its {'input' if 'sent' in when else 'output'} {when}"
         return f"the executor exited with status {code} {when}"
 
     def close(self, end: dict[str, object] | None) -> None:
+        """Say the run is over (``end``, when the executor still runs and reads), close its input, and
+        give it ``min(timeout, 5)`` seconds to exit before it is killed; never raises for the executor."""
         try:
             if end is not None and self.proc.poll() is None:
-                self.send(end)
+                self.send(end, min(self.timeout, 1.0))
         except ExecutorError:
             pass
         try:
@@ -196,11 +354,15 @@ class Executor:
         try:
             self.proc.wait(timeout=min(self.timeout, 5))
         except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
-        self.sel.close()
-        if self.proc.stdout is not None:
-            self.proc.stdout.close()
+            pass
+        finally:  # also when a second Ctrl-C comes while waiting: no executor is left behind
+            if self.proc.poll() is None:
+                self.proc.kill()
+                self.proc.wait()
+            self.sel.close()
+            self.wsel.close()
+            if self.proc.stdout is not None:
+                self.proc.stdout.close()
 
 
 def run_online(
@@ -233,7 +395,8 @@ def run_online(
             break
         opt = choose(opts, strategy, rng)
         events = tuple(f"{e.kind} {e.hl.pretty()}" for e in opt.events)
-        hl.extend(e.hl for e in opt.events if e.kind == "end")
+        ended = tuple(e.hl for e in opt.events if e.kind == "end")
+        hl.extend(ended)
         if opt.final:
             status = "terminated"
             break
@@ -258,7 +421,7 @@ def run_online(
                 f"step {i} ({a.pretty()}): {exc.diagnostics[0].message if exc.diagnostics else exc}",
             )
             break
-        st = OnlineStep(i, a, opt.tag, belief, events)
+        st = OnlineStep(i, a, opt.tag, belief, events, ended)
         steps.append(st)
         if on_step is not None:
             on_step(st)
@@ -289,8 +452,50 @@ def printable(s: str) -> str:
 
 def trace_text(run: OnlineRun, program: str) -> str:
     """The run as a .trace file that ``dsctl explain trace`` reads back."""
-    head = f"// an online run of {printable(program)}: {run.status} after {len(run.steps)} actions"
-    if run.reason:
-        head += f"\n// {printable(run.reason)}"
-    body = ", ".join(a.pretty() for a in run.trace)
+    return trace_file_text(run.trace, program, run.status, run.reason)
+
+
+def trace_file_text(actions: Sequence[C.GroundAction], program: str, status: str, reason: str | None) -> str:
+    """A .trace file of ``actions``: a comment saying how the run stands (``running`` while it goes
+    on), the reason on a second comment line, then the trace."""
+    n = len(actions)
+    counted = f"{n} action{'s' if n != 1 else ''}"
+    if status == "running":
+        head = f"// an online run of {printable(program)}: running, {counted} so far"
+    else:
+        head = f"// an online run of {printable(program)}: {status} after {counted}"
+    if reason:
+        head += f"\n// {printable(reason)}"
+    body = ", ".join(a.pretty() for a in actions)
     return f"{head}\n⟨{body}⟩\n"
+
+
+class TraceKeeper:
+    """The ``--trace-out`` file of an online run, kept true at every moment: written (empty) before
+    the first action, replaced whole after every action (a temporary file and a rename, so a reader,
+    a crash, Ctrl-C or a power cut finds the last complete version, never half a file), and written
+    a last time with how the run ended. Without a path it only counts."""
+
+    def __init__(self, path: Path | None, program: str):
+        self.path = path
+        self.program = program
+        self.actions: list[C.GroundAction] = []
+        self.final = False
+
+    def write(self, status: str = "running", reason: str | None = None) -> None:
+        if self.path is None:
+            return
+        from .output.writing import write_atomic
+
+        try:
+            write_atomic(self.path, trace_file_text(self.actions, self.program, status, reason))
+        except OSError as exc:
+            raise InputError(error("E003", f"cannot write {self.path}: {exc.strerror or exc}")) from None
+
+    def add(self, a: C.GroundAction) -> None:
+        self.actions.append(a)
+        self.write()
+
+    def finish(self, status: str, reason: str | None) -> None:
+        self.write(status, reason)
+        self.final = True
