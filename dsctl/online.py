@@ -458,6 +458,10 @@ def trace_text(run: OnlineRun, program: str) -> str:
 def trace_file_text(actions: Sequence[C.GroundAction], program: str, status: str, reason: str | None) -> str:
     """A .trace file of ``actions``: a comment saying how the run stands (``running`` while it goes
     on), the reason on a second comment line, then the trace."""
+    return _trace_file_text([a.pretty() for a in actions], program, status, reason)
+
+
+def _trace_file_text(actions: Sequence[str], program: str, status: str, reason: str | None) -> str:
     n = len(actions)
     counted = f"{n} action{'s' if n != 1 else ''}"
     if status == "running":
@@ -466,36 +470,53 @@ def trace_file_text(actions: Sequence[C.GroundAction], program: str, status: str
         head = f"// an online run of {printable(program)}: {status} after {counted}"
     if reason:
         head += f"\n// {printable(reason)}"
-    body = ", ".join(a.pretty() for a in actions)
-    return f"{head}\n⟨{body}⟩\n"
+    return f"{head}\n⟨{', '.join(actions)}⟩\n"
+
+
+def _replaceable(path: Path) -> Path | None:
+    """The regular file (or the name of one to come) that ``path`` names, to be replaced by renames;
+    None for a target that must be written in place: a device, a pipe, and any name in /dev or /proc
+    (``/dev/stdout`` is a link to whatever standard output is, and must stay one)."""
+    real = os.path.realpath(path)
+    if any(x == d or x.startswith(d + "/") for x in (os.path.abspath(path), real) for d in ("/dev", "/proc")):
+        return None
+    target = Path(real)
+    return target if target.is_file() or not target.exists() else None
 
 
 class TraceKeeper:
     """The ``--trace-out`` file of an online run, kept true at every moment: written (empty) before
-    the first action, replaced whole after every action (a temporary file and a rename, so a reader,
-    a crash, Ctrl-C or a power cut finds the last complete version, never half a file), and written
-    a last time with how the run ended. Without a path it only counts."""
+    the first action, replaced whole after every action (write_atomic: a temporary file, flushed to
+    disk, renamed over the target, so that a reader, a crash, Ctrl-C, SIGKILL or a power cut finds the
+    last complete version, never half a file), and written a last time with how the run ended.
+    A symbolic link is followed (the file it names is replaced, the link stays). A target that is
+    not a regular file (``/dev/stdout``, a pipe) cannot be replaced: it is written once, in place, at
+    the end. Without a path it does nothing."""
 
     def __init__(self, path: Path | None, program: str):
         self.path = path
         self.program = program
-        self.actions: list[C.GroundAction] = []
-        self.final = False
+        self.actions: list[str] = []  # as the trace shows them
+        self.target = _replaceable(path) if path is not None else None
 
     def write(self, status: str = "running", reason: str | None = None) -> None:
-        if self.path is None:
+        if self.path is None or (status == "running" and self.target is None):
             return
         from .output.writing import write_atomic
 
+        text = _trace_file_text(self.actions, self.program, status, reason)
         try:
-            write_atomic(self.path, trace_file_text(self.actions, self.program, status, reason))
+            if self.target is not None:
+                write_atomic(self.target, text)
+            else:  # appended: /dev/stdout may be a file that the shell opened, and must not be truncated
+                with open(self.path, "a", encoding="utf-8") as f:
+                    f.write(text)
         except OSError as exc:
             raise InputError(error("E003", f"cannot write {self.path}: {exc.strerror or exc}")) from None
 
     def add(self, a: C.GroundAction) -> None:
-        self.actions.append(a)
+        self.actions.append(a.pretty())
         self.write()
 
     def finish(self, status: str, reason: str | None) -> None:
         self.write(status, reason)
-        self.final = True

@@ -161,7 +161,8 @@ def _online_loop(
                 keeper.finish(status, reason)
         except DsctlError:
             pass  # the trace cannot be written: the file keeps its last complete version
-        ex.close({"end": status, "steps": len(done)})
+        finally:  # a second signal as the first is delivered still closes the executor
+            ex.close({"end": status, "steps": len(done)})
         if code is None:
             raise
     else:

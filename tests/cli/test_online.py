@@ -18,7 +18,7 @@ from click.testing import CliRunner
 
 from dsctl import api
 from dsctl.cli import main
-from dsctl.online import Executor, loads, run_online, value_from_json
+from dsctl.online import Executor, _replaceable, loads, run_online, value_from_json
 from dsctl.semantics.engine import Engine
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -305,3 +305,23 @@ def test_the_simulator_answers_bad_messages_with_located_errors() -> None:
         assert answers[1]["error"].startswith("<stdin>:2: not JSON")
         assert answers[2] == {"error": "<stdin>:3: NaN is not a finite number"}
         assert answers[3] == {"nature": [3]} and len(answers) == 4
+
+
+def test_the_trace_follows_a_link_and_never_replaces_dev_stdout(tmp_path: Path) -> None:
+    # a link is followed: the file it names is replaced after every action and the link stays
+    (tmp_path / "runs").mkdir()
+    link = tmp_path / "latest.trace"
+    link.symlink_to(tmp_path / "runs" / "run.trace")
+    code, text = online(
+        "domains/robot/robot.golog", "--online", "--executor", f"{SIM} --seed 1", "--trace-out", str(link)
+    )
+    assert code == 0, text
+    assert link.is_symlink() and (tmp_path / "runs" / "run.trace").read_text().startswith("// an online run")
+    # /dev/stdout is a link to whatever standard output is: written once, in place, never renamed over
+    assert _replaceable(Path("/dev/stdout")) is None and _replaceable(Path("/proc/self/fd/1")) is None
+    assert _replaceable(link) == (tmp_path / "runs" / "run.trace").resolve()
+    res = subprocess.run([sys.executable, "-m", "dsctl", "run", "domains/robot/robot.golog", "--online", "--executor",
+                          f"{SIM} --seed 1", "--trace-out", "/dev/stdout"], capture_output=True, text=True,
+                         timeout=60, env=ENV)  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.count("// an online run of domains/robot/robot.golog: terminated after 17 actions\n⟨") == 1
