@@ -110,7 +110,7 @@ def loads(text: str) -> object:
     deeper than MAX_NESTING is a ValueError."""
     old = sys.getrecursionlimit()
     # the decoder recurses once per level: a low limit bounds the nesting (and the stack)
-    sys.setrecursionlimit(max(MAX_NESTING + _depth() + 50, 100))
+    sys.setrecursionlimit(MAX_NESTING + _depth() + 5)  # json.loads, decode, raw_decode and the scanner
     try:
         return json.loads(text, parse_float=_float, parse_int=_int, parse_constant=_constant)
     except RecursionError:

@@ -134,12 +134,13 @@ from .online import _run_online
     type=click.FloatRange(0, min_open=True),
     default=30.0,
     show_default=True,
-    help="With --online: seconds to wait for each answer of the executor.",
+    help="With --online: seconds to wait for each answer of the executor, and for it to read each action.",
 )
 @output_file_option(
     "--trace-out",
     "trace_out",
-    "With --online: write the trace (as far as it got) to FILE, for 'dsctl explain trace'.",
+    "With --online: keep the trace of the actions so far in FILE, for 'dsctl explain trace' (replaced "
+    "whole after every action, and final however the run ends).",
 )
 @click.pass_obj
 @guarded
@@ -187,7 +188,8 @@ def run(
     With --online --executor CMD the program runs against a robot or simulator: each action goes to
     CMD as a JSON line, CMD answers nature's choice (the reading, the real move), and the belief is
     progressed by it. Exit status 0 when the run terminates, 1 when it gets stuck or the executor
-    fails (the error names the step; --trace-out keeps the trace so far).
+    fails or answers something unusable (the error names the step), 130 on Ctrl-C and 143 on SIGTERM;
+    --trace-out keeps the trace so far, whole at every moment.
 
     --enumerate never guesses: where the runs go on without end through ever new beliefs, it stops
     at --epsilon and reports what is proven (termination between the explored part and that plus the
