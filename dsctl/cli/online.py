@@ -148,13 +148,14 @@ def _online_loop(
             out.print(f"   z_h: {ev}", markup=False, style="bold")
         out.print(f"{st.index:4}  {st.action.pretty():16}  {belief_inline(st.belief, 4)}", markup=False)
 
-    ex = Executor(argv, timeout)
+    ex: Executor | None = None
     code: int | None = None
     try:
+        ex = Executor(argv, timeout)
         r = run_online(engine, ex, strategy=choice,
                        max_actions=max_actions if max_actions is not None else 1000, seed=seed, on_step=step)  # fmt: skip
     except BaseException as exc:  # however the run ends, the trace is made final and the executor closed
-        status, reason, code = _cause(exc, ex.pending, len(done))
+        status, reason, code = _cause(exc, ex.pending if ex is not None else None, len(done))
         r = OnlineRun(done, status, None, reason, [h for st in done for h in st.ended])
         try:
             with _signals_held():
@@ -162,7 +163,8 @@ def _online_loop(
         except DsctlError:
             pass  # the trace cannot be written: the file keeps its last complete version
         finally:  # a second signal as the first is delivered still closes the executor
-            ex.close({"end": status, "steps": len(done)})
+            if ex is not None:
+                ex.close({"end": status, "steps": len(done)})
         if code is None:
             raise
     else:
@@ -214,7 +216,7 @@ def _cause(exc: BaseException, pending: dict[str, object] | None, n: int) -> tup
             )
         return "interrupted", how, 128 + signum
     if isinstance(exc, DsctlError):
-        return "failed", f"after {n} actions: {exc}", None
+        return "failed", str(exc), None
     if isinstance(exc, BrokenPipeError):
         return "failed", "standard output was closed", None
     if isinstance(exc, Exception):
