@@ -450,18 +450,10 @@ def printable(s: str) -> str:
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in s)
 
 
-def trace_text(run: OnlineRun, program: str) -> str:
-    """The run as a .trace file that ``dsctl explain trace`` reads back."""
-    return trace_file_text(run.trace, program, run.status, run.reason)
-
-
-def trace_file_text(actions: Sequence[C.GroundAction], program: str, status: str, reason: str | None) -> str:
-    """A .trace file of ``actions``: a comment saying how the run stands (``running`` while it goes
-    on), the reason on a second comment line, then the trace."""
-    return _trace_file_text([a.pretty() for a in actions], program, status, reason)
-
-
-def _trace_file_text(actions: Sequence[str], program: str, status: str, reason: str | None) -> str:
+def trace_file_text(actions: Sequence[str], program: str, status: str, reason: str | None) -> str:
+    """A .trace file of ``actions`` (as the trace shows them) that ``dsctl explain trace`` reads back:
+    a comment saying how the run stands (``running`` while it goes on), the reason on a second
+    comment line, then the trace."""
     n = len(actions)
     counted = f"{n} action{'s' if n != 1 else ''}"
     if status == "running":
@@ -504,7 +496,7 @@ class TraceKeeper:
             return
         from .output.writing import write_atomic
 
-        text = _trace_file_text(self.actions, self.program, status, reason)
+        text = trace_file_text(self.actions, self.program, status, reason)
         try:
             if self.target is not None:
                 write_atomic(self.target, text)
