@@ -325,3 +325,55 @@ def test_the_trace_follows_a_link_and_never_replaces_dev_stdout(tmp_path: Path) 
                          timeout=60, env=ENV)  # fmt: skip
     assert res.returncode == 0, res.stderr
     assert res.stdout.count("// an online run of domains/robot/robot.golog: terminated after 17 actions\n⟨") == 1
+
+
+def test_what_holds_no_shell_and_no_raw_escape_codes(tmp_path: Path) -> None:
+    # the command is split, not given to a shell: "; touch FILE" are two more arguments
+    marker = tmp_path / "made-by-a-shell"
+    exe = script(
+        tmp_path,
+        "line = sys.stdin.readline()\nprint(json.dumps({'error': '\\x1b[2J\\x1b]0;owned\\x07'}), flush=True)\n",
+    )
+    out = tmp_path / "run.trace"
+    code, text = online("domains/robot/robot.golog", "--online", "--executor", f"{exe} ; touch {marker}",
+                        "--trace-out", str(out))  # fmt: skip
+    assert code == 1 and not marker.exists()
+    # what the executor answers reaches neither the terminal nor the trace file as control codes
+    assert "\x1b" not in text and "\x07" not in text and "\\x1b[2J" in text
+    assert "\x1b" not in out.read_text() and "\\x1b[2J" in out.read_text()
+
+
+def so_far(trace: Path) -> int:
+    """How many actions a running online run's trace file holds (-1 before it is there)."""
+    head = trace.read_text().split("\n", 1)[0] if trace.exists() else ""
+    return int(head.split("running, ")[1].split()[0]) if "running, " in head else -1
+
+
+def test_ctrl_c_on_a_terminal_reaches_dsctl_and_the_simulator_alike(tmp_path: Path) -> None:
+    # Ctrl-C signals the whole foreground process group: dsctl and its executor (here the shipped
+    # simulator) both get SIGINT; the trace is final all the same and neither prints a traceback
+    out = tmp_path / "run.trace"
+    cmd = [sys.executable, "-m", "dsctl", "--no-color", "run", str(loop_program(tmp_path)), "--online", "--executor",
+           f"{sys.executable} -m dsctl simulate {ROOT / 'domains/robot/robot.bat'} --world Loc(3) --seed 1",
+           "--max-actions", "1000000", "--trace-out", str(out)]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+                            start_new_session=True)  # fmt: skip
+    try:
+        for _ in range(6000):  # until the trace file shows three actions (no timing is asserted)
+            if so_far(out) >= 3 or proc.poll() is not None:
+                break
+            time.sleep(0.01)
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    text = out.read_text()
+    head = f"// an online run of {tmp_path / 'loop.golog'}: interrupted after "
+    assert text.startswith(head), text[:300]
+    n = int(text[len(head) :].split()[0])
+    assert n >= 3 and f"interrupted after {n} actions" in stdout
+    assert len(api.explain(str(out), api.load_program(str(tmp_path / "loop.golog"))).steps) == n
