@@ -166,7 +166,9 @@ def value_from_json(x: object, sort: C.Sort) -> C.Value:
     else:
         raise ValueError(f"{shown(x)} is not a value")
     if v not in sort:
-        raise ValueError(f"{C.format_value(v) if not isinstance(v, str) else shown(v)} is not a value of {sort.describe()}")
+        raise ValueError(
+            f"{C.format_value(v) if not isinstance(v, str) else shown(v)} is not a value of {sort.describe()}"
+        )
     return v
 
 
