@@ -2,8 +2,9 @@
 existing file without ``--force``, and always whole (a temporary file beside the target, then a rename),
 so that a reader, a crash or a Ctrl-C never sees half a file.
 
-A target that exists and is not a regular file (a terminal, a pipe, ``/dev/null``) is written to in
-place: it cannot be replaced, and replacing it would not be what the user asked for.
+A target that exists and is not a regular file (a terminal, a pipe, ``/dev/null``), or any name in /dev
+or /proc (``/dev/stdout``), is written to in place: it cannot be replaced, and replacing it would not be
+what the user asked for. A symbolic link is followed, so the link stays and its file is replaced.
 """
 
 from __future__ import annotations
@@ -42,13 +43,15 @@ def check_target(path: Path, inputs: Iterable[str | os.PathLike[str]], force: bo
             raise InputError(error("E007", f"will not write over {path}: it is an input file"))
     if path.is_dir():
         raise InputError(error("E007", f"cannot write {path}: it is a folder"))
-    folder = path.parent
-    if not folder.is_dir():
-        raise InputError(error("E007", f"cannot write {path}: there is no folder {folder}"))
-    if path.exists() and not path.is_file():
-        if not os.access(path, os.W_OK):
+    if in_place(path):
+        if os.path.exists(path) and not os.access(path, os.W_OK):
             raise InputError(error("E007", f"cannot write {path}: permission denied"))
+        if not os.path.exists(path):
+            raise InputError(error("E007", f"cannot write {path}: there is no such device"))
         return
+    folder = Path(os.path.realpath(path)).parent  # where the file a link leads to is replaced
+    if not folder.is_dir():
+        raise InputError(error("E007", f"cannot write {path}: there is no folder {path.parent}"))
     if path.is_file() and not force:
         raise InputError(
             error("E007", f"will not write over {path}: the file exists", hint="add --force to overwrite it")
@@ -74,16 +77,29 @@ def check_targets(targets: Iterable[tuple[str, Path | None]], inputs: Iterable[s
         seen.append((option, path))
 
 
+def in_place(path: Path) -> bool:
+    """Whether ``path`` must be written where it is rather than replaced: a device, a pipe, a terminal,
+    and any name in /dev or /proc (``/dev/stdout`` is a link to whatever standard output is, perhaps a
+    file the shell opened, and must stay one)."""
+    real = os.path.realpath(path)
+    for name in (os.path.abspath(path), real):
+        if any(name == d or name.startswith(d + "/") for d in ("/dev", "/proc")):
+            return True
+    return os.path.exists(real) and not os.path.isfile(real)
+
+
 @contextmanager
 def open_atomic(path: Path) -> Iterator[TextIO]:
     """A text file to write ``path`` through, incrementally: a temporary file in the same folder,
     flushed to disk and renamed over the target when the block ends without an exception, removed
-    (leaving the target untouched) when it raises. A target that is a device or a pipe is written in
-    place."""
-    if path.exists() and not path.is_file():  # a device or a pipe: write to it, never replace it
-        with open(path, "w", encoding="utf-8") as f:
+    (leaving the target untouched) when it raises. A symbolic link is followed: the file it leads to is
+    replaced and the link stays. A target that must be written in place (:func:`in_place`) is appended
+    to: it cannot be replaced, and a file the shell opened for it is already empty."""
+    if in_place(path):
+        with open(path, "a", encoding="utf-8") as f:
             yield f
         return
+    path = Path(os.path.realpath(path))  # the file a link leads to, never the link itself
     folder = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     try:

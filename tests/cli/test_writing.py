@@ -254,3 +254,46 @@ def test_check_targets(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="it is an input file"):
         writing.check_targets([("-o", tmp_path / "link")], [str(b)], True)
     writing.check_targets([("-o", tmp_path / "hard")], [], True)
+
+
+def test_a_link_is_followed_and_stays_a_link(tmp_path: Path) -> None:
+    """Replacing an output reached through a symbolic link replaces the file it leads to: the link
+    itself (say /dev/stdout, or a user's link into another folder) is never turned into a file."""
+    from dsctl.output.writing import write_atomic
+
+    real = tmp_path / "real.txt"
+    real.write_text("old", encoding="utf-8")
+    link = tmp_path / "link.txt"
+    link.symlink_to(real)
+    write_atomic(link, "new")
+    assert link.is_symlink() and real.read_text(encoding="utf-8") == "new"
+
+
+def test_dev_stdout_is_written_in_place_and_stays_a_link(tmp_path: Path) -> None:
+    """``--html /dev/stdout > page.html``: the page reaches the file the shell opened (no --force
+    needed, it is not replaced), and /dev/stdout stays the link it is."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "page.html"
+    with open(out, "w", encoding="utf-8") as f:
+        res = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "dsctl",
+                "run",
+                str(ROOT / "domains/robot/robot.golog"),
+                "--seed",
+                "1",
+                "--html",
+                "/dev/stdout",
+            ],
+            stdout=f,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=300,
+        )
+    assert res.returncode == 0, res.stderr
+    assert "</html>" in out.read_text(encoding="utf-8")
+    assert os.path.islink("/dev/stdout")
