@@ -272,16 +272,20 @@ def _g(x: float, digits: int) -> str:
 
 
 def prob(x: Num, digits: int = 3) -> str:
-    """A probability in a table: ``.273``, ``1``, ``0``, ``<.001``."""
-    f = to_float(x)
-    if f == 1:
+    """A probability in a table: ``.273``, ``1``, ``0``, ``<.001``, ``>.999``. ``1`` and ``0`` only for
+    exactly 1 and 0: a value that rounds to them (an exact one too close to 1 for a float, or a float
+    that rounds up) reads ``>.999`` or ``<.001``, so that nothing uncertain reads as certain."""
+    if x == 1:
         return "1"
-    if f == 0:
+    if x == 0:
         return "0"
+    f = to_float(x)
     if f < 10**-digits:
         return f"<.{'0' * (digits - 1)}1"
     s = f"{f:.{digits}f}"
-    return s[1:] if s.startswith("0") else s
+    if not s.startswith("0"):  # 1.000: below 1, but not by enough to show
+        return f">.{'9' * digits}"
+    return s[1:]
 
 
 def to_json(x: Num | None) -> object:

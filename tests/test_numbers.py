@@ -214,3 +214,17 @@ def test_a_proven_interval_that_looks_like_one_number() -> None:
     assert between(third, third + eps) == "≈0.3333  (proven to within ≈1.111e-17)"
     assert between(N.rational(1, 4), N.rational(1, 2)) == "at least 1/4, at most 1/2"
     assert between(third, third) == "≈0.3333"
+
+
+def test_a_probability_in_a_table_reads_certain_only_when_it_is() -> None:
+    """The belief column prints 1 and 0 only for exactly 1 and 0: an exact degree just below 1 (which a
+    float cannot tell from 1), or a float that rounds up to 1.000, reads >.999; one just above 0 reads
+    <.001."""
+    from dsctl.numbers import prob, rational
+
+    assert prob(1) == "1" and prob(rational(1)) == "1" and prob(1.0) == "1"
+    assert prob(0) == "0" and prob(rational(0)) == "0"
+    assert prob(rational(1) - rational(1, 10**30)) == ">.999"
+    assert prob(0.9996) == ">.999" and prob(0.9996, 2) == ">.99"
+    assert prob(rational(1, 10**400)) == "<.001"
+    assert prob(0.273) == ".273" and prob(rational(3, 11), 2) == ".27"
