@@ -9,11 +9,12 @@ from rich.console import Console
 from rich.text import Text
 
 from ... import core as C
-from ...numbers import short
 from ...semantics.belief import Belief
 from .. import explain_text as say
+from .. import phrases as words
 from .layout import WORLD_WIDTH, rest_width, trace_grid, widest, zh_cells
-from .worlds import belief_inline, trace_str, world_str
+from .lines import text
+from .worlds import belief_inline, world_str
 
 if TYPE_CHECKING:
     from ...analysis.explain import Explanation
@@ -21,52 +22,15 @@ if TYPE_CHECKING:
 
 def explanation(console: Console, ex: Explanation, trace_name: str) -> None:
     """A trace's verdict and why, z_h beside z_l with the belief after every step, and the noise."""
-    against = ex.program or "any sequence of refinements"
-    head = Text.assemble(("explaining ", "bold"), trace_name, (" against ", "bold"), against)
-    if ex.mapping:
-        head.append_text(Text.assemble((" through ", "bold"), ex.mapping))
-    console.print(head)
-    style = {"complete": "bold green", "incomplete": "bold yellow", "impossible": "bold red"}[ex.status]
-    n = len(ex.trace)
-    if ex.status == "complete":
-        console.print(Text.assemble(("verdict: complete", style), f" — all {n} actions are a whole run of the program"))
-    elif ex.status == "incomplete":
-        console.print(
-            Text.assemble(
-                ("verdict: incomplete", style),
-                f" — the {n} actions are a valid beginning of a run, but the program "
-                + {
-                    None: "would go on",
-                    "stuck": "cannot go on: it is stuck",
-                    "diverged": "cannot go on: it loops for ever without acting",
-                }[ex.stopped],
-            )
-        )
-        console.print(f"  next it would: {', '.join(say.alternatives(ex.next_steps)) or 'nothing'}")
-        for d in ex.why:
-            console.print(f"  because {say.decision(d)}")
-    else:
-        f = ex.failure
-        assert f is not None
-        console.print(
-            Text.assemble(("verdict: impossible", style), f" at step {f.index} ({ex.trace[f.index].pretty()})")
-        )
-        console.print(f"  {say.reason(f)}")
-        for line in say.details(f):
-            console.print(f"  because {line}" if say.because(f) else f"  {line}")
+    console.print(text(words.explanation_title(ex, trace_name)))
+    console.print(text(words.verdict(ex)))
+    for x in words.verdict_reasons(ex):
+        console.print(f"  {x}")
     for m in ex.misread:
-        said = m.atom if m.z_h else f"¬{m.atom}"
-        really = f"¬{m.atom}" if m.z_h else m.atom
-        where = f"after step {m.step}" if m.step >= 0 else "initially"
-        console.print(
-            Text.assemble(
-                ("misread: ", "bold red"),
-                f"z_h reads {said} {where} (at the end of {m.hl_action.pretty()}), believed {short(m.belief)}, "
-                f"but actually {really}" + (f": {say.cause(m)}" if m.cause else ""),
-            )
-        )
-    if ex.status != "impossible":
-        console.print(f"probability that nature makes exactly these choices: {short(ex.probability)}", style="dim")
+        console.print(text(words.misread(m)))
+    chance = words.nature_probability(ex)
+    if chance is not None:
+        console.print(chance, style="dim")
     hl = ex.mapping is not None and (bool(ex.segments) or ex.unexplained is not None)
     ws = [st.worlds for st in ex.steps]
     t, widths = trace_grid(hl, [st.action for st in ex.steps], "z_l")
@@ -106,53 +70,19 @@ def explanation(console: Console, ex: Explanation, trace_name: str) -> None:
     if ex.steps:
         t.render(console)
     for k, (i, a, note) in enumerate(noise_notes, 1):
-        console.print(Text(f"noise[{k}] step {i} {a.pretty()}: {note}", style="magenta"))
+        console.print(Text(words.noise_note(k, i, a.pretty(), note), style="magenta"))
     if ex.mapping is not None:
-        z_h = "⟨" + trace_str(ex.hl_trace) + "⟩"
-        open_seg = [s for s in ex.segments if not s.complete]
-        extra = f" and {open_seg[-1].hl_action.pretty()} in progress" if open_seg else ""
-        console.print(Text.assemble(("z_h = ", "bold"), z_h, extra))
-        if ex.hl_states:
-            console.print(Text.assemble(("high-level state after z_h  ", "bold"), world_str(ex.hl_states[-1])))
-        readings = [s for s in ex.segments if s.readings]
+        console.print(text(words.zh_line(ex)))
+        state = words.hl_state_line(ex)
+        if state is not None:
+            console.print(text(state))
+        readings = words.reading_lines(ex)
         if readings:
-            console.print(Text("at the end of each high-level step: z_h, the belief, the actual world", style="bold"))
-            for s in readings:
-                parts = []
-                for r in s.readings:
-                    said = r.atom if r.z_h else f"¬{r.atom}"
-                    if r.actual is None:
-                        actual = "the trace does not determine the actual world"
-                    elif r.actual == r.z_h:
-                        actual = "the actual world agrees"
-                    else:
-                        actual = "but actually " + ("¬" if r.z_h else "") + r.atom
-                    parts.append(f"{said} (B({r.atom}) = {short(r.belief)}, {actual})")
-                console.print(Text(f"  {s.hl_action.pretty()} [{s.start}:{s.end}]: " + "; ".join(parts)))
-        if ex.segmentations > 1:
-            console.print(
-                Text.assemble(
-                    ("ambiguous:", "yellow"), f" {ex.segmentations} segmentations explain the trace; the others:"
-                )
-            )
-            for alt in ex.alternatives:
-                console.print(
-                    "  "
-                    + ", ".join(
-                        f"{s.hl_action.pretty()} [{s.start}:{s.end}]" + ("" if s.complete else " (in progress)")
-                        for s in alt
-                    )
-                )
-        elif ex.segments:
-            console.print("the segmentation is unique", style="dim")
-        if ex.unexplained is not None:
-            console.print(
-                Text.assemble(
-                    ("unexplained from step ", "red"), str(ex.unexplained.index), ": ", say.unexplained(ex.unexplained)
-                )
-            )
-            for line in say.details(ex.unexplained):
-                console.print(f"  because {line}")
+            console.print(Text(words.READINGS_TITLE, style="bold"))
+            for r in readings:
+                console.print(Text(f"  {r}"))
+        for said in words.segmentation_lines(ex) + words.unexplained_lines(ex):
+            console.print(text(said))
     for note in ex.notes:
         console.print(f"note: {note}", style="yellow")
 

@@ -3,17 +3,17 @@ belief after each action, run lengths, confidence intervals, the most frequent t
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from ...numbers import short
 from ...semantics.world import World
+from .. import phrases as words
 from .layout import WORLD_WIDTH, distribution_chart, rest_width, segments_of_run, trace_grid, widest, zh_cells
-from .worlds import belief_inline, trace_str, world_str
+from .lines import text
+from .worlds import belief_inline, world_str
 
 if TYPE_CHECKING:
     from ...analysis.sampling import Run, SampleSummary
@@ -69,33 +69,12 @@ def run(
         row.append(belief_inline(st.belief))
         t.row(*row)
     t.render(console)
-    status = {
-        "terminated": ("terminated", "green"),
-        "stuck": ("stuck", "red"),
-        "diverged": ("runs for ever without acting", "red"),
-        "limit": ("stopped at the action limit", "yellow"),
-    }[r.status]
-    n = len(r.steps)
-    done = f"after {n} action{'s' if n != 1 else ''}"
-    if r.status == "diverged":
-        console.print(
-            Text.assemble(
-                ("diverged", "red"),
-                f" {done}: the program loops for ever without acting; probability of this run {short(r.probability)}",
-            )
-        )
-    else:
-        console.print(Text.assemble(status, f" {done}; probability of this run {short(r.probability)}"))
-    if r.reason and r.status != "diverged":
-        console.print(f"  {r.reason}", style="red" if r.status == "stuck" else "")
+    console.print(text(words.run_outcome(r)))
+    reason = words.run_reason(r)
+    if reason is not None:
+        console.print(f"  {reason}", style="red" if r.status == "stuck" else "")
     if hl:
-        console.print(
-            Text.assemble(
-                ("z_h = ", "bold"),
-                "⟨" + trace_str(r.hl_trace()) + "⟩",
-                f"   ({len(r.hl_trace())} high-level, {n} low-level actions)",
-            )
-        )
+        console.print(text(words.run_zh(r)))
         if r.hl_final is not None:
             console.print(Text.assemble(("final high-level state  ", "bold"), world_str(r.hl_final)))
     for note in r.notes:
@@ -118,24 +97,12 @@ def _state_after(r: object, i: int) -> World | None:
 
 def samples(console: Console, s: SampleSummary, top: int = 5) -> None:
     n = s.runs
-    st = s.status
-    pct = (lambda k: f"{100 * st[k] / n:.1f}%") if n else (lambda k: "–")
     iv = s.intervals
-    console.print(
-        Text.assemble(
-            (f"{n} runs", "bold"),
-            (f" (per-run seeds from {s.seed})" if iv is not None else f" (seed {s.seed})")
-            if s.seed is not None
-            else "",
-            f": terminated {st['terminated']} ({pct('terminated')}), stuck {st['stuck']} "
-            f"({pct('stuck')}), action limit {st['limit']} ({pct('limit')})"
-            + (f", run for ever without acting {st['diverged']} ({pct('diverged')})" if st["diverged"] else ""),
-        )
-    )
-    if n:
-        lens = s.lengths
-        console.print(f"run length: mean {s.mean_length():.2f}, min {min(lens)}, max {max(lens)}")
-        distribution_chart(console, {k: v / n for k, v in lens.items()})
+    console.print(text(words.samples_head(s)))
+    lengths = words.samples_lengths(s)
+    if lengths is not None:
+        console.print(lengths)
+        distribution_chart(console, {k: v / n for k, v in s.lengths.items()})
     if iv is not None:
         _intervals(console, iv, n)
     _frequent(console, "most frequent traces", "trace", s.traces, n, top, iv is not None)
@@ -143,44 +110,21 @@ def samples(console: Console, s: SampleSummary, top: int = 5) -> None:
         _frequent(console, "high-level traces", "z_h", s.hl_traces, n, top, iv is not None)
 
 
-def _ci(e: object) -> Text:
-    """An interval as plain text (never read as markup: it is in brackets)."""
-    lo, hi = e.low, e.high  # type: ignore[attr-defined]
-    if lo == -math.inf or hi == math.inf:
-        return Text("unbounded (fewer than 2 runs)")
-    return Text(f"[{short(lo)}, {short(hi)}]")
-
-
 def _intervals(console: Console, iv: Intervals, n: int) -> None:
-    console.print(Text("95% confidence intervals (Wilson for probabilities, Student's t for the mean)", style="bold"))
+    console.print(Text(words.INTERVALS_TITLE, style="bold"))
     t = Table(box=None, show_header=False, pad_edge=False)
     t.add_column("what")
     t.add_column("estimate", justify="right")
     t.add_column("interval")
-    names = {"terminated": "terminated", "stuck": "stuck", "limit": "action limit", "diverged": "run for ever"}
-    for k, e in iv.probabilities.items():
-        if k == "diverged" and not e.value:
-            continue
-        t.add_row(names[k], short(e.value), _ci(e))
-    t.add_row("mean run length", f"{iv.mean_length.value:.2f}" if n else "–", _ci(iv.mean_length))
+    for what, estimate, interval in words.interval_rows(iv, n):
+        t.add_row(what, estimate, Text(interval))  # never read as markup: it is in brackets
     console.print(t)
-    if iv.precision is not None:
-        batches = f"{iv.batches} batch" + ("" if iv.batches == 1 else "es")
-        if iv.met:
-            console.print(f"stopped after {n} runs ({batches}): every half-width is at most {short(iv.precision)}")
-        else:
-            console.print(
-                Text(
-                    f"precision {short(iv.precision)} not reached after {n} runs ({batches}): "
-                    "raise --samples, or ask for less precision",
-                    style="yellow",
-                )
-            )
+    done = words.precision_line(iv, n)
+    if done is not None:
+        console.print(text(done))
 
 
 def _frequent(console: Console, title: str, column: str, counts: object, n: int, top: int, ci: bool = False) -> None:
-    from ...analysis.confidence import wilson
-
     console.print(Text(title, style="bold"))
     t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
     t.add_column("runs", justify="right")
@@ -188,8 +132,6 @@ def _frequent(console: Console, title: str, column: str, counts: object, n: int,
     if ci:
         t.add_column("95% interval")
     t.add_column(column, overflow="fold")
-    for tr, c in counts.most_common(top):  # type: ignore[attr-defined]
-        e = wilson(c, n)
-        cells = [str(c), f"{100 * c / n:.1f}%"] + ([f"{100 * e.low:.1f}–{100 * e.high:.1f}%"] if ci else [])
-        t.add_row(*cells, "⟨" + ", ".join(tr) + "⟩")
+    for row in words.frequent_rows(counts, n, top, ci):
+        t.add_row(*row)
     console.print(t)
