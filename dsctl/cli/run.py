@@ -301,7 +301,7 @@ def run(
             if html_out is not None:
                 from ..output.html.runs import run_report
 
-                _write(state, html_out, run_report(r, tl, str(program), seed), "HTML report")
+                _write(state, html_out, run_report(r, tl, str(program), seed, given_world=w is not None), "HTML report")
             if csv_out is not None:
                 from ..output.csvout import beliefs_csv
 

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Literal, Union
 from ..numbers import short, zero_of
 from . import explain_text as say
 from . import violations as words
-from .render.worlds import trace_str, world_str
+from .render.worlds import belief_inline, trace_str, world_str
 
 if TYPE_CHECKING:
     from ..analysis.explain import Explanation
@@ -373,6 +373,29 @@ RUN_STATUS: dict[str, tuple[str, Tone]] = {
     "diverged": ("runs for ever without acting", "bad"),
     "limit": ("stopped at the action limit", "caution"),
 }
+
+
+def run_head(r: Run, seed: int | None = None, given_world: bool = False) -> list[Line]:
+    """Where a sampled run starts: the true initial world (and how it was chosen), the initial
+    belief, the high-level state."""
+    how = (
+        "given"
+        if given_world
+        else (f"drawn from the initial belief, seed {seed}" if seed is not None else "drawn from the initial belief")
+    )
+    out = [
+        line(("true initial world  ", "strong"), world_str(r.initial_world), (f"  ({how})", "dim")),
+        line(("initial belief      ", "strong"), belief_inline(r.initial_belief)),
+    ]
+    if r.hl_initial is not None:
+        out.append(line(("high-level state    ", "strong"), world_str(r.hl_initial)))
+    return out
+
+
+def run_final(r: Run) -> Line | None:
+    if r.hl_initial is None or r.hl_final is None:
+        return None
+    return line(("final high-level state  ", "strong"), world_str(r.hl_final))
 
 
 def run_outcome(r: Run) -> Line:

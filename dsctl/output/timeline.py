@@ -33,8 +33,9 @@ class Column:
     exact: dict[str, str]  # the same degrees, printed exactly (for hover)
     actual: dict[str, float]
     noise: str | None = None
-    misread: str | None = None
+    unlikely: str | None = None  # an unlikely outcome: a reading not the sensor's likeliest where the robot was
     segment: int | None = None  # index into Timeline.segments
+    misread: list[str] = field(default_factory=list)  # the misreadings of z_h after this step (phrases.misread)
 
 
 @dataclass
@@ -48,6 +49,7 @@ class Band:
     intent: list[str] = field(default_factory=list)
     state_after: str | None = None
     unexplained: bool = False
+    misread: list[str] = field(default_factory=list)  # z_h misreads the actual world at its end (phrases.misread)
 
 
 @dataclass
@@ -132,17 +134,19 @@ def natural_key(label: str) -> tuple[tuple[int, object], ...]:
     return tuple((0, int(p)) if i % 2 else (1, p) for i, p in enumerate(parts))
 
 
-def from_explanation(ex: Explanation, *, top: int = 8, misreads: dict[int, str] | None = None) -> Timeline:
+def from_explanation(ex: Explanation, *, top: int = 8, unlikely: dict[int, str] | None = None) -> Timeline:
     """The timeline of an explanation: its steps up to the failure, the segments of its high-level
-    reading (and the unexplained rest), noise markers (in words), and the failure's position."""
+    reading (and the unexplained rest, and the misreadings at their ends), noise and unlikely
+    outcomes (in words), and the failure's position."""
     from .explain_text import noise
+    from .phrases import misread
 
     cols: list[Column] = []
     for st in ex.steps:
         b, e = _belief(st.belief)
-        mis = (misreads or {}).get(st.index)
+        odd = (unlikely or {}).get(st.index)
         said = noise(st.noise) if st.noise is not None else None
-        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), said, mis))
+        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), said, odd))
     bands: list[Band] = []
     for k, s in enumerate(ex.segments):
         after = ex.hl_states[k] if s.complete and k < len(ex.hl_states) else None
@@ -156,6 +160,12 @@ def from_explanation(ex: Explanation, *, top: int = 8, misreads: dict[int, str] 
                 world_label(after) if after is not None else None,
             )
         )
+    for m in ex.misread:
+        said = str(misread(m))
+        if 0 <= m.segment < len(bands):
+            bands[m.segment].misread.append(said)
+        if 0 <= m.step < len(cols):
+            cols[m.step].misread.append(said)
     if ex.unexplained is not None and ex.unexplained.index < len(cols):
         bands.append(Band("(unexplained)", ex.unexplained.index, len(cols), False, [], None, True))
     _tag(cols, bands)
@@ -224,13 +234,15 @@ def describe_column(t: Timeline, c: Column) -> str:
         lines.append("actually: " + ", ".join(f"{k} {prob(v)}" if v < 1 else k for k, v in c.actual.items()))
     if c.noise:
         lines.append(f"noise: {c.noise}")
-    if c.misread:
-        lines.append(f"misread: {c.misread}")
+    if c.unlikely:
+        lines.append(f"unlikely outcome: {c.unlikely}")
+    lines.extend(c.misread)
     return "\n".join(lines)
 
 
-def misreads(ex: Explanation, model: Model) -> dict[int, str]:
-    """Readings that are not what the sensor most likely gives where the robot actually was: the
+def unlikely_outcomes(ex: Explanation, model: Model) -> dict[int, str]:
+    """Unlikely outcomes: readings that are not what the sensor most likely gives where the robot
+    actually was (not misreadings, which are z_h's; see phrases.py): the
     steps whose action senses (its outcome is nature's and the agent gives no arguments) and whose
     world before is known, where the outcome is not the most likely one there."""
     out: dict[int, str] = {}
@@ -247,7 +259,7 @@ def misreads(ex: Explanation, model: Model) -> dict[int, str]:
                 if st.action not in tops:
                     out[st.index] = (
                         f"the robot was at {world_label(w)}, where {tops[0].pretty()} has {short(best)}; "
-                        f"this reading has {short(mine)}"
+                        f"this outcome has {short(mine)}"
                     )
         before = st.worlds
     return out
@@ -269,4 +281,4 @@ def witness_timeline(mapping: C.MappingDef, trace: Sequence[object]) -> Timeline
         ex = explain_trace(list(trace), engine=None, segmenter=seg, model=model)  # type: ignore[arg-type]
     except ModelError:
         return None
-    return from_explanation(ex, misreads=misreads(ex, model))
+    return from_explanation(ex, unlikely=unlikely_outcomes(ex, model))

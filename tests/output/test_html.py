@@ -69,10 +69,10 @@ def test_timeline_of_the_refined_trace(refined: api.Explanation) -> None:
     assert t.rows[:-1] == sorted(t.rows[:-1], key=timeline.natural_key)
 
 
-def test_misreads_judge_the_reading_against_the_actual_world(refined: api.Explanation) -> None:
+def test_unlikely_outcomes_judge_the_reading_against_the_actual_world(refined: api.Explanation) -> None:
     prog = api.load_program(ROBOT / "goto.golog")
     model = api.Model(prog.mapping.low)  # type: ignore[union-attr]
-    m = timeline.misreads(refined, model)
+    m = timeline.unlikely_outcomes(refined, model)
     # step 9 reads 3 where the robot is at 2; step 2 reads 3 at 3 (noise against the belief only)
     assert 9 in m and "Loc(2)" in m[9] and "1/10" in m[9]
     assert 2 not in m and 0 not in m
@@ -273,7 +273,7 @@ def test_the_browser_check_sees_a_script_error(tmp_path: Path) -> None:
 def test_report_in_a_headless_browser(tmp_path: Path, refined: api.Explanation) -> None:
     prog = api.load_program(ROBOT / "goto.golog")
     model = api.Model(prog.mapping.low)  # type: ignore[union-attr]
-    t = timeline.from_explanation(refined, misreads=timeline.misreads(refined, model))
+    t = timeline.from_explanation(refined, unlikely=timeline.unlikely_outcomes(refined, model))
     page = tmp_path / "report.html"
     page.write_text(explanation_report(refined, t, "z_l-refined.trace"), encoding="utf-8")
     # the page loads and its script runs, without an error

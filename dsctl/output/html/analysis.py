@@ -1,11 +1,15 @@
-"""The HTML report of the exact analysis (``run --enumerate --html``)."""
+"""The HTML report of the exact analysis (``run --enumerate --html``): the same sentences and
+numbers as the terminal (:mod:`dsctl.output.phrases`), bounds and all, with the length distribution
+as bars."""
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
 from ...numbers import short
+from .. import phrases as say
 from .charts import bars_svg
+from .lines import inline, para, table
 from .page import esc, page
 
 if TYPE_CHECKING:
@@ -13,55 +17,45 @@ if TYPE_CHECKING:
 
 
 def analysis_report(an: Analysis, program: str) -> str:
-    """The HTML report of ``run --enumerate``: the numbers, the length distribution, the most likely
-    traces and high-level traces."""
-    from ...analysis.statistics import Interval
-
+    """The HTML report of ``run --enumerate``: the numbers (with their bounds when exploration
+    stopped), queries, the length distribution, the most likely traces and high-level traces."""
     tips: dict[str, str] = {}
-
-    def val(v: object) -> str:
-        if isinstance(v, Interval):
-            return short(v.min) if v.min == v.max else f"min {short(v.min)}, max {short(v.max)}"
-        return "∞" if v is None else short(v)  # type: ignore[arg-type]
-
-    body = [
-        f"<h1>Exact analysis of {esc(program)}</h1>",
-        f'<div class="verdict" id="verdict"><table>'
-        f"<tr><th>termination probability</th><td>{esc(val(an.termination))}</td></tr>"
-        f"<tr><th>stuck probability</th><td>{esc(val(an.stuck))}</td></tr>"
-        f"<tr><th>expected number of actions</th><td>{esc(val(an.expected_actions))}</td></tr>"
-        f"<tr><th>states, transitions</th><td>{an.states}, {an.transitions}</td></tr></table>",
-    ]
-    if an.bound_hit:
-        body.append(f'<p class="note">bound hit ({esc(an.bound_hit)}): the numbers cover only the runs within it</p>')
+    body = [f"<h1>{inline(say.analysis_title(program))}</h1>", '<div class="verdict" id="verdict">']
+    body += [para(x) for x in say.analysis_head(an)]
+    body.append(table(say.analysis_rows(an), id="numbers"))
+    if an.misread is not None:
+        body.append(para(say.MISREAD_NOTE, cls="dim"))
     body.append("</div>")
-    body.append('<h2>Run length</h2><div class="scroll" id="lengths">')
+    if an.queries:
+        body.append(f"<h2>{esc(say.QUERIES_TITLE)}</h2>")
+        body.append(table(say.query_rows(an), id="queries"))
+    for note in say.analysis_notes(an):
+        body.append(para(note, cls="note"))
+    body.append('<h2>Run length (number of actions)</h2><div class="scroll" id="lengths">')
     body.append(bars_svg({k: float(v) for k, v in an.length_distribution.items()}, "len", tips))
     body.append("</div>")
+    if an.length_tail:
+        body.append(para(f"{float(an.length_tail):.2e} beyond the last length computed", cls="dim"))
     if an.hl_traces:
-        body.append('<h2>High-level traces</h2><table id="hl"><tr><th>probability</th><th>ends</th><th>z_h</th></tr>')
-        for tr, p, how in an.hl_traces[:10]:
-            body.append(
-                f'<tr><td class="num">{esc(short(p))}</td><td>{esc(how)}</td>'
-                f'<td class="trace">⟨{esc(", ".join(a.pretty() for a in tr))}⟩</td></tr>'
-            )
-        body.append("</table>")
+        body.append("<h2>High-level traces</h2>")
+        body.append(table(say.hl_trace_rows(an), id="hl", header=("probability", "ends", "z_h"), num=(0,)))
+    if an.hl_stats:
+        body.append("<h2>Low-level actions per high-level action</h2>")
+        body.append("".join(para(x.strip()) for x in say.hl_stat_lines(an)))
     if an.traces:
         body.append(
-            f'<h2>Most likely traces</h2><p class="dim">{len(an.traces)} shown, together {esc(short(an.trace_mass))}</p>'
+            f"<h2>Most likely traces</h2>{para(say.traces_title(an), cls='dim')}"
             '<table id="traces"><tr><th>probability</th><th>length</th><th>trace</th></tr>'
         )
         top = max(float(tp.probability) for tp in an.traces) or 1.0
         for tp in an.traces:
             w = round(120 * float(tp.probability) / top)
-            status = "" if tp.status == "terminated" else f" [{tp.status}]"
             body.append(
                 f'<tr><td class="num">{esc(short(tp.probability))} <svg width="124" height="10">'
                 f'<rect width="{w}" height="10" fill="#2f6fb0"/></svg></td><td class="num">{len(tp.trace)}</td>'
-                f'<td class="trace">⟨{esc(", ".join(a.pretty() for a in tp.trace))}⟩{esc(status)}</td></tr>'
+                f'<td class="trace">⟨{esc(", ".join(str(a) for a in tp.trace))}⟩'
+                f"{esc(say.trace_status(tp.status))}</td></tr>"
             )
         body.append("</table>")
-    for note in an.notes:
-        body.append(f'<p class="note">note: {esc(note)}</p>')
     body.append('<div id="info">hover over a bar for its exact value</div>')
     return page(f"dsctl: exact analysis of {program}", "\n".join(body), tips)

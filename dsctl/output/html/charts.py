@@ -1,5 +1,5 @@
-"""The pictures of the reports, as inline SVG: the timeline (the z_h band, the z_l actions, noise
-and misread marks, the heat strip of the belief with the actual world outlined) and the bars of a
+"""The pictures of the reports, as inline SVG: the timeline (the z_h band with its misread segments,
+the z_l actions, noise, unlikely-outcome and misread marks, the heat strip of the belief with the actual world outlined) and the bars of a
 length distribution."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from .page import esc
 LEFT = 180  # the width of the row labels
 TOP_BAND = 40  # the z_h band
 LABELS = 120  # the z_l actions, written upwards
-MARKS = 22  # noise and misread markers
+MARKS = 22  # noise, unlikely-outcome and misread markers
 ROW = 20  # one world of the heat strip
 
 
@@ -39,7 +39,8 @@ BAND_COLOURS = ("#d9ecff", "#ffe7c7", "#dff3d8", "#f1ddf7", "#fff3b0", "#d7f0ef"
 
 
 def timeline_svg(t: Timeline, tips: dict[str, str], key: str = "t") -> str:
-    """The timeline as SVG: the z_h band above the z_l actions, noise and misread markers, and the
+    """The timeline as SVG: the z_h band above the z_l actions (a segment at whose end z_h misreads
+    the actual world outlined in red), noise, unlikely-outcome and misread markers, and the
     heat strip of the belief with the actual world outlined. Tips (hover texts) go into ``tips``."""
     n = len(t.columns) + 1 + (t.failure_index is not None) + len(t.rest)  # the initial belief comes first
     cw = max(18, min(44, 1000 // max(n, 1)))
@@ -60,6 +61,7 @@ def timeline_svg(t: Timeline, tips: dict[str, str], key: str = "t") -> str:
         x0, x1 = x_of(band.start), x_of(max(band.end, band.start + 1))
         fill = "#ffd6d6" if band.unexplained else BAND_COLOURS[k % len(BAND_COLOURS)]
         dash = "" if band.complete or band.unexplained else ' stroke-dasharray="4 3"'
+        stroke = ' stroke="#c62828" stroke-width="3"' if band.misread else ' stroke="#555"'
         tip = f"{key}-seg{k}"
         lines = [f"{band.label}: steps {band.start} to {band.end - 1}"]
         lines += [f"  {i}" for i in band.intent]
@@ -67,13 +69,16 @@ def timeline_svg(t: Timeline, tips: dict[str, str], key: str = "t") -> str:
             lines.append(f"high-level state after: {band.state_after}")
         if not band.complete and not band.unexplained:
             lines.append("(in progress)")
+        lines += band.misread
         tips[tip] = "\n".join(lines)
+        label = (
+            band.label + (" ⇒ " + band.state_after if band.state_after else "") + (" ✗ misread" if band.misread else "")
+        )
         out.append(
-            f'<g data-tip="{esc(tip)}" class="seg"><rect x="{x0 + 1}" y="4" width="{x1 - x0 - 2}" '
-            f'height="{TOP_BAND - 8}" rx="4" fill="{fill}" stroke="#555"{dash}/>'
+            f'<g data-tip="{esc(tip)}" class="seg{" misread" if band.misread else ""}"><rect x="{x0 + 1}" y="4" '
+            f'width="{x1 - x0 - 2}" height="{TOP_BAND - 8}" rx="4" fill="{fill}"{stroke}{dash}/>'
             f'<text x="{(x0 + x1) / 2}" y="{TOP_BAND / 2 + 4}" text-anchor="middle" class="mono">'
-            f"{esc(_fit(band.label + (' ⇒ ' + band.state_after if band.state_after else ''), x1 - x0))}"
-            f"</text><title>{esc(tips[tip])}</title></g>"
+            f"{esc(_fit(label, x1 - x0))}</text><title>{esc(tips[tip])}</title></g>"
         )
     out.append("</g>")
     # the z_l actions
@@ -102,13 +107,21 @@ def timeline_svg(t: Timeline, tips: dict[str, str], key: str = "t") -> str:
                 f'<path data-tip="{esc(tip)}" class="noise" d="M{cx - 6} {my + 6} L{cx} {my - 6} L{cx + 6} {my + 6} Z" '
                 f'fill="#c2185b"><title>{esc(tips[tip])}</title></path>'
             )
-        if c.misread:
-            tip = f"{key}-m{c.index}"
-            tips[tip] = f"step {c.index} {c.action}: misread: {c.misread}"
+        if c.unlikely:
+            tip = f"{key}-u{c.index}"
+            tips[tip] = f"step {c.index} {c.action}: unlikely outcome: {c.unlikely}"
             dx = 7 if c.noise else 0
             out.append(
-                f'<rect data-tip="{esc(tip)}" class="misread" x="{cx + dx - 4}" y="{my - 4}" width="8" height="8" '
+                f'<rect data-tip="{esc(tip)}" class="unlikely" x="{cx + dx - 4}" y="{my - 4}" width="8" height="8" '
                 f'transform="rotate(45 {cx + dx} {my})" fill="#ef6c00"><title>{esc(tips[tip])}</title></rect>'
+            )
+        if c.misread:
+            tip = f"{key}-m{c.index}"
+            tips[tip] = f"step {c.index} {c.action}: " + "; ".join(c.misread)
+            dx = -7 if c.noise or c.unlikely else 0
+            out.append(
+                f'<circle data-tip="{esc(tip)}" class="misread" cx="{cx + dx}" cy="{my}" r="5" fill="#fff" '
+                f'stroke="#c62828" stroke-width="2.5"><title>{esc(tips[tip])}</title></circle>'
             )
     out.append("</g>")
     # the heat strip
@@ -216,7 +229,10 @@ def legend() -> str:
         '<span><span class="sw" style="border:2px solid #ff1744"></span>where the robot actually is '
         "(dashed: one of several possibilities)</span>"
         '<span><span style="color:#c2185b">▲</span> noisy step</span>'
-        '<span><span style="color:#ef6c00">◆</span> misread</span>'
+        '<span><span style="color:#ef6c00">◆</span> unlikely outcome (not the likeliest reading where the robot was)'
+        "</span>"
+        '<span><span style="color:#c62828">○</span> misread (z_h reads a mapped atom otherwise than the actual '
+        "world; its high-level step outlined in red)</span>"
         '<span><span class="sw" style="background:#d9ecff"></span>high-level action (dashed: in progress)</span></p>'
     )
 

@@ -1,68 +1,78 @@
-"""The HTML reports of a sampled run (``dsctl run --html``) and of many (``run --samples --html``)."""
+"""The HTML reports of a sampled run (``dsctl run --html``) and of many (``run --samples --html``),
+in the terminal's sentences (:mod:`dsctl.output.phrases`)."""
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ...numbers import short
+from .. import phrases as say
 from ..timeline import Timeline
 from .charts import bars_svg, legend, timeline_svg
-from .page import bullet_list, esc, page
+from .lines import items, para, table
+from .page import esc, page
 
 if TYPE_CHECKING:
     from ...analysis.sampling import Run, SampleSummary
 
 
-def run_report(r: Run, t: Timeline, program: str, seed: int | None) -> str:
+def run_report(r: Run, t: Timeline, program: str, seed: int | None, given_world: bool = False) -> str:
     """The HTML report of one sampled run."""
     tips: dict[str, str] = {}
     cls = (
         "complete" if r.status == "terminated" else "impossible" if r.status in ("stuck", "diverged") else "incomplete"
     )
-    words = {
-        "terminated": "terminated",
-        "stuck": "stuck",
-        "diverged": "runs for ever without acting",
-        "limit": "stopped at the action limit",
-    }
+    reason = say.run_reason(r)
     body = [
         f"<h1>A run of {esc(program)}</h1>",
-        f'<p class="dim">true initial world {esc(", ".join(r.initial_world.atom_list()) or "{}")}'
-        + (f", seed {seed}" if seed is not None else "")
-        + "</p>",
-        f'<div class="verdict {cls}" id="verdict"><b class="word">{esc(words[r.status])}</b> after {len(r.steps)} '
-        f"actions; probability of this run {esc(short(r.probability))}",
-        bullet_list([r.reason] if r.reason else []),
+        *(para(x) for x in say.run_head(r, seed, given_world)),
+        f'<div class="verdict {cls}" id="verdict">',
+        para(say.run_outcome(r)),
+        items([reason] if reason else []),
         "</div>",
     ]
     if r.hl_initial is not None:
-        zh = ", ".join(a.pretty() for a in r.hl_trace())
-        body.append(f'<p id="zh">z_h = <span class="trace">⟨{esc(zh)}⟩</span></p>')
+        body.append(para(say.run_zh(r), id="zh"))
+        final = say.run_final(r)
+        if final is not None:
+            body.append(para(final))
     body.append("<h2>Timeline</h2>" + legend())
     body.append(f'<div class="scroll" id="timeline">{timeline_svg(t, tips)}</div>')
     body.append('<div id="info">hover over a step for its exact values</div>')
     for note in r.notes:
-        body.append(f'<p class="note">note: {esc(note)}</p>')
+        body.append(para(f"note: {note}", cls="note"))
     return page(f"dsctl: a run of {program}", "\n".join(body), tips)
 
 
 def samples_report(s: SampleSummary, program: str, top: int = 5) -> str:
-    """The HTML report of ``run --samples``: the outcomes, the length distribution, the frequent traces."""
+    """The HTML report of ``run --samples``: the outcomes, the confidence intervals, the length
+    distribution, the most frequent traces and high-level traces."""
     tips: dict[str, str] = {}
     n = s.runs
+    iv = s.intervals
     body = [
-        f"<h1>{n} sampled runs of {esc(program)}</h1>",
-        '<div class="verdict" id="verdict">'
-        + ", ".join(f"{esc(k)} {v}" for k, v in sorted(s.status.items()) if v)
-        + (f" (seed {s.seed})" if s.seed is not None else "")
-        + "</div>",
-        '<h2>Run length</h2><div class="scroll" id="lengths">',
-        bars_svg({k: v / n for k, v in s.lengths.items()} if n else {}, "len", tips),
-        "</div>",
-        '<h2>Most frequent traces</h2><table id="traces"><tr><th>runs</th><th>trace</th></tr>',
+        f"<h1>Sampled runs of {esc(program)}</h1>",
+        '<div class="verdict" id="verdict">',
+        para(say.samples_head(s)),
     ]
-    for tr, c in s.traces.most_common(top):
-        body.append(f'<tr><td class="num">{c}</td><td class="trace">⟨{esc(", ".join(tr))}⟩</td></tr>')
-    body.append("</table>")
+    lengths = say.samples_lengths(s)
+    if lengths is not None:
+        body.append(para(lengths))
+    if iv is not None:
+        body.append(para(say.INTERVALS_TITLE))
+        body.append(table(say.interval_rows(iv, n), id="intervals", num=(1,)))
+        done = say.precision_line(iv, n)
+        if done is not None:
+            body.append(para(done))
+    body.append("</div>")
+    body.append('<h2>Run length</h2><div class="scroll" id="lengths">')
+    body.append(bars_svg({k: v / n for k, v in s.lengths.items()} if n else {}, "len", tips))
+    body.append("</div>")
+    ci = iv is not None
+    header = ["runs", "share"] + (["95% interval"] if ci else [])
+    body.append("<h2>Most frequent traces</h2>")
+    body.append(table(say.frequent_rows(s.traces, n, top, ci), id="traces", header=header + ["trace"], num=(0, 1)))
+    if s.hl_traces:
+        body.append("<h2>High-level traces</h2>")
+        body.append(table(say.frequent_rows(s.hl_traces, n, top, ci), id="hl", header=header + ["z_h"], num=(0, 1)))
     body.append('<div id="info">hover over a bar for its exact value</div>')
     return page(f"dsctl: samples of {program}", "\n".join(body), tips)

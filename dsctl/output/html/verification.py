@@ -1,45 +1,64 @@
-"""The HTML report of a mapping's verification (``verify-mapping --html``)."""
+"""The HTML report of a mapping's verification (``verify-mapping --html``): the terminal's
+sentences (:mod:`dsctl.output.phrases`): the verdict, θ, what was explored, the bound and the
+margin, the abstraction error per action, and each violation with its witness, as a timeline."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
 from ...analysis.verify import Verification
+from ...diagnostics import format_diagnostic
+from .. import phrases as say
 from .. import violations as words
 from ..timeline import Timeline
 from .charts import legend, timeline_svg
-from .page import bullet_list, esc, page
+from .lines import inline, items, para, table
+from .page import esc, page
 
 
 def verification_report(v: Verification, witnesses: Sequence[Timeline | None]) -> str:
     """The HTML report of verify-mapping: the verdict, and each violation with its low-level witness
     as a timeline (``witnesses[k]`` for ``v.violations[k]``)."""
     tips: dict[str, str] = {}
-
-    def word(x: bool | None) -> str:
-        return "bounded" if x is None else "yes" if x else "no"
-
     body = [
-        f"<h1>verify-mapping {esc(v.mapping)}</h1>",
-        f'<div class="verdict {"ok" if v.ok else "no"}" id="verdict"><b class="word">sound: {word(v.sound)}, '
-        f'complete: {word(v.complete)}</b><div class="dim">explored {v.pairs} pairs, {v.hl_actions} ground '
-        f"high-level actions, {v.ll_states} low-level states</div>",
+        f"<h1>{inline(say.verification_title(v))}</h1>",
+        f'<div class="verdict {"ok" if v.ok else "no"}" id="verdict">',
+        para(say.verification_verdict(v)),
+        para(say.threshold_line(v), id="threshold"),
+        para(say.explored_line(v), cls="dim"),
     ]
-    if v.bounded:
-        body.append(f'<p class="note">the answer is bounded ({esc(v.bound_reason or "")})</p>')
+    if v.errors:
+        body.append(para(say.ERRORS_LINE, cls="note"))
+        body.append(
+            '<pre class="trace">' + esc("\n".join(format_diagnostic(d, sources=v.sources) for d in v.errors)) + "</pre>"
+        )
+    bound = say.bound_line(v)
+    if bound is not None:
+        body.append(para(bound, id="bound"))
     body.append("</div>")
-    for k, (x, t) in enumerate(zip(v.violations, witnesses), 1):
+    head = say.error_head(v)
+    if head is not None:
+        body.append(f"<h2>Abstraction error</h2>{para(head)}")
+        if head != say.ERROR_BY_CONSTRUCTION:
+            body.append(table(say.error_rows(v.action_errors), id="errors", header=say.ERROR_COLUMNS, num=(1,)))
+    vhead = say.violations_head(v)
+    if vhead is not None:
+        body.append(f"<h2>{esc(vhead)}</h2>")
+        body.append(legend())
+    for k, x in enumerate(v.violations, 1):
+        t = witnesses[k - 1] if k - 1 < len(witnesses) else None
         body.append(
-            f'<h2 id="violation-{k}">[{k}] {esc(x.kind)}</h2><p>{esc(words.message(x))}</p>{bullet_list(words.details(x))}'
+            f'<h2 id="violation-{k}">{esc(say.violation_title(k, x))}</h2>'
+            f'<p>{esc(words.message(x))}<span class="dim">{esc(say.violation_again(v, x))}</span></p>'
+            f"{items(say.violation_lines(v, x))}"
         )
-        body.append(
-            f'<p>high-level trace: <span class="trace">⟨{esc(", ".join(a.pretty() for a in x.hl_trace))}⟩</span></p>'
-        )
+        again = say.replay(v, x)
+        if again is not None:
+            body.append(para(again, cls="dim trace"))
         if t is not None and t.columns:
             body.append(f'<div class="scroll">{timeline_svg(t, tips, key=f"v{k}")}</div>')
-        else:
-            body.append('<p class="dim">low-level witness: ⟨⟩ (the initial belief)</p>')
-    if v.violations:
-        body.insert(3, legend())
+    more = say.truncated_line(v)
+    if more is not None:
+        body.append(para(more, cls="dim"))
     body.append('<div id="info">hover over a step for its exact values</div>')
     return page(f"dsctl: verify-mapping {v.mapping}", "\n".join(body), tips)

@@ -32,15 +32,8 @@ def run(
     """One sampled run: the trace with the belief after each action, the high-level actions beside
     the low-level segments that refine them, and how the run ended."""
     hl = r.hl_initial is not None
-    how = (
-        "given"
-        if given_world
-        else (f"drawn from the initial belief, seed {seed}" if seed is not None else "drawn from the initial belief")
-    )
-    console.print(Text.assemble(("true initial world  ", "bold"), world_str(r.initial_world), (f"  ({how})", "dim")))
-    console.print(Text.assemble(("initial belief      ", "bold"), belief_inline(r.initial_belief)))
-    if hl:
-        console.print(Text.assemble(("high-level state    ", "bold"), world_str(r.hl_initial)))  # type: ignore[arg-type]
+    for x in words.run_head(r, seed, given_world):
+        console.print(text(x))
     t, widths = trace_grid(hl, [s.action for s in r.steps], "z_l" if hl else "action")
     if show_world:
         widths.append(min(WORLD_WIDTH, max(10, widest(world_str(s.world) for s in r.steps))))
@@ -75,8 +68,9 @@ def run(
         console.print(f"  {reason}", style="red" if r.status == "stuck" else "")
     if hl:
         console.print(text(words.run_zh(r)))
-        if r.hl_final is not None:
-            console.print(Text.assemble(("final high-level state  ", "bold"), world_str(r.hl_final)))
+        final = words.run_final(r)
+        if final is not None:
+            console.print(text(final))
     for note in r.notes:
         console.print(f"note: {note}", style="yellow")
 
