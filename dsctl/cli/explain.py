@@ -89,7 +89,7 @@ def explain() -> None:
     "--html",
     "html_out",
     "Also write a self-contained HTML report: z_h over z_l, the belief per world per step, "
-    "where the robot actually was, noise, unlikely outcomes and misreadings.",
+    "where the robot actually was, noise and misreadings.",
 )
 @output_file_option(
     "--csv",
@@ -139,7 +139,7 @@ def explain_trace_cmd(
     if html_out is not None or csv_out is not None:
         from ..output import timeline
 
-        tl = timeline.from_explanation(ex, unlikely=timeline.unlikely_outcomes(ex, model))
+        tl = timeline.from_explanation(ex)
         if html_out is not None:
             from ..output.html.explanation import explanation_report
 

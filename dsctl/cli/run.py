@@ -373,17 +373,18 @@ def run(
 
 
 def _run_noise(engine: Any, r: Any) -> dict[int, str]:
-    """The noisy steps of a sampled run, judged as explain judges them."""
+    """The noisy steps of a sampled run, judged as explain judges them: against the actual world,
+    which a sampled run knows at every step."""
     from ..analysis.explain import noise_of
     from ..output.explain_text import noise
 
     out: dict[int, str] = {}
-    before = r.initial_belief
+    before, world = r.initial_belief, r.initial_world
     for st in r.steps:
-        n = noise_of(engine.model, st.action, before)
+        n = noise_of(engine.model, st.action, before, world)
         if n is not None:
             out[st.index] = noise(n)
-        before = st.belief
+        before, world = st.belief, st.world
     return out
 
 

@@ -7,9 +7,8 @@ with a tone (emphasis, a warning, a failure) that a renderer may show as a colou
 ``str(line)`` is the sentence. Nothing here knows of rich or HTML.
 
 The words: a *misread* (a misreading) is z_h reading a mapped atom otherwise than the actual world
-at the end of a high-level step (DESIGN.md); a step whose outcome is not the most likely one is
-*noise*, and a sensor's outcome that is not its most likely one where the robot actually was is an
-*unlikely outcome*. No other thing is called a misread.
+at the end of a high-level step (DESIGN.md); a step whose outcome is not the most likely one where
+the robot actually was is *noise* (explain_text.noise says why). No other thing is called a misread.
 """
 
 from __future__ import annotations

@@ -17,7 +17,6 @@ if TYPE_CHECKING:
     from .. import core as C
     from ..analysis.explain import Explanation
     from ..analysis.sampling import Run
-    from ..semantics.model import Model
 
 OTHER = "other"
 
@@ -33,7 +32,6 @@ class Column:
     exact: dict[str, str]  # the same degrees, printed exactly (for hover)
     actual: dict[str, float]
     noise: str | None = None
-    unlikely: str | None = None  # an unlikely outcome: a reading not the sensor's likeliest where the robot was
     segment: int | None = None  # index into Timeline.segments
     misread: list[str] = field(default_factory=list)  # the misreadings of z_h after this step (phrases.misread)
 
@@ -134,19 +132,19 @@ def natural_key(label: str) -> tuple[tuple[int, object], ...]:
     return tuple((0, int(p)) if i % 2 else (1, p) for i, p in enumerate(parts))
 
 
-def from_explanation(ex: Explanation, *, top: int = 8, unlikely: dict[int, str] | None = None) -> Timeline:
+def from_explanation(ex: Explanation, *, top: int = 8) -> Timeline:
     """The timeline of an explanation: its steps up to the failure, the segments of its high-level
-    reading (and the unexplained rest, and the misreadings at their ends), noise and unlikely
-    outcomes (in words), and the failure's position."""
+    reading (and the unexplained rest, and the misreadings at their ends), the noise (in the words
+    of the explanation: judged against the actual world where the trace determines it), and the
+    failure's position."""
     from .explain_text import noise
     from .phrases import misread
 
     cols: list[Column] = []
     for st in ex.steps:
         b, e = _belief(st.belief)
-        odd = (unlikely or {}).get(st.index)
         said = noise(st.noise) if st.noise is not None else None
-        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), said, odd))
+        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), said))
     bands: list[Band] = []
     for k, s in enumerate(ex.segments):
         after = ex.hl_states[k] if s.complete and k < len(ex.hl_states) else None
@@ -234,35 +232,8 @@ def describe_column(t: Timeline, c: Column) -> str:
         lines.append("actually: " + ", ".join(f"{k} {prob(v)}" if v < 1 else k for k, v in c.actual.items()))
     if c.noise:
         lines.append(f"noise: {c.noise}")
-    if c.unlikely:
-        lines.append(f"unlikely outcome: {c.unlikely}")
     lines.extend(c.misread)
     return "\n".join(lines)
-
-
-def unlikely_outcomes(ex: Explanation, model: Model) -> dict[int, str]:
-    """Unlikely outcomes: readings that are not what the sensor most likely gives where the robot
-    actually was (not misreadings, which are z_h's; see phrases.py): the
-    steps whose action senses (its outcome is nature's and the agent gives no arguments) and whose
-    world before is known, where the outcome is not the most likely one there."""
-    out: dict[int, str] = {}
-    before: Belief | None = ex.initial_belief
-    for st in ex.steps:
-        act = model.theory.actions[st.action.name]
-        if before is not None and len(before.support) == 1 and act.nature_params and not act.agent_params:
-            w = next(iter(before.support))
-            nat = model.nature(act, model.agent_args(st.action), w)
-            if nat:
-                best = max(p for _, p in nat)
-                tops = [g for g, p in nat if p == best]
-                mine = next((p for g, p in nat if g == st.action), 0)
-                if st.action not in tops:
-                    out[st.index] = (
-                        f"the robot was at {world_label(w)}, where {tops[0].pretty()} has {short(best)}; "
-                        f"this outcome has {short(mine)}"
-                    )
-        before = st.worlds
-    return out
 
 
 def witness_timeline(mapping: C.MappingDef, trace: Sequence[object]) -> Timeline | None:
@@ -281,4 +252,4 @@ def witness_timeline(mapping: C.MappingDef, trace: Sequence[object]) -> Timeline
         ex = explain_trace(list(trace), engine=None, segmenter=seg, model=model)  # type: ignore[arg-type]
     except ModelError:
         return None
-    return from_explanation(ex, unlikely=unlikely_outcomes(ex, model))
+    return from_explanation(ex)

@@ -69,13 +69,11 @@ def test_timeline_of_the_refined_trace(refined: api.Explanation) -> None:
     assert t.rows[:-1] == sorted(t.rows[:-1], key=timeline.natural_key)
 
 
-def test_unlikely_outcomes_judge_the_reading_against_the_actual_world(refined: api.Explanation) -> None:
-    prog = api.load_program(ROBOT / "goto.golog")
-    model = api.Model(prog.mapping.low)  # type: ignore[union-attr]
-    m = timeline.unlikely_outcomes(refined, model)
-    # step 9 reads 3 where the robot is at 2; step 2 reads 3 at 3 (noise against the belief only)
-    assert 9 in m and "Loc(2)" in m[9] and "1/10" in m[9]
-    assert 2 not in m and 0 not in m
+def test_noise_is_judged_against_the_actual_world(refined: api.Explanation) -> None:
+    t = timeline.from_explanation(refined)
+    # step 9 reads 3 where the robot is at 2; step 2 reads 3 at 3 (unlikely only for the belief)
+    assert t.columns[9].noise == "unlikely in the actual world Loc(2) (there sonar(2): 4/5, this one: 1/10)"
+    assert t.columns[2].noise is None and t.columns[0].noise is None
 
 
 def test_failure_column_and_band_of_the_paper_trace(paper: api.Explanation) -> None:
@@ -271,9 +269,7 @@ def test_the_browser_check_sees_a_script_error(tmp_path: Path) -> None:
 
 @needs_chromium
 def test_report_in_a_headless_browser(tmp_path: Path, refined: api.Explanation) -> None:
-    prog = api.load_program(ROBOT / "goto.golog")
-    model = api.Model(prog.mapping.low)  # type: ignore[union-attr]
-    t = timeline.from_explanation(refined, unlikely=timeline.unlikely_outcomes(refined, model))
+    t = timeline.from_explanation(refined)
     page = tmp_path / "report.html"
     page.write_text(explanation_report(refined, t, "z_l-refined.trace"), encoding="utf-8")
     # the page loads and its script runs, without an error

@@ -5,6 +5,7 @@ show the same strings; in a headless browser the visible text of each page conta
 from __future__ import annotations
 
 import html
+import json
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -284,13 +285,30 @@ def test_misread_is_in_the_verdict_box_and_marks_its_segment(tmp_path: Path, mon
     assert sentence in term
     assert sentence in region(page, "verdict") and "false positive" in region(page, "verdict")
     # the z_h segment pick() is marked as misread, and so is step 1, where it ends; grasp(slip) at
-    # step 0 is an unlikely outcome, which is not called a misread
+    # step 0 went off: it is noise, which is not called a misread
     assert page.count('class="seg misread"') == 1
     assert page.count('class="misread"') == 1 and 'data-tip="t-m1"' in page and 'data-tip="t-m0"' not in page
-    assert 'class="unlikely"' in page and 'data-tip="t-u0"' in page
-    assert "◆</span> unlikely outcome" in page and "◆</span> misread" not in page
-    for line in visible(page).split("noise["):
-        assert "misread: the robot was" not in line
+    assert 'data-tip="t-n0"' in page and 'data-tip="t-n1"' in page
+    assert "◆" not in page
+    tips = json.loads(page.split('id="data">', 1)[1].split("</script>", 1)[0])["tips"]
+    assert tips["t-n0"].startswith("step 0 grasp(slip): noise: went off (in the actual world")
+    assert "misread" not in tips["t-n0"] and "misread" not in tips["t-c0"]
+    assert tips["t-m1"] == f"step 1 sense(yes): {sentence}: the reading at step 1 (sense(yes)) was a false positive"
+
+
+def test_noise_of_a_sampled_run_is_judged_against_its_true_world(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # seed 1: grasp(slip) in the empty world, then sense(no): the first went off where the robot was
+    # (a run knows its true world); against the belief it would only "disagree with the most likely world"
+    term, page = _invoke(tmp_path, monkeypatch, "run", f"{GRIPPER}/pick.golog", "--seed", "1")
+    assert "0  grasp(slip)" in term
+    tips = json.loads(page.split('id="data">', 1)[1].split("</script>", 1)[0])["tips"]
+    assert (
+        tips["t-n0"]
+        == "step 0 grasp(slip): noise: went off (in the actual world {} (no atom true): grasp(ok): 4/5, this one: 1/5)"
+    )
+    assert not any("most likely world" in v for v in tips.values())
 
 
 def test_explanation_page_of_a_stuck_trace_says_it_cannot_go_on(

@@ -1,5 +1,5 @@
 """The pictures of the reports, as inline SVG: the timeline (the z_h band with its misread segments,
-the z_l actions, noise, unlikely-outcome and misread marks, the heat strip of the belief with the actual world outlined) and the bars of a
+the z_l actions, noise and misread marks, the heat strip of the belief with the actual world outlined) and the bars of a
 length distribution."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from .page import esc
 LEFT = 180  # the width of the row labels
 TOP_BAND = 40  # the z_h band
 LABELS = 120  # the z_l actions, written upwards
-MARKS = 22  # noise, unlikely-outcome and misread markers
+MARKS = 22  # noise and misread markers
 ROW = 20  # one world of the heat strip
 
 
@@ -40,7 +40,7 @@ BAND_COLOURS = ("#d9ecff", "#ffe7c7", "#dff3d8", "#f1ddf7", "#fff3b0", "#d7f0ef"
 
 def timeline_svg(t: Timeline, tips: dict[str, str], key: str = "t") -> str:
     """The timeline as SVG: the z_h band above the z_l actions (a segment at whose end z_h misreads
-    the actual world outlined in red), noise, unlikely-outcome and misread markers, and the
+    the actual world outlined in red), noise and misread markers, and the
     heat strip of the belief with the actual world outlined. Tips (hover texts) go into ``tips``."""
     n = len(t.columns) + 1 + (t.failure_index is not None) + len(t.rest)  # the initial belief comes first
     cw = max(18, min(44, 1000 // max(n, 1)))
@@ -107,18 +107,10 @@ def timeline_svg(t: Timeline, tips: dict[str, str], key: str = "t") -> str:
                 f'<path data-tip="{esc(tip)}" class="noise" d="M{cx - 6} {my + 6} L{cx} {my - 6} L{cx + 6} {my + 6} Z" '
                 f'fill="#c2185b"><title>{esc(tips[tip])}</title></path>'
             )
-        if c.unlikely:
-            tip = f"{key}-u{c.index}"
-            tips[tip] = f"step {c.index} {c.action}: unlikely outcome: {c.unlikely}"
-            dx = 7 if c.noise else 0
-            out.append(
-                f'<rect data-tip="{esc(tip)}" class="unlikely" x="{cx + dx - 4}" y="{my - 4}" width="8" height="8" '
-                f'transform="rotate(45 {cx + dx} {my})" fill="#ef6c00"><title>{esc(tips[tip])}</title></rect>'
-            )
         if c.misread:
             tip = f"{key}-m{c.index}"
             tips[tip] = f"step {c.index} {c.action}: " + "; ".join(c.misread)
-            dx = -7 if c.noise or c.unlikely else 0
+            dx = -7 if c.noise else 0
             out.append(
                 f'<circle data-tip="{esc(tip)}" class="misread" cx="{cx + dx}" cy="{my}" r="5" fill="#fff" '
                 f'stroke="#c62828" stroke-width="2.5"><title>{esc(tips[tip])}</title></circle>'
@@ -228,9 +220,8 @@ def legend() -> str:
         '<span><span class="sw" style="background:#c6d9ec"></span>belief low</span>'
         '<span><span class="sw" style="border:2px solid #ff1744"></span>where the robot actually is '
         "(dashed: one of several possibilities)</span>"
-        '<span><span style="color:#c2185b">▲</span> noisy step</span>'
-        '<span><span style="color:#ef6c00">◆</span> unlikely outcome (not the likeliest reading where the robot was)'
-        "</span>"
+        '<span><span style="color:#c2185b">▲</span> noise (an outcome that is not the most likely one where '
+        "the robot actually was)</span>"
         '<span><span style="color:#c62828">○</span> misread (z_h reads a mapped atom otherwise than the actual '
         "world; its high-level step outlined in red)</span>"
         '<span><span class="sw" style="background:#d9ecff"></span>high-level action (dashed: in progress)</span></p>'

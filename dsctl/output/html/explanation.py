@@ -43,20 +43,13 @@ def explanation_report(ex: Explanation, t: Timeline, trace_name: str) -> str:
     body.append("<h2>Timeline</h2>" + legend())
     body.append(f'<div class="scroll" id="timeline">{timeline_svg(t, tips)}</div>')
     body.append('<div id="info">hover over a step for its exact values</div>')
-    marked = [c for c in t.columns if c.noise or c.unlikely]
-    if marked:
+    noisy = [c for c in t.columns if c.noise]
+    if noisy:
         body.append('<h2>Noise</h2><table id="noise"><tr><th>step</th><th>action</th><th>what</th></tr>')
-        k = 0
-        for c in marked:
-            what = []
-            if c.noise:
-                k += 1
-                what.append(say.noise_note(k, c.index, c.action, c.noise))
-            if c.unlikely:
-                what.append(f"unlikely outcome: {c.unlikely}")
+        for k, c in enumerate(noisy, 1):
             body.append(
                 f'<tr><td class="num">{c.index}</td><td class="trace">{esc(c.action)}</td>'
-                f"<td>{esc('; '.join(what))}</td></tr>"
+                f"<td>{esc(say.noise_note(k, c.index, c.action, c.noise or ''))}</td></tr>"
             )
         body.append("</table>")
     for note in ex.notes:
