@@ -61,6 +61,7 @@ class Timeline:
     failure_index: int | None = None
     failure_action: str | None = None
     rest: list[str] = field(default_factory=list)  # the actions after an impossible one, not explained
+    initial_misread: list[str] = field(default_factory=list)  # z_h misreads the initial state (phrases.misread)
 
     def heat(self) -> list[list[float]]:
         """``heat()[r][c]``: the belief in row ``r`` after step ``c`` ("other" sums the rest)."""
@@ -158,12 +159,15 @@ def from_explanation(ex: Explanation, *, top: int = 8) -> Timeline:
                 world_label(after) if after is not None else None,
             )
         )
+    initial_misread: list[str] = []
     for m in ex.misread:
         said = str(misread(m))
         if 0 <= m.segment < len(bands):
             bands[m.segment].misread.append(said)
         if 0 <= m.step < len(cols):
             cols[m.step].misread.append(said)
+        elif m.step < 0:
+            initial_misread.append(said)
     if ex.unexplained is not None and ex.unexplained.index < len(cols):
         bands.append(Band("(unexplained)", ex.unexplained.index, len(cols), False, [], None, True))
     _tag(cols, bands)
@@ -181,6 +185,7 @@ def from_explanation(ex: Explanation, *, top: int = 8) -> Timeline:
         f.index if f is not None else None,
         ex.trace[f.index].pretty() if f is not None and f.index < len(ex.trace) else None,
         [a.pretty() for a in ex.trace[f.index + 1 :]] if f is not None else [],
+        initial_misread,
     )
 
 

@@ -355,3 +355,65 @@ def test_phrases_are_plain_text() -> None:
     line = say.line(("verdict: complete", "good"), " — all 2 actions")
     assert str(line) == "verdict: complete — all 2 actions" and line.tone == "good"
     assert html.escape(str(say.line("<b>"))) == "&lt;b&gt;"
+
+
+# ---------------------------------------------------------------- JSON and CSV say it in the same words
+
+
+def _both(monkeypatch: pytest.MonkeyPatch, *args: str) -> tuple[str, dict[str, Any]]:
+    monkeypatch.chdir(ROOT)
+    r = CliRunner()
+    term = r.invoke(main, list(args))
+    js = r.invoke(main, [*args, "--json"])
+    assert term.exit_code == js.exit_code and term.exit_code in (0, 1, 3), term.output
+    return norm(term.stdout), json.loads(js.stdout)
+
+
+def test_json_has_the_terminal_sentences(monkeypatch: pytest.MonkeyPatch) -> None:
+    term, js = _both(monkeypatch, "run", f"{GRIPPER}/retry.golog", "--enumerate")
+    assert js["bound_sentence"] and norm(js["bound_sentence"]) in term
+    rows = {r["label"]: r["text"] for r in js["summary"]}
+    assert rows["stuck probability"] == "at least 0, at most 1.127e-16"
+    assert all(norm(f"{label} {text}") in term for label, text in rows.items())
+    term, js = _both(monkeypatch, "run", f"{GRIPPER}/pick.golog", "--enumerate", "--query", "Holding")
+    assert "misread probability" in {r["label"] for r in js["summary"]}
+    assert norm(f"Holding {js['queries'][0]['text']}") in term
+    term, js = _both(monkeypatch, "run", "domains/robot/robot.golog", "--enumerate")
+    assert js["bound_sentence"] is None and js["summary"][0] == {"label": "termination probability", "text": "1"}
+    args = ("explain", "trace", f"{GRIPPER}/z_false_positive.trace", "--program", f"{GRIPPER}/pick.golog")
+    term, js = _both(monkeypatch, *args)
+    assert js["verdict"] == "verdict: complete — all 2 actions are a whole run of the program"
+    assert js["verdict"] in term and js["verdict_reasons"] == []
+    assert js["misread"][0]["message"].startswith("misread: z_h reads Holding after step 1")
+    assert norm(js["misread"][0]["message"]) in term
+    term, js = _both(
+        monkeypatch, "explain", "trace", "domains/robot/z_l.trace", "--program", "domains/robot/goto.golog"
+    )
+    assert js["verdict"].startswith("verdict: impossible at step 7")
+    assert all(norm(x) in term for x in [js["verdict"], *js["verdict_reasons"]])
+    term, js = _both(monkeypatch, "verify-mapping", f"{GRIPPER}/pick.map", "--threshold", "0.95", "--max-pairs", "40")
+    assert norm(js["verdict"]) in term and len(js["sentences"]) == 4
+    assert all(norm(x) in term for x in js["sentences"])
+    assert any("the smallest belief margin above θ seen is" in x for x in js["sentences"])
+    term, js = _both(monkeypatch, "run", f"{GRIPPER}/pick.golog", "--seed", "3")
+    assert js["runs"][0]["outcome"] in term
+    term, js = _both(
+        monkeypatch, "run", f"{GRIPPER}/pick.golog", "--samples", "120", "--precision", "0.2", "--seed", "1"
+    )
+    assert len(js["summary"]["sentences"]) == 3 and all(norm(x) in term for x in js["summary"]["sentences"])
+
+
+def test_csv_has_the_noise_and_misread_words(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import csv
+
+    monkeypatch.chdir(ROOT)
+    out = tmp_path / "b.csv"
+    args = ["explain", "trace", f"{GRIPPER}/z_false_positive.trace", "--program", f"{GRIPPER}/pick.golog"]
+    term = norm(CliRunner().invoke(main, [*args, "--csv", str(out)]).stdout)
+    rows = list(csv.DictReader(out.open(encoding="utf-8")))
+    assert {r["misread"] for r in rows if r["actions"] != "2"} == {""}
+    misread = {r["misread"] for r in rows if r["actions"] == "2"}
+    assert len(misread) == 1 and norm(misread.pop()) in term
+    noise = {r["actions"]: r["noise"] for r in rows}
+    assert noise["0"] == "" and norm(f"noise[1] step 0 grasp(slip): {noise['1']}") in term
+    assert norm(f"noise[2] step 1 sense(yes): {noise['2']}") in term

@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ...numbers import to_json
+from .. import phrases as say
 from . import SCHEMA_VERSION, compact
 
 if TYPE_CHECKING:
@@ -46,6 +47,11 @@ def analysis_json(an: Analysis) -> dict[str, object]:
         "partial": an.partial,
         "epsilon": an.epsilon,
     }
+    # the terminal's words for the numbers above (bounds included) and the sentence that says why
+    # they are bounds (null: the chain was explored to its end)
+    out["summary"] = [{"label": label, "text": text} for label, text in say.analysis_rows(an)]
+    stop = say.analysis_stop(an)
+    out["bound_sentence"] = str(stop) if stop is not None else None
     if an.queries:
         out["queries"] = [
             {
@@ -53,8 +59,9 @@ def analysis_json(an: Analysis) -> dict[str, object]:
                 "about": q.about,
                 "probability": _val(q.probability),
                 "probability_at_most": to_json(q.at_most),
+                "text": text,
             }
-            for q in an.queries
+            for q, (_, text) in zip(an.queries, say.query_rows(an))
         ]
     if an.bound_hit:
         # cut off: the values above are lower bounds; the unexplored runs may add up to this much

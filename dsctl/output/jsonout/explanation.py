@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 from ... import core as C
 from ...numbers import Num, to_json
 from .. import explain_text as say
+from .. import phrases as words
 from . import SCHEMA_VERSION, belief_json, ground
 
 if TYPE_CHECKING:
@@ -21,6 +22,8 @@ def explanation_json(ex: Explanation) -> dict[str, object]:
     return {
         "schema": SCHEMA_VERSION,
         "status": ex.status,
+        "verdict": str(words.verdict(ex)),  # the terminal's sentences
+        "verdict_reasons": words.verdict_reasons(ex),
         "stopped": ex.stopped,
         "program": ex.program,
         "mapping": ex.mapping,
@@ -79,6 +82,7 @@ def explanation_json(ex: Explanation) -> dict[str, object]:
                 "cause": say.cause(m) or None,
                 "cause_kind": m.cause,
                 "cause_step": m.cause_step,
+                "message": str(words.misread(m)),
             }
             for m in ex.misread
         ],

@@ -7,6 +7,7 @@ import math
 from typing import TYPE_CHECKING
 
 from ...numbers import to_json
+from .. import phrases as say
 from . import SCHEMA_VERSION, belief_json
 
 if TYPE_CHECKING:
@@ -30,6 +31,7 @@ def run_json(r: Run) -> dict[str, object]:
     out: dict[str, object] = {
         "trace": [str(a) for a in r.trace],
         "status": r.status,
+        "outcome": str(say.run_outcome(r)),  # the terminal's sentence
         "probability": to_json(r.probability),
         "initial_world": r.initial_world.atom_list(),
         "initial_belief": belief_json(r.initial_belief),
@@ -82,6 +84,15 @@ def samples_json(s: SampleSummary, top: int) -> dict[str, object]:
         ]
     if s.intervals is not None:
         _intervals_json(summary, s, top)
+    # the terminal's sentences: the outcomes, the run lengths, whether the precision was reached
+    sentences = [str(say.samples_head(s))]
+    lengths = say.samples_lengths(s)
+    if lengths is not None:
+        sentences.append(lengths)
+    done = say.precision_line(s.intervals, n) if s.intervals is not None else None
+    if done is not None:
+        sentences.append(str(done))
+    summary["sentences"] = sentences
     runs = [{"trace": list(s.trace_ids[i]), "status": st, "probability": to_json(p)} for i, st, p in s.outcomes]
     return {"schema": SCHEMA_VERSION, "runs": runs, "summary": summary}
 

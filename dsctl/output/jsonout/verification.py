@@ -19,6 +19,7 @@ from ...analysis.verify import (
 )
 from ...diagnostics import Diagnostic
 from ...numbers import to_json
+from .. import phrases as say
 from .. import violations as words
 from . import SCHEMA_VERSION
 
@@ -81,6 +82,8 @@ def verification_json(v: Verification) -> dict[str, object]:
         "threshold": to_json(v.threshold),
         "sound": v.sound,
         "complete": v.complete,
+        "verdict": str(say.verification_verdict(v)),  # the terminal's sentences
+        "sentences": _sentences(v),
         "bounded": v.bounded,
         "bound": v.bound_reason,
         "representation": v.representation,
@@ -109,6 +112,19 @@ def verification_json(v: Verification) -> dict[str, object]:
     }
     if v.all_violations is not None:
         out["all_violations"] = [_violation_json(x) for x in v.all_violations]
+    return out
+
+
+def _sentences(v: Verification) -> list[str]:
+    """The terminal's sentences under the verdict: θ, what was explored, the bound or the margin, and
+    what the abstraction error is."""
+    out = [say.threshold_line(v), say.explored_line(v)]
+    bound = say.bound_line(v)
+    if bound is not None:
+        out.append(str(bound))
+    head = say.error_head(v)
+    if head is not None:
+        out.append(head)
     return out
 
 
