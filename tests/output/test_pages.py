@@ -309,6 +309,7 @@ def test_noise_of_a_sampled_run_is_judged_against_its_true_world(
         == "step 0 grasp(slip): noise: went off (in the actual world {} (no atom true): grasp(ok): 4/5, this one: 1/5)"
     )
     assert not any("most likely world" in v for v in tips.values())
+    assert "misread" not in visible(page)  # a run has no misreadings to mark: the key leaves the mark out
 
 
 def test_explanation_page_of_a_stuck_trace_says_it_cannot_go_on(

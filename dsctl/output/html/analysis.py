@@ -38,7 +38,7 @@ def analysis_report(an: Analysis, program: str) -> str:
         body.append(para(f"{float(an.length_tail):.2e} beyond the last length computed", cls="dim"))
     if an.hl_traces:
         body.append("<h2>High-level traces</h2>")
-        body.append(table(say.hl_trace_rows(an), id="hl", header=("probability", "ends", "z_h"), num=(0,)))
+        body.append(table(say.hl_trace_rows(an), id="hl", header=("probability", "ends", "z_h"), num=(0,), mono=(2,)))
     if an.hl_stats:
         body.append("<h2>Low-level actions per high-level action</h2>")
         body.append("".join(para(x.strip()) for x in say.hl_stat_lines(an)))

@@ -214,7 +214,12 @@ def _fit(s: str, px: float) -> str:
     return s if len(s) <= n else s[: n - 1] + "…"
 
 
-def legend() -> str:
+def legend(misread: bool = True) -> str:
+    """The key to the timeline (``misread``: with the misread mark, for pages that draw it)."""
+    ring = (
+        '<span><span style="color:#c62828">○</span> misread (z_h reads a mapped atom otherwise than the actual '
+        "world; its high-level step outlined in red)</span>"
+    )
     return (
         '<p class="legend" id="legend"><span><span class="sw" style="background:#08306b"></span>belief 1</span>'
         '<span><span class="sw" style="background:#c6d9ec"></span>belief low</span>'
@@ -222,9 +227,8 @@ def legend() -> str:
         "(dashed: one of several possibilities)</span>"
         '<span><span style="color:#c2185b">▲</span> noise (an outcome that is not the most likely one where '
         "the robot actually was)</span>"
-        '<span><span style="color:#c62828">○</span> misread (z_h reads a mapped atom otherwise than the actual '
-        "world; its high-level step outlined in red)</span>"
-        '<span><span class="sw" style="background:#d9ecff"></span>high-level action (dashed: in progress)</span></p>'
+        + (ring if misread else "")
+        + '<span><span class="sw" style="background:#d9ecff"></span>high-level action (dashed: in progress)</span></p>'
     )
 
 

@@ -45,9 +45,16 @@ def items(xs: Iterable[Line | str]) -> str:
     return "<ul>" + "".join(f"<li>{inline(x)}</li>" for x in xs) + "</ul>"
 
 
-def table(rows: Iterable[Sequence[str]], id: str = "", header: Sequence[str] = (), num: Sequence[int] = ()) -> str:
-    """Rows of cells (plain text, escaped) as a table; the columns in ``num`` right-aligned, the
-    first column of a table without header as row headings."""
+def table(
+    rows: Iterable[Sequence[str]],
+    id: str = "",
+    header: Sequence[str] = (),
+    num: Sequence[int] = (),
+    mono: Sequence[int] = (),
+) -> str:
+    """Rows of cells (plain text, escaped) as a table; the columns in ``num`` right-aligned, those in
+    ``mono`` (traces) in a fixed-width font, the first column of a table without header as row
+    headings."""
     out = [f'<table id="{esc(id)}">' if id else "<table>"]
     if header:
         out.append("<tr>" + "".join(f"<th>{esc(h)}</th>" for h in header) + "</tr>")
@@ -58,6 +65,8 @@ def table(rows: Iterable[Sequence[str]], id: str = "", header: Sequence[str] = (
                 cells.append(f"<th>{esc(c)}</th>")
             elif k in num:
                 cells.append(f'<td class="num">{esc(c)}</td>')
+            elif k in mono:
+                cells.append(f'<td class="trace">{esc(c)}</td>')
             else:
                 cells.append(f"<td>{esc(c)}</td>")
         out.append("<tr>" + "".join(cells) + "</tr>")

@@ -35,7 +35,7 @@ def run_report(r: Run, t: Timeline, program: str, seed: int | None, given_world:
         final = say.run_final(r)
         if final is not None:
             body.append(para(final))
-    body.append("<h2>Timeline</h2>" + legend())
+    body.append("<h2>Timeline</h2>" + legend(misread=False))
     body.append(f'<div class="scroll" id="timeline">{timeline_svg(t, tips)}</div>')
     body.append('<div id="info">hover over a step for its exact values</div>')
     for note in r.notes:
@@ -70,9 +70,25 @@ def samples_report(s: SampleSummary, program: str, top: int = 5) -> str:
     ci = iv is not None
     header = ["runs", "share"] + (["95% interval"] if ci else [])
     body.append("<h2>Most frequent traces</h2>")
-    body.append(table(say.frequent_rows(s.traces, n, top, ci), id="traces", header=header + ["trace"], num=(0, 1)))
+    body.append(
+        table(
+            say.frequent_rows(s.traces, n, top, ci),
+            id="traces",
+            header=header + ["trace"],
+            num=(0, 1),
+            mono=(len(header),),
+        )
+    )
     if s.hl_traces:
         body.append("<h2>High-level traces</h2>")
-        body.append(table(say.frequent_rows(s.hl_traces, n, top, ci), id="hl", header=header + ["z_h"], num=(0, 1)))
+        body.append(
+            table(
+                say.frequent_rows(s.hl_traces, n, top, ci),
+                id="hl",
+                header=header + ["z_h"],
+                num=(0, 1),
+                mono=(len(header),),
+            )
+        )
     body.append('<div id="info">hover over a bar for its exact value</div>')
     return page(f"dsctl: samples of {program}", "\n".join(body), tips)

@@ -40,7 +40,9 @@ def verification_report(v: Verification, witnesses: Sequence[Timeline | None]) -
     if head is not None:
         body.append(f"<h2>Abstraction error</h2>{para(head)}")
         if head != say.ERROR_BY_CONSTRUCTION:
-            body.append(table(say.error_rows(v.action_errors), id="errors", header=say.ERROR_COLUMNS, num=(1,)))
+            body.append(
+                table(say.error_rows(v.action_errors), id="errors", header=say.ERROR_COLUMNS, num=(1,), mono=(2,))
+            )
     vhead = say.violations_head(v)
     if vhead is not None:
         body.append(f"<h2>{esc(vhead)}</h2>")
