@@ -156,13 +156,13 @@ def verify_mapping_cmd(
             raise SystemExit(2) from None
         raise InputError(exc.diagnostics) from None
     if html_out is not None:
-        from ..output.html.verification import verification_report
+        from ..output.html.verification import TIMELINES, listed_violations, verification_report
         from ..output.timeline import witness_timeline
 
         _write(
             state,
             html_out,
-            verification_report(v, [witness_timeline(m, x.ll_trace) for x in v.violations]),
+            verification_report(v, [witness_timeline(m, x.ll_trace) for x in listed_violations(v)[:TIMELINES]]),
             "HTML report",
         )
     if as_json:

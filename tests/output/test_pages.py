@@ -418,3 +418,11 @@ def test_csv_has_the_noise_and_misread_words(tmp_path: Path, monkeypatch: pytest
     noise = {r["actions"]: r["noise"] for r in rows}
     assert noise["0"] == "" and norm(f"noise[1] step 0 grasp(slip): {noise['1']}") in term
     assert norm(f"noise[2] step 1 sense(yes): {noise['2']}") in term
+
+
+def test_verify_page_lists_the_violations_the_terminal_lists(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    for extra in ((), ("--all",)):
+        term, page = _invoke(tmp_path, monkeypatch, "verify-mapping", f"{GRIPPER}/pick.map", *extra)
+        listed = re.findall(r"^\[(\d+)\] ", term, flags=re.M)
+        assert listed and len(listed) == page.count('id="violation-')
+        assert len(listed) == (44 if extra else 2)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ...analysis.verify import Verification
+from ...analysis.verify import Verification, Violation
 from ...diagnostics import format_diagnostic
 from .. import phrases as say
 from .. import violations as words
@@ -15,10 +15,17 @@ from .charts import legend, timeline_svg
 from .lines import inline, items, para, table
 from .page import esc, page
 
+TIMELINES = 50  # violations drawn with their witness as a timeline (the rest: the witness in words)
+
+
+def listed_violations(v: Verification) -> list[Violation]:
+    """The violations the report lists, as the terminal does: every one with --all, else one per group."""
+    return v.all_violations if v.all_violations is not None else v.violations
+
 
 def verification_report(v: Verification, witnesses: Sequence[Timeline | None]) -> str:
     """The HTML report of verify-mapping: the verdict, and each violation with its low-level witness
-    as a timeline (``witnesses[k]`` for ``v.violations[k]``)."""
+    as a timeline (``witnesses[k]`` for ``listed_violations(v)[k]``, the first TIMELINES of them)."""
     tips: dict[str, str] = {}
     body = [
         f"<h1>{inline(say.verification_title(v))}</h1>",
@@ -47,7 +54,7 @@ def verification_report(v: Verification, witnesses: Sequence[Timeline | None]) -
     if vhead is not None:
         body.append(f"<h2>{esc(vhead)}</h2>")
         body.append(legend())
-    for k, x in enumerate(v.violations, 1):
+    for k, x in enumerate(listed_violations(v), 1):
         t = witnesses[k - 1] if k - 1 < len(witnesses) else None
         body.append(
             f'<h2 id="violation-{k}">{esc(say.violation_title(k, x))}</h2>'
