@@ -206,7 +206,7 @@ def test_exact_numbers_are_printed_by_the_documented_rule() -> None:
 
 
 def test_a_proven_interval_that_looks_like_one_number() -> None:
-    from dsctl.output.render.analysis import between
+    from dsctl.output.phrases import between
 
     eps = N.rational(1, 10**16 * 9)
     assert between(1 - eps, N.ONE) == "1  (proven to within ≈1.111e-17)"  # one end is 1 exactly

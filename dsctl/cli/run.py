@@ -316,7 +316,7 @@ def run(
             if html_out is not None:
                 from ..output.html.runs import run_report
 
-                _write(state, html_out, run_report(r, tl, str(program), seed), "HTML report")
+                _write(state, html_out, run_report(r, tl, str(program), seed, given_world=w is not None), "HTML report")
             if csv_out is not None:
                 from ..output.csvout import beliefs_csv
 
@@ -388,17 +388,18 @@ def run(
 
 
 def _run_noise(engine: Any, r: Any) -> dict[int, str]:
-    """The noisy steps of a sampled run, judged as explain judges them."""
+    """The noisy steps of a sampled run, judged as explain judges them: against the actual world,
+    which a sampled run knows at every step."""
     from ..analysis.explain import noise_of
     from ..output.explain_text import noise
 
     out: dict[int, str] = {}
-    before = r.initial_belief
+    before, world = r.initial_belief, r.initial_world
     for st in r.steps:
-        n = noise_of(engine.model, st.action, before)
+        n = noise_of(engine.model, st.action, before, world)
         if n is not None:
             out[st.index] = noise(n)
-        before = st.belief
+        before, world = st.belief, st.world
     return out
 
 

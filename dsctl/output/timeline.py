@@ -17,7 +17,6 @@ if TYPE_CHECKING:
     from .. import core as C
     from ..analysis.explain import Explanation
     from ..analysis.sampling import Run
-    from ..semantics.model import Model
 
 OTHER = "other"
 
@@ -33,10 +32,10 @@ class Column:
     exact: dict[str, str]  # the same degrees, printed exactly (for hover)
     actual: dict[str, float]
     noise: str | None = None
-    misread: str | None = None
     segment: int | None = None  # index into Timeline.segments
     belief_values: dict[str, Num] = field(default_factory=dict)  # the degrees as computed (exact with --exact)
     actual_values: dict[str, Num] = field(default_factory=dict)  # the same for ``actual``
+    misread: list[str] = field(default_factory=list)  # the misreadings of z_h after this step (phrases.misread)
 
 
 @dataclass
@@ -50,6 +49,7 @@ class Band:
     intent: list[str] = field(default_factory=list)
     state_after: str | None = None
     unexplained: bool = False
+    misread: list[str] = field(default_factory=list)  # z_h misreads the actual world at its end (phrases.misread)
 
 
 @dataclass
@@ -66,6 +66,7 @@ class Timeline:
     initial_values: dict[str, Num] = field(default_factory=dict)  # ``initial`` as computed
     initial_actual_values: dict[str, Num] = field(default_factory=dict)  # ``initial_actual`` as computed
     exact: bool = False  # the degrees are exact rationals (--exact)
+    initial_misread: list[str] = field(default_factory=list)  # z_h misreads the initial state (phrases.misread)
 
     def heat(self) -> list[list[float]]:
         """``heat()[r][c]``: the belief in row ``r`` after step ``c`` ("other" sums the rest)."""
@@ -157,17 +158,19 @@ def natural_key(label: str) -> tuple[tuple[int, object], ...]:
     return tuple((0, int(p)) if i % 2 else (1, p) for i, p in enumerate(parts))
 
 
-def from_explanation(ex: Explanation, *, top: int = 8, misreads: dict[int, str] | None = None) -> Timeline:
+def from_explanation(ex: Explanation, *, top: int = 8) -> Timeline:
     """The timeline of an explanation: its steps up to the failure, the segments of its high-level
-    reading (and the unexplained rest), noise markers (in words), and the failure's position."""
+    reading (and the unexplained rest, and the misreadings at their ends), the noise (in the words
+    of the explanation: judged against the actual world where the trace determines it), and the
+    failure's position."""
     from .explain_text import noise
+    from .phrases import misread
 
     cols: list[Column] = []
     for st in ex.steps:
         b, e = _belief(st.belief)
-        mis = (misreads or {}).get(st.index)
         said = noise(st.noise) if st.noise is not None else None
-        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), said, mis,
+        cols.append(Column(st.index, st.action.pretty(), b, e, _actual(st.worlds), said,
                            belief_values=_values(st.belief), actual_values=_values(st.worlds, True)))  # fmt: skip
     bands: list[Band] = []
     for k, s in enumerate(ex.segments):
@@ -182,6 +185,15 @@ def from_explanation(ex: Explanation, *, top: int = 8, misreads: dict[int, str] 
                 world_label(after) if after is not None else None,
             )
         )
+    initial_misread: list[str] = []
+    for m in ex.misread:
+        said = str(misread(m))
+        if 0 <= m.segment < len(bands):
+            bands[m.segment].misread.append(said)
+        if 0 <= m.step < len(cols):
+            cols[m.step].misread.append(said)
+        elif m.step < 0:
+            initial_misread.append(said)
     if ex.unexplained is not None and ex.unexplained.index < len(cols):
         bands.append(Band("(unexplained)", ex.unexplained.index, len(cols), False, [], None, True))
     _tag(cols, bands)
@@ -204,6 +216,7 @@ def from_explanation(ex: Explanation, *, top: int = 8, misreads: dict[int, str] 
         if ex.initial_belief.weights is not None
         else _values(ex.initial_belief),
         _is_exact([ex.initial_belief] + [st.belief for st in ex.steps] + [st.worlds for st in ex.steps]),
+        initial_misread,
     )
 
 
@@ -266,33 +279,8 @@ def describe_column(t: Timeline, c: Column) -> str:
         lines.append("actually: " + ", ".join(f"{k} {prob(v)}" if v < 1 else k for k, v in c.actual.items()))
     if c.noise:
         lines.append(f"noise: {c.noise}")
-    if c.misread:
-        lines.append(f"misread: {c.misread}")
+    lines.extend(c.misread)
     return "\n".join(lines)
-
-
-def misreads(ex: Explanation, model: Model) -> dict[int, str]:
-    """Readings that are not what the sensor most likely gives where the robot actually was: the
-    steps whose action senses (its outcome is nature's and the agent gives no arguments) and whose
-    world before is known, where the outcome is not the most likely one there."""
-    out: dict[int, str] = {}
-    before: Belief | None = ex.initial_belief
-    for st in ex.steps:
-        act = model.theory.actions[st.action.name]
-        if before is not None and len(before.support) == 1 and act.nature_params and not act.agent_params:
-            w = next(iter(before.support))
-            nat = model.nature(act, model.agent_args(st.action), w)
-            if nat:
-                best = max(p for _, p in nat)
-                tops = [g for g, p in nat if p == best]
-                mine = next((p for g, p in nat if g == st.action), 0)
-                if st.action not in tops:
-                    out[st.index] = (
-                        f"the robot was at {world_label(w)}, where {tops[0].pretty()} has {short(best)}; "
-                        f"this reading has {short(mine)}"
-                    )
-        before = st.worlds
-    return out
 
 
 def witness_timeline(mapping: C.MappingDef, trace: Sequence[object]) -> Timeline | None:
@@ -311,4 +299,4 @@ def witness_timeline(mapping: C.MappingDef, trace: Sequence[object]) -> Timeline
         ex = explain_trace(list(trace), engine=None, segmenter=seg, model=model)  # type: ignore[arg-type]
     except ModelError:
         return None
-    return from_explanation(ex, misreads=misreads(ex, model))
+    return from_explanation(ex)
