@@ -15,6 +15,25 @@ import argparse
 import json
 import random
 import sys
+from collections.abc import Iterator
+from typing import Any
+
+MAX_LINE = 1 << 20  # characters in one request: a longer one is answered with an error, unread
+
+
+def _requests(stream: Any) -> Iterator[str | None]:
+    """The lines of ``stream``, each read at most MAX_LINE characters at a time: None for a longer
+    one (the rest of it is skipped, never held whole)."""
+    while True:
+        line = stream.readline(MAX_LINE + 1)
+        if not line:
+            return
+        if len(line) <= MAX_LINE:
+            yield line
+            continue
+        while line and not line.endswith("\n"):
+            line = stream.readline(MAX_LINE + 1)
+        yield None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -48,7 +67,10 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     if args.log:
         print(f"sim: the true world is {w}", file=sys.stderr)
-    for line in sys.stdin:
+    for line in _requests(sys.stdin):
+        if line is None:
+            print(json.dumps({"error": f"a request longer than {MAX_LINE} characters"}), flush=True)
+            continue
         if not line.strip():
             continue
         try:

@@ -153,7 +153,8 @@ def explore(
     with its weight as the true world) or from the given ``starts``: breadth-first to the end, or in
     the ``order`` and up to the stopping rule of the given frontier policy (``BestFirst``). A program
     with choices drops the weights after its last choice, unless ``keep_weights`` (the end beliefs
-    are used further). ``progress`` is told the states, the depth reached and what is known of the
+    are used further). The initial belief has at most ``max_states`` worlds (E901 before any is
+    built otherwise). ``progress`` is told the states, the depth reached and what is known of the
     unexplored probability. Ctrl-C stops exploring: the chain comes back ``partial``, its frontier
     where it stood."""
     exact = engine.exact
@@ -166,6 +167,9 @@ def explore(
     index: dict[tuple[Config, World, object], int] = {}
     stuck_reasons: dict[int, str] = {}
     frontier: set[int] = set()
+    if starts is None:
+        # every initial world is a start state: the initial belief counts against the bound (E901)
+        engine.model.bound_initial(max_states, "--max-states")
     b0 = engine.initial_belief() if starts is None else None
     start_outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
     queue: Frontier = order if order is not None else BreadthFirst()

@@ -113,19 +113,31 @@ def _open_actions(path: str) -> Any:
         raise InputError(error("E002", f"cannot read {path}: {exc.strerror or exc}")) from None
 
 
+MAX_LINE = 1 << 20  # characters in one line of actions: a longer one is not an action (E902)
+
+
 def _lines(stream: Any, follow: bool) -> Any:
-    """The lines of ``stream`` as they arrive; with ``follow``, wait for more at the end (tail -f)."""
+    """The lines of ``stream`` as they arrive; with ``follow``, wait for more at the end (tail -f).
+    A line longer than MAX_LINE is an error (E902), found without reading the rest of it."""
     import time
 
     n = 0
     while True:
-        line = stream.readline()
+        line = stream.readline(MAX_LINE + 1)
         if not line:
             if not follow:
                 return
             time.sleep(0.2)
             continue
         n += 1
+        if len(line) > MAX_LINE:
+            raise DsctlError(
+                error(
+                    "E902",
+                    f"line {n} of the actions is longer than {MAX_LINE} characters: it is not an action",
+                    hint="give one action per line",
+                )
+            )
         yield n, line
 
 

@@ -88,7 +88,8 @@ from .online import _run_online
     default=None,
     metavar="N",
     help="Bound on the states --enumerate explores [default: 200000 for the support abstraction, "
-    "20000 for beliefs with weights].",
+    "20000 for beliefs with weights], and on the initial worlds [default: the same with --enumerate, "
+    "100000 otherwise].",
 )
 @click.option(
     "--epsilon",
@@ -251,6 +252,8 @@ def run(
         if representation == "auto" and any(q.needs_weights for q in qs):
             representation = "beliefs"  # a degree of belief needs the weights
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
+    if max_states is not None:
+        engine.model.bound_initial(max_states, "--max-states")
     out = state.out()
     if enum:
         from ..analysis.chain import explore

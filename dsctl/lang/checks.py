@@ -1,12 +1,13 @@
 """``dsctl check``: every diagnostic of the files given and of the files they name, then what only
-the whole set shows (traces against their theory) and what evaluating a theory shows (its model)."""
+the whole set shows (traces against their theory) and what evaluating a theory in the worlds it can reach shows (its model)."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from .. import core as C
-from ..diagnostics import NOTE, Diagnostic
+from ..diagnostics import NOTE, WARNING, Diagnostic
 from ..numbers import long_numbers
 from ..sources import SourceMap
 from . import syntax as S
@@ -64,14 +65,35 @@ def trace_checks(loader: Loader) -> list[Diagnostic]:
     return out
 
 
-def model_checks(theory: C.TheoryDef, max_instances: int = 5000) -> list[Diagnostic]:
-    """What evaluating a theory in its initial worlds shows: initial alternatives that are not true in
-    their closed-world reading, likelihood and oi axioms that define no unique value, likelihoods
-    that do not sum to 1, effects that leave a sort. Each problem once (by code and place)."""
-    import itertools
+MAX_WORLDS = 10_000  # the worlds ``dsctl check`` evaluates the axioms in (--max-worlds)
+MAX_INSTANCES = 5_000  # the agent's instances of the actions it tries in each world
 
-    from ..diagnostics import ModelError
-    from ..semantics.model import Model
+
+def model_checks(
+    theory: C.TheoryDef,
+    max_instances: int = MAX_INSTANCES,
+    *,
+    max_worlds: int = MAX_WORLDS,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[Diagnostic]:
+    """What evaluating a theory in every world reachable from its initial ones shows: initial
+    alternatives that are not true in their closed-world reading, likelihood and oi axioms that
+    define no unique value, likelihoods that do not sum to 1, effects that leave a sort. Each
+    problem once (by code and place).
+
+    Reachable: by any of the agent's instances of an action (at most ``max_instances`` over all
+    actions) with every possible instance of nature's arguments of positive likelihood, whatever
+    the program. Breadth-first from the initial worlds, visiting at most ``max_worlds`` (initial
+    ones included), so the bound cuts the farthest; when it does, a warning (W901) says how far the
+    check went. An error in a world away from the initial ones names the actions that reach it; an
+    effect that leaves its sort there is a warning (W713), since the program may never go there. ``progress`` is told the worlds visited and the depth now and then."""
+    import itertools
+    from collections import deque
+
+    from ..diagnostics import ModelError, warning
+    from ..semantics.initial import initial_count, iter_initial
+    from ..semantics.model import Model, model_error_with
+    from ..semantics.world import World
 
     out: list[Diagnostic] = []
     seen: set[tuple[str, object]] = set()
@@ -84,24 +106,111 @@ def model_checks(theory: C.TheoryDef, max_instances: int = 5000) -> list[Diagnos
                 out.append(d)
 
     model = Model(theory)
+    described = initial_count(theory)
     try:
-        worlds = [w for w, _ in model.initial_belief()]
+        if described <= max_worlds:
+            model.bound_initial(max_worlds, "--max-worlds")
+            worlds = [w for w, _ in model.initial_belief()]
+        else:  # the first --max-worlds of them, as described (their weights are not needed)
+            firsts: dict[World, None] = {}
+            for _, w, weight in iter_initial(model):
+                if weight > 0:
+                    firsts[w] = None
+                if len(firsts) >= max_worlds:
+                    break
+            worlds = list(firsts)
     except ModelError as exc:
         note(exc)
         return out
-    out.extend(_initial_weights_check(theory, model))
-    budget = max_instances
+    if described <= max_worlds:
+        out.extend(_initial_weights_check(theory, model))
+    tries: list[tuple[C.ActionSig, tuple[C.Value, ...]]] = []
     for act in theory.actions.values():
         doms = [p.sort.values if p.sort.finite else () for p in act.agent_params]
-        for args in itertools.islice(itertools.product(*doms), budget):
-            budget -= 1
-            for w in worlds:
+        tries.extend(
+            (act, tuple(args)) for args in itertools.islice(itertools.product(*doms), max_instances - len(tries))
+        )
+    # breadth-first over the worlds; each remembers how it was reached (for the errors' context)
+    how: dict[World, tuple[World, C.GroundAction] | None] = dict.fromkeys(worlds)
+    queue = deque((w, 0) for w in worlds)
+    cut = described > max_worlds  # worlds left out: initial ones, or successors beyond the bound
+    complete: int | None = None  # with a cut: the depth up to which every world was visited
+
+    def located(exc: ModelError, w: World) -> ModelError:
+        """The error with the actions that reach ``w``; an effect that leaves its sort away from the
+        initial worlds is a warning (W713): whether a run gets there depends on the program."""
+        if how.get(w) is None:
+            return exc
+        exc = model_error_with(exc, reached(w))
+        return ModelError(
+            [
+                Diagnostic(
+                    WARNING,
+                    "W713",
+                    d.message,
+                    d.span,
+                    d.notes + ("a run that gets there stops with error E713",),
+                    d.hint,
+                    d.context,
+                )
+                if d.code == "E713"
+                else d
+                for d in exc.diagnostics
+            ]
+        )
+
+    def reached(w: World) -> str:
+        path: list[str] = []
+        at = how.get(w)
+        while at is not None:
+            path.append(at[1].pretty())
+            at = how.get(at[0])
+        return f"reached from an initial world by {', '.join(reversed(path))}"
+
+    visited = 0
+    while queue:
+        w, depth = queue.popleft()
+        visited += 1
+        if progress is not None and visited % 64 == 0:
+            progress(visited, depth)
+        for act, args in tries:
+            try:
+                nat = model.nature(act, args, w)
+            except ModelError as exc:
+                note(located(exc, w))
+                continue
+            for g, _ in nat:
                 try:
-                    nat = model.nature(act, tuple(args), w)
-                    for g, _ in nat:
-                        model.do(g, w)
+                    w2 = model.do(g, w)
                 except ModelError as exc:
-                    note(exc)
+                    note(located(exc, w))
+                    continue
+                if w2 in how:
+                    continue
+                if len(how) >= max_worlds:
+                    if not cut:
+                        cut, complete = True, depth
+                    continue
+                how[w2] = (w, g)
+                queue.append((w2, depth + 1))
+    if cut:
+        out.append(
+            warning(
+                "W901",
+                f"the axioms were evaluated in {visited} world{'' if visited == 1 else 's'} only "
+                f"(--max-worlds {max_worlds}): "
+                + (
+                    f"the first {len(worlds)} of the {described} initial worlds"
+                    if described > max_worlds
+                    else "the initial worlds, not all of those one action away"
+                    if complete == 0
+                    else f"every world up to {complete} action{'' if complete == 1 else 's'} from the initial ones, "
+                    "not all of those farther away"
+                ),
+                theory.initial[0].span if theory.initial else None,
+                hint="raise --max-worlds to check more of them",
+            )
+        )
     if theory.oi is not None:
         try:
             ground = model.all_ground_actions()
@@ -143,15 +252,27 @@ def _initial_weights_check(theory: C.TheoryDef, model: Model) -> list[Diagnostic
 
 
 def check_paths(
-    paths: list[str], *, deep: bool = True, free_vars: str = "forall", sources: SourceMap | None = None
+    paths: list[str],
+    *,
+    deep: bool = True,
+    free_vars: str = "forall",
+    sources: SourceMap | None = None,
+    max_worlds: int = MAX_WORLDS,
+    progress: Callable[[int, int], None] | None = None,
 ) -> tuple[Loader, list[Diagnostic]]:
-    """``dsctl check``: every diagnostic of the files and of the files they name."""
+    """``dsctl check``: every diagnostic of the files and of the files they name (``max_worlds``,
+    ``progress``: see :func:`model_checks`)."""
     with long_numbers():
-        return _check_paths(paths, deep, free_vars, sources)
+        return _check_paths(paths, deep, free_vars, sources, max_worlds, progress)
 
 
 def _check_paths(
-    paths: list[str], deep: bool, free_vars: str, sources: SourceMap | None
+    paths: list[str],
+    deep: bool,
+    free_vars: str,
+    sources: SourceMap | None,
+    max_worlds: int,
+    progress: Callable[[int, int], None] | None,
 ) -> tuple[Loader, list[Diagnostic]]:
     loader = Loader(free_vars, sources)
     for p in paths:
@@ -163,5 +284,5 @@ def _check_paths(
         for key in loader.order:
             ld = loader.files[key]
             if ld.theory is not None:
-                diags.extend(model_checks(ld.theory))
+                diags.extend(model_checks(ld.theory, max_worlds=max_worlds, progress=progress))
     return loader, diags

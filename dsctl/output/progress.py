@@ -15,11 +15,12 @@ class Exploring:
     """Progress of an exploration on a terminal, once it has taken a second: the states, the depth
     reached and the unexplored probability (what is known of it while exploring)."""
 
-    def __init__(self, err: ConsoleFn, quiet: bool):
+    def __init__(self, err: ConsoleFn, quiet: bool, doing: str = "exploring", things: str = "states"):
         self.live: Any = None
         self.err = err
         self.enabled = not quiet and sys.stderr.isatty()
         self.task: Any = None
+        self.text = doing + ": {task.fields[n]} " + things + "{task.fields[depth]}{task.fields[u]}"
 
     def __enter__(self) -> Callable[..., None] | None:
         if not self.enabled:
@@ -36,7 +37,7 @@ class Exploring:
 
                 self.live = Progress(
                     SpinnerColumn(),
-                    TextColumn("exploring: {task.fields[n]} states{task.fields[depth]}{task.fields[u]}"),
+                    TextColumn(self.text),
                     console=self.err(),
                     transient=True,
                 )
@@ -53,8 +54,9 @@ class Exploring:
             self.live.__exit__(None, None, None)
 
 
-def exploring(err: ConsoleFn, quiet: bool) -> Exploring:
-    return Exploring(err, quiet)
+def exploring(err: ConsoleFn, quiet: bool, doing: str = "exploring", things: str = "states") -> Exploring:
+    """Progress of work that counts ``things`` (``doing: N things, depth D``), once it has taken a second."""
+    return Exploring(err, quiet, doing, things)
 
 
 class Verifying:

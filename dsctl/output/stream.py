@@ -171,6 +171,7 @@ def stream_drn(
         while written < s:
             write(written, ["unexplored"], [(written, one)], 0)
 
+    engine.model.bound_initial(max_states, "--max-states")  # every initial world is a state (E901)
     starts = [(intern(engine.machine.initial(), w, engine.initial_belief(), 0), p) for w, p in engine.initial_worlds()]
     write(0, ["init"], merge([(t, p if exact else float(p)) for t, p in starts], "the start"), 0)
     write(1, ["terminated"], [(1, one)], 0)

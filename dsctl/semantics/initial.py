@@ -1,10 +1,16 @@
 """The initial belief of a theory: each alternative of its initially axiom read as a closed world
 (its facts and definitions, checked against its formula), for every value of its generators,
-with its weight."""
+with its weight.
+
+The initial belief is bounded: an initially axiom that describes more worlds than the model's bound
+(``Model.bound_initial``, the command's ``--max-states`` where it has one) is refused (E901) before a
+single world is built, so a uniform prior over a million worlds is a located error, not minutes of
+work and gigabytes of memory."""
 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from .. import core as C
@@ -13,15 +19,48 @@ from ..numbers import ZERO, Rational, rational
 from .evaluate import Env
 from .world import Atom, World, atom_str
 
+MAX_INITIAL = 100_000  # the initial worlds a model builds unless told otherwise (Model.bound_initial)
+
 if TYPE_CHECKING:
     from .model import Model
 
 
-def initial_weights(model: Model) -> dict[World, Rational]:
-    """The initial worlds with their weights as written (an alternative without one weighs 1)."""
+def initial_count(theory: C.TheoryDef) -> int:
+    """How many initial worlds the initially axiom describes: one per value of each alternative's
+    generators (equal worlds counted as often as they are described). Nothing is built."""
+    total = 0
+    for alt in theory.initial:
+        n = 1
+        for _, vals in alt.generators:
+            n *= len(vals)
+        total += n
+    return total
+
+
+def check_initial_count(model: Model) -> None:
+    """E901 when the initially axiom describes more worlds than the model may build."""
     th = model.theory
-    acc: dict[World, Rational] = {}
-    for alt in th.initial:
+    n = initial_count(th)
+    limit, option = model.max_initial
+    if n <= limit:
+        return
+    raise ModelError(
+        error(
+            "E901",
+            f"the initial belief has {n} worlds, more than the bound of {limit}"
+            + (f" ({option} {limit})" if option else ""),
+            th.initial[0].span if th.initial else None,
+            notes=("every initial world is built and followed, so the work and memory grow with their number",),
+            hint=(f"raise {option}, or " if option else "")
+            + "describe fewer initial worlds (smaller sorts or generators)",
+        )
+    )
+
+
+def iter_initial(model: Model) -> Iterator[tuple[C.InitialAlternative, World, Rational]]:
+    """The initial worlds one by one, as described (an equal world may come twice), with their
+    weight as written (an alternative without one weighs 1). Not bounded: the caller stops."""
+    for alt in model.theory.initial:
         doms = [vals for _, vals in alt.generators]
         for combo in itertools.product(*doms):
             env: Env = {v: x for (v, _), x in zip(alt.generators, combo)}
@@ -33,7 +72,20 @@ def initial_weights(model: Model) -> dict[World, Rational]:
                 raise ModelError(
                     error("E307", f"an initial weight must be a number >= 0, got {C.format_value(weight)}", alt.span)
                 )
-            acc[w] = acc.get(w, ZERO) + rational(weight)
+            yield alt, w, rational(weight)
+
+
+def initial_weights(model: Model) -> dict[World, Rational]:
+    """The initial worlds with their weights as written (an alternative without one weighs 1);
+    E901 before any is built when there are more than the model's bound."""
+    th = model.theory
+    check_initial_count(model)
+    acc: dict[World, Rational] = {}
+    tick = model.progress
+    for i, (_, w, weight) in enumerate(iter_initial(model)):
+        acc[w] = acc.get(w, ZERO) + weight
+        if tick is not None and i % 1024 == 0:
+            tick(i)
     total = sum(acc.values(), ZERO)
     if total == 0:
         raise ModelError(

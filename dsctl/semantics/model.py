@@ -12,7 +12,7 @@ from ..diagnostics import Diagnostic, ModelError, error
 from ..numbers import ONE, ZERO, Rational
 from .axioms import agree, check_functional, check_likelihood, finite, per_outer, show_atoms
 from .evaluate import Env, Evaluator
-from .initial import initial_weights
+from .initial import MAX_INITIAL, initial_weights
 from .world import Atom, World, atom_str
 
 
@@ -36,6 +36,10 @@ class Model:
         self._fluent_order = sorted(theory.fluents)
         self._functional = frozenset(f.name for f in theory.fluents.values() if f.functional)
         self.empty_world = self.world(frozenset())
+        # the bound on the initial worlds built (E901 beyond it) and the option that sets it, if any
+        self.max_initial: tuple[int, str] = (MAX_INITIAL, "")
+        # called now and then with the number of initial worlds built so far (a progress display)
+        self.progress: Callable[[int], None] | None = None
 
     # ------------------------------------------------------------ interning
 
@@ -304,6 +308,10 @@ class Model:
     def initial_weights(self) -> dict[World, Rational]:
         """The initial worlds with their weights as written (an alternative without one weighs 1)."""
         return initial_weights(self)
+
+    def bound_initial(self, limit: int, option: str = "") -> None:
+        """Build at most ``limit`` initial worlds (E901 beyond, naming ``option`` as the way to raise it)."""
+        self.max_initial = (limit, option)
 
 
 def model_error_with(exc: ModelError, context: str) -> ModelError:

@@ -53,6 +53,9 @@ class Verifier:
         self.mapping = mapping
         self.low = GroundModel(mapping.low)
         self.high = Model(mapping.high)
+        # every initial world of the low level is followed: the initial belief counts against the bound (E901)
+        self.low.bound_initial(max_states, "--max-states")
+        self.high.bound_initial(max_states, "--max-states")
         self.exact = exact
         self.threshold: Num = rational(threshold) if exact else float(threshold)  # as shown
         self.know = threshold == 1
