@@ -165,7 +165,9 @@ def model_checks(
         while at is not None:
             path.append(at[1].pretty())
             at = how.get(at[0])
-        return f"reached from an initial world by {', '.join(reversed(path))}"
+        counted = ((a, sum(1 for _ in g)) for a, g in itertools.groupby(reversed(path)))
+        shown = ", ".join(a if n == 1 else f"{a} ({n} times)" for a, n in counted)  # move(1) (3 times)
+        return f"reached from an initial world by {shown}"
 
     visited = 0
     while queue:

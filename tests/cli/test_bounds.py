@@ -140,7 +140,7 @@ def test_an_effect_leaving_its_sort_away_from_the_start_is_a_warning(tmp_path: P
     assert code == 0
     (d,) = out["diagnostics"]
     assert d["code"] == "W713" and "C(4) would hold" in d["message"]
-    assert d["context"] == ["reached from an initial world by inc(), inc(), inc()"]
+    assert d["context"] == ["reached from an initial world by inc() (3 times)"]
 
 
 def test_check_of_a_million_initial_worlds_checks_max_worlds_of_them(tmp_path: Path) -> None:

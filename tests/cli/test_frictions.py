@@ -57,7 +57,8 @@ def test_check_checks_a_trace_against_the_theory_it_is_given_with(tmp_path: Path
     code, out = dsctl("check", str(bad))
     assert code == 0 and "only its syntax was checked (no theory was given)" in out
     code, out = dsctl("check", f"{ROBOT}/robot.golog", f"{ROBOT}/z_l.trace")
-    assert code == 0 and out.rstrip().endswith(": ok")
+    # (the one warning is the theory's, W713: enough moves leave Dist)
+    assert code == 0 and out.rstrip().endswith("3 files checked, 0 errors, 1 warning") and "W713" in out
 
 
 def test_one_exit_code_per_class(tmp_path: Path) -> None:
