@@ -167,10 +167,16 @@ def explore(
     index: dict[tuple[Config, World, object], int] = {}
     stuck_reasons: dict[int, str] = {}
     frontier: set[int] = set()
+    b0 = None
     if starts is None:
         # every initial world is a start state: the initial belief counts against the bound (E901)
         engine.model.bound_initial(max_states, "--max-states")
-    b0 = engine.initial_belief() if starts is None else None
+        if progress is not None:  # (told the initial worlds built, as states at depth 0)
+            engine.model.progress = lambda n: progress(n, 0, float("nan"))
+        try:
+            b0 = engine.initial_belief()
+        finally:
+            engine.model.progress = None
     start_outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
     queue: Frontier = order if order is not None else BreadthFirst()
 

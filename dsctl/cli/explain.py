@@ -52,6 +52,9 @@ def _explain_engines(
             segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)
     else:
         segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)  # type: ignore[arg-type]
+    from ..output.progress import build_initial
+
+    build_initial(state.err, False, model)  # (with progress: up to 100,000 worlds take seconds)
     return engine, segmenter, model, low
 
 

@@ -290,6 +290,9 @@ def run(
         if an.partial:
             raise SystemExit(130)
         return
+    from ..output.progress import build_initial
+
+    build_initial(state.err, as_json, engine.model)
     w = engine.parse_world(world, state.sources) if world is not None else None
     limit = max_actions if max_actions is not None else 1000
     if samples is None and not sharded:

@@ -106,6 +106,8 @@ def model_checks(
                 out.append(d)
 
     model = Model(theory)
+    if progress is not None:  # (the initial worlds built, as worlds at depth 0)
+        model.progress = lambda n: progress(n, 0)
     described = initial_count(theory)
     try:
         if described <= max_worlds:

@@ -59,6 +59,17 @@ def exploring(err: ConsoleFn, quiet: bool, doing: str = "exploring", things: str
     return Exploring(err, quiet, doing, things)
 
 
+def build_initial(err: ConsoleFn, quiet: bool, model: Any) -> None:
+    """Build ``model``'s initial belief (a ``Model``), showing the worlds built once it has taken a
+    second: up to 100,000 of them take a few seconds."""
+    with Exploring(err, quiet, "building the initial belief", "worlds") as tick:
+        model.progress = tick
+        try:
+            model.initial_belief()
+        finally:
+            model.progress = None
+
+
 class Verifying:
     """A one-line status of verify-mapping on a terminal: pairs explored and queued, depth, low-level
     states, violations, and the smallest belief margin above θ."""

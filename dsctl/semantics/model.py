@@ -39,7 +39,7 @@ class Model:
         # the bound on the initial worlds built (E901 beyond it) and the option that sets it, if any
         self.max_initial: tuple[int, str] = (MAX_INITIAL, "")
         # called now and then with the number of initial worlds built so far (a progress display)
-        self.progress: Callable[[int], None] | None = None
+        self.progress: Callable[..., None] | None = None
 
     # ------------------------------------------------------------ interning
 

@@ -170,6 +170,16 @@ def test_the_initial_belief_is_refused_before_a_world_is_built(tmp_path: Path) -
     assert len(m._worlds) == 1  # the empty world only: nothing was built before the refusal
 
 
+def test_building_the_initial_belief_tells_its_progress(tmp_path: Path) -> None:
+    p = tmp_path / "t.bat"
+    p.write_text(BIG.replace("1000000", "5000"), encoding="utf-8")
+    m = theory(p)
+    told: list[int] = []
+    m.progress = told.append
+    assert len(m.initial_belief()) == 5000
+    assert told == [0, 1024, 2048, 3072, 4096]
+
+
 def test_max_states_bounds_the_initial_belief(tmp_path: Path) -> None:
     (tmp_path / "t.bat").write_text(BIG.replace("1000000", "10"), encoding="utf-8")
     (tmp_path / "t.golog").write_text('theory "t.bat";\nstay()\n', encoding="utf-8")
