@@ -67,6 +67,7 @@ def trace_checks(loader: Loader) -> list[Diagnostic]:
 
 MAX_WORLDS = 10_000  # the worlds ``dsctl check`` evaluates the axioms in (--max-worlds)
 MAX_INSTANCES = 5_000  # the agent's instances of the actions it tries in each world
+MAX_TRIES = 100_000  # worlds times the instances tried in each: fewer worlds when each has many
 
 
 def model_checks(
@@ -84,7 +85,7 @@ def model_checks(
     Reachable: by any of the agent's instances of an action (at most ``max_instances`` over all
     actions) with every possible instance of nature's arguments of positive likelihood, whatever
     the program. Breadth-first from the initial worlds, visiting at most ``max_worlds`` (initial
-    ones included), so the bound cuts the farthest; when it does, a warning (W901) says how far the
+    ones included; fewer when the instances to try in each times the worlds pass MAX_TRIES), so the bound cuts the farthest; when it does, a warning (W901) says how far the
     check went. An error in a world away from the initial ones names the actions that reach it; an
     effect that leaves its sort there is a warning (W713), since the program may never go there. ``progress`` is told the worlds visited and the depth now and then."""
     import itertools
@@ -105,37 +106,44 @@ def model_checks(
                 seen.add(key)
                 out.append(d)
 
-    model = Model(theory)
-    if progress is not None:  # (the initial worlds built, as worlds at depth 0)
-        model.progress = lambda n: progress(n, 0)
-    described = initial_count(theory)
-    try:
-        if described <= max_worlds:
-            model.bound_initial(max_worlds, "--max-worlds")
-            worlds = [w for w, _ in model.initial_belief()]
-        else:  # the first --max-worlds of them, as described (their weights are not needed)
-            firsts: dict[World, None] = {}
-            for _, w, weight in iter_initial(model):
-                if weight > 0:
-                    firsts[w] = None
-                if len(firsts) >= max_worlds:
-                    break
-            worlds = list(firsts)
-    except ModelError as exc:
-        note(exc)
-        return out
-    if described <= max_worlds:
-        out.extend(_initial_weights_check(theory, model))
     tries: list[tuple[C.ActionSig, tuple[C.Value, ...]]] = []
     for act in theory.actions.values():
         doms = [p.sort.values if p.sort.finite else () for p in act.agent_params]
         tries.extend(
             (act, tuple(args)) for args in itertools.islice(itertools.product(*doms), max_instances - len(tries))
         )
+    # the worlds visited: --max-worlds, and fewer when each has many actions to try (MAX_TRIES in all)
+    limit = min(max_worlds, max(1, MAX_TRIES // max(1, len(tries))))
+    bound = (
+        f"--max-worlds {max_worlds}"
+        if limit == max_worlds
+        else f"{len(tries)} instance{'' if len(tries) == 1 else 's'} of the actions to try in each"
+    )
+    model = Model(theory)
+    if progress is not None:  # (the initial worlds built, as worlds at depth 0)
+        model.progress = lambda n: progress(n, 0)
+    described = initial_count(theory)
+    try:
+        if described <= limit:
+            model.bound_initial(limit, "--max-worlds")
+            worlds = [w for w, _ in model.initial_belief()]
+        else:  # the first --max-worlds of them, as described (their weights are not needed)
+            firsts: dict[World, None] = {}
+            for _, w, weight in iter_initial(model):
+                if weight > 0:
+                    firsts[w] = None
+                if len(firsts) >= limit:
+                    break
+            worlds = list(firsts)
+    except ModelError as exc:
+        note(exc)
+        return out
+    if described <= limit:
+        out.extend(_initial_weights_check(theory, model))
     # breadth-first over the worlds; each remembers how it was reached (for the errors' context)
     how: dict[World, tuple[World, C.GroundAction] | None] = dict.fromkeys(worlds)
     queue = deque((w, 0) for w in worlds)
-    cut = described > max_worlds  # worlds left out: initial ones, or successors beyond the bound
+    cut = described > limit  # worlds left out: initial ones, or successors beyond the bound
     complete: int | None = None  # with a cut: the depth up to which every world was visited
 
     def located(exc: ModelError, w: World) -> ModelError:
@@ -191,7 +199,7 @@ def model_checks(
                     continue
                 if w2 in how:
                     continue
-                if len(how) >= max_worlds:
+                if len(how) >= limit:
                     if not cut:
                         cut, complete = True, depth
                     continue
@@ -202,17 +210,19 @@ def model_checks(
             warning(
                 "W901",
                 f"the axioms were evaluated in {visited} world{'' if visited == 1 else 's'} only "
-                f"(--max-worlds {max_worlds}): "
+                f"({bound}): "
                 + (
                     f"the first {len(worlds)} of the {described} initial worlds"
-                    if described > max_worlds
+                    if described > limit
                     else "the initial worlds, not all of those one action away"
                     if complete == 0
                     else f"every world up to {complete} action{'' if complete == 1 else 's'} from the initial ones, "
                     "not all of those farther away"
                 ),
                 theory.initial[0].span if theory.initial else None,
-                hint="raise --max-worlds to check more of them",
+                hint="raise --max-worlds to check more of them"
+                if limit == max_worlds
+                else f"check tries at most {MAX_TRIES} instances of the actions in all the worlds together",
             )
         )
     if theory.oi is not None:

@@ -128,6 +128,23 @@ def test_breadth_first_says_how_deep_every_world_was_checked(tmp_path: Path) -> 
     assert "every world up to 3 actions from the initial ones" in d.message
 
 
+def test_many_instances_to_try_mean_fewer_worlds(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import dsctl.lang.checks as checks
+
+    p = tmp_path / "count.bat"
+    p.write_text(
+        "sort N = 0..9;\nfluent C: N;\naction inc(); action dec();\n"
+        "□[a] C = x ≡ a = inc() ∧ (C = 9 ∧ x = 9 ∨ C < 9 ∧ x = C + 1) ∨ a ≠ inc() ∧ C = x;\n"
+        "□Poss(a) ≡ ⊤;\ninitially C = 0;\n",
+        encoding="utf-8",
+    )
+    monkeypatch.setattr(checks, "MAX_TRIES", 6)  # two instances in each world: three worlds
+    (d,) = model_checks(theory(p).theory)
+    assert d.code == "W901"
+    assert "evaluated in 3 worlds only (2 instances of the actions to try in each)" in d.message
+    assert "every world up to 2 actions from the initial ones" in d.message
+
+
 def test_an_effect_leaving_its_sort_away_from_the_start_is_a_warning(tmp_path: Path) -> None:
     p = tmp_path / "walk.bat"
     p.write_text(
