@@ -85,9 +85,11 @@ def model_checks(
     Reachable: by any of the agent's instances of an action (at most ``max_instances`` over all
     actions) with every possible instance of nature's arguments of positive likelihood, whatever
     the program. Breadth-first from the initial worlds, visiting at most ``max_worlds`` (initial
-    ones included; fewer when the instances to try in each times the worlds pass MAX_TRIES), so the bound cuts the farthest; when it does, a warning (W901) says how far the
-    check went. An error in a world away from the initial ones names the actions that reach it; an
-    effect that leaves its sort there is a warning (W713), since the program may never go there. ``progress`` is told the worlds visited and the depth now and then."""
+    ones included; fewer when the instances to try in each times the worlds pass MAX_TRIES), so
+    the bound cuts the farthest; when it does, a warning (W901) says how far the check went. An
+    error in a world away from the initial ones names the actions that reach it; an effect that
+    leaves its sort there is a warning (W713), since the program may never go there.
+    ``progress`` is told the worlds visited and the depth now and then."""
     import itertools
     from collections import deque
 

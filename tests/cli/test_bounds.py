@@ -246,6 +246,7 @@ def big(tmp_path: Path) -> Path:
         ("export", "big.golog", "--format", "prism"),
         ("explain", "trace", "big.trace", "--program", "big.golog"),
         ("verify-mapping", "big.map"),
+        ("monitor", "big.golog", "big.trace"),
     ],
     ids=lambda a: a if isinstance(a, str) else None,
 )
