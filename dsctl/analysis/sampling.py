@@ -109,8 +109,10 @@ def sample_run(
     strategy: str = "random",
     max_actions: int = 1000,
     keep_beliefs: bool = True,
+    progress: Callable[[int], None] | None = None,
 ) -> Run:
-    """One run. The true initial world is drawn from the initial belief unless given."""
+    """One run. The true initial world is drawn from the initial belief unless given. ``progress``
+    is told the number of actions after each one (a belief over many worlds takes a while)."""
     b0w = engine.initial_worlds()
     if world is None:
         world = draw(b0w, rng)  # type: ignore[assignment]
@@ -159,6 +161,8 @@ def sample_run(
             prob = prob * (lik if engine.exact else float(lik))
             w = engine.model.do(a, w)
             steps.append(Step(len(steps), a, engine.describe(opt), lik, opt.tag, opt.events, belief, w, s_h))
+            if progress is not None:
+                progress(len(steps))
             config = opt.next
     except ModelError as exc:
         if any(c.startswith("at step ") for d in exc.diagnostics for c in d.context):

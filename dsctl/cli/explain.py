@@ -134,7 +134,10 @@ def explain_trace_cmd(
     engine, segmenter, model, low = _explain_engines(state, program, mapping, exact, free_vars)
     steps = load_trace(trace, low, state.sources)
     ground = [model.ground(act, args) for act, args in steps]
-    ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model)
+    from ..output.progress import exploring
+
+    with exploring(state.err, False, "explaining", "actions") as tick:
+        ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model, progress=tick)
     try:
         name = trace if Path(trace).is_file() else "the trace"
     except OSError:

@@ -299,7 +299,8 @@ def run(
         from ..analysis.sampling import sample_run
 
         rng = random.Random(seed)
-        r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit)
+        with exploring(state.err, as_json, "running", "actions") as tick:
+            r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit, progress=tick)
         if html_out is not None or csv_out is not None:
             from ..output import timeline
 

@@ -197,6 +197,24 @@ def test_building_the_initial_belief_tells_its_progress(tmp_path: Path) -> None:
     assert told == [0, 1024, 2048, 3072, 4096]
 
 
+def test_a_sampled_run_and_an_explanation_tell_their_progress() -> None:
+    import random
+
+    from dsctl.analysis.explain import explain_trace
+    from dsctl.analysis.sampling import sample_run
+    from dsctl.semantics.engine import Engine
+
+    prog = Loader("forall", None).program(DOMAINS / "gripper" / "grasp.golog")
+    engine = Engine(prog)
+    told: list[int] = []
+    run = sample_run(engine, random.Random(1), progress=told.append)
+    assert told == [1, 2] == [len(run.steps) - 1, len(run.steps)]
+    told.clear()
+    trace = [engine.model.ground_named("grasp", ("ok",)), engine.model.ground_named("sense", ("yes",))]
+    explain_trace(trace, engine=engine, model=engine.model, progress=told.append)
+    assert told == [1, 2]
+
+
 def test_max_states_bounds_the_initial_belief(tmp_path: Path) -> None:
     (tmp_path / "t.bat").write_text(BIG.replace("1000000", "10"), encoding="utf-8")
     (tmp_path / "t.golog").write_text('theory "t.bat";\nstay()\n', encoding="utf-8")

@@ -4,6 +4,8 @@ noise in it; with a mapping, its reading as high-level actions z_h (DESIGN.md 1.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from ... import core as C
 from ...diagnostics import ModelError
 from ...numbers import one_of, zero_of
@@ -20,11 +22,17 @@ from .segments import read_segments
 
 
 def explain_trace(
-    trace: list[C.GroundAction], *, engine: Engine | None, segmenter: Engine | None = None, model: Model
+    trace: list[C.GroundAction],
+    *,
+    engine: Engine | None,
+    segmenter: Engine | None = None,
+    model: Model,
+    progress: Callable[[int], None] | None = None,
 ) -> Explanation:
     """Explain ``trace``. ``engine`` runs the program the verdict is about (a refined high-level program
     gives the segmentation too); ``segmenter`` (any sequence of refinements) reads a low-level
-    program's trace as high-level actions."""
+    program's trace as high-level actions. ``progress`` is told the actions followed so far (a
+    belief over many worlds takes a while)."""
     exact = (engine or segmenter).exact  # type: ignore[union-attr]
     b0 = Belief.initial(model, exact=exact)
     beliefs = [b0]
@@ -60,6 +68,8 @@ def explain_trace(
         w_cur = nw
         total = sum(nw.values(), zero_of(exact))
         worlds.append(Belief(frozenset(nw), {w: p / total for w, p in nw.items()}) if total else None)
+        if progress is not None:
+            progress(i + 1)
     main = engine or segmenter
     assert main is not None
     parse = parse_trace(main, trace, beliefs)
