@@ -171,12 +171,7 @@ def explore(
     if starts is None:
         # every initial world is a start state: the initial belief counts against the bound (E901)
         engine.model.bound_initial(max_states, "--max-states")
-        if progress is not None:  # (told the initial worlds built, as states at depth 0)
-            engine.model.progress = lambda n: progress(n, 0, float("nan"))
-        try:
-            b0 = engine.initial_belief()
-        finally:
-            engine.model.progress = None
+        b0 = engine.initial_belief()
     start_outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
     queue: Frontier = order if order is not None else BreadthFirst()
 

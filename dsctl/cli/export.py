@@ -86,6 +86,10 @@ def export(
     if output is not None:
         _check_output(output, _input_files(prog), force)
     engine = Engine(prog, exact=exact, representation=representation)
+    from ..output.progress import build_initial
+
+    engine.model.bound_initial(max_states, "--max-states")  # (every initial world is a state)
+    build_initial(state.err, False, engine.model)
     if stream:
         try:
             _export_stream(state, engine, output, max_states)

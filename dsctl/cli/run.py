@@ -265,6 +265,10 @@ def run(
 
             import_stormpy()
         bound = max_states or (200_000 if engine.rep.support_only else 20_000)
+        from ..output.progress import build_initial
+
+        engine.model.bound_initial(bound, "--max-states")  # (every initial world is a state)
+        build_initial(state.err, as_json, engine.model)
         with exploring(state.err, as_json) as tick:
             chain = explore(
                 engine,
