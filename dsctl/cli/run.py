@@ -252,8 +252,9 @@ def run(
         if representation == "auto" and any(q.needs_weights for q in qs):
             representation = "beliefs"  # a degree of belief needs the weights
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
-    if max_states is not None:
-        engine.model.bound_initial(max_states, "--max-states")
+    from ..semantics.initial import MAX_INITIAL
+
+    engine.model.bound_initial(max_states or MAX_INITIAL, "--max-states")  # (--enumerate: its bound below)
     out = state.out()
     if enum:
         from ..analysis.chain import explore
