@@ -52,6 +52,9 @@ def _explain_engines(
             segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)
     else:
         segmenter = Engine(any_refinement(m), exact=exact, representation="beliefs", model=model)  # type: ignore[arg-type]
+    from ..output.progress import build_initial
+
+    build_initial(state.err, False, model)  # (with progress: up to 100,000 worlds take seconds)
     return engine, segmenter, model, low
 
 
@@ -134,7 +137,10 @@ def explain_trace_cmd(
     steps = load_trace(trace, low, state.sources)
     check_outputs(state, force, {"--html": html_out, "--csv": csv_out}, (program, mapping))
     ground = [model.ground(act, args) for act, args in steps]
-    ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model)
+    from ..output.progress import exploring
+
+    with exploring(state.err, False, "explaining", "actions") as tick:
+        ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model, progress=tick)
     try:
         name = trace if Path(trace).is_file() else "the trace"
     except OSError:

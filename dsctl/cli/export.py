@@ -87,6 +87,10 @@ def export(
     prog, _ = _load_program(state, program, mapping)
     check_outputs(state, force, {"-o": output}, (program, mapping))
     engine = Engine(prog, exact=exact, representation=representation)
+    from ..output.progress import build_initial
+
+    engine.model.bound_initial(max_states, "--max-states")  # (every initial world is a state)
+    build_initial(state.err, False, engine.model)
     if stream:
         _export_stream(state, engine, output, max_states)
         return

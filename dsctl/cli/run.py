@@ -99,7 +99,8 @@ from .online import _run_online
     default=None,
     metavar="N",
     help="Bound on the states --enumerate explores [default: 200000 for the support abstraction, "
-    "20000 for beliefs with weights].",
+    "20000 for beliefs with weights], and on the initial worlds [default: the same with --enumerate, "
+    "100000 otherwise].",
 )
 @click.option(
     "--epsilon",
@@ -266,6 +267,9 @@ def run(
         if representation == "auto" and any(q.needs_weights for q in qs):
             representation = "beliefs"  # a degree of belief needs the weights
     engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
+    from ..semantics.initial import MAX_INITIAL
+
+    engine.model.bound_initial(max_states or MAX_INITIAL, "--max-states")  # (--enumerate: its bound below)
     out = state.out()
     if enum:
         from ..analysis.chain import explore
@@ -277,6 +281,10 @@ def run(
 
             import_stormpy()
         bound = max_states or (200_000 if engine.rep.support_only else 20_000)
+        from ..output.progress import build_initial
+
+        engine.model.bound_initial(bound, "--max-states")  # (every initial world is a state)
+        build_initial(state.err, as_json, engine.model)
         with exploring(state.err, as_json) as tick:
             chain = explore(
                 engine,
@@ -302,13 +310,17 @@ def run(
         if an.partial:
             raise SystemExit(130)
         return
+    from ..output.progress import build_initial
+
+    build_initial(state.err, as_json, engine.model)
     w = engine.parse_world(world, state.sources) if world is not None else None
     limit = max_actions if max_actions is not None else 1000
     if samples is None and not sharded:
         from ..analysis.sampling import sample_run
 
         rng = random.Random(seed)
-        r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit)
+        with exploring(state.err, as_json, "running", "actions") as tick:
+            r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit, progress=tick)
         if html_out is not None or csv_out is not None:
             from ..output import timeline
 
