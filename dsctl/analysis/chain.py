@@ -340,7 +340,9 @@ def quotient(chain: Chain) -> tuple[MDP, list[int], set[int]]:
     frontier = {group[s] for s in chain.frontier}
     q = MDP([[] for _ in members])
     for g, ms in enumerate(members):
-        if g in (1, 2) or g in frontier:
+        if g in (1, 2) or g in frontier or not chain.trans[ms[0]]:
+            # absorbing: the two ends, the unexplored states, and any state an analysis added as a
+            # target without a configuration of its own (a query's "terminated with the formula true")
             continue
         if g == 0:
             acc: dict[int, Num] = {}

@@ -33,8 +33,10 @@ class Query:
 class QueryResult:
     text: str
     about: str
-    probability: Value  # the explored part's value (min/max over the agent's choices)
-    at_most: Num  # what it may grow to with the unexplored runs
+    probability: Value  # the explored part's value (an Interval, min and max, over the agent's choices)
+    # what it may grow to with the unexplored runs (for a program with choices an Interval: the upper
+    # bound of the minimum and that of the maximum); equal to ``probability`` when nothing is unexplored
+    at_most: Value
 
 
 def parse_query(text: str, theory: C.TheoryDef) -> Query:
@@ -72,7 +74,7 @@ def _has_degree(e: C.Expr) -> bool:
     return isinstance(e, (C.Bel, C.Expect)) or any(_has_degree(c) for c in C.children(e))
 
 
-def query_probability(chain: Chain, q: Query, unexplored: Value) -> QueryResult:
+def query_probability(chain: Chain, q: Query) -> QueryResult:
     model = chain.engine.model
 
     def holds(s: int) -> bool:
@@ -102,17 +104,27 @@ def query_probability(chain: Chain, q: Query, unexplored: Value) -> QueryResult:
         parents=chain.parents + [(0, None)],
     )
     exact = chain.exact
+    one = one_of(exact)
     if chain.deterministic:
-        lo = hi = reach(c.mdp(), {yes}, "dtmc", exact)[0]
-        v: Value = lo
+        m, target, cut = c.mdp(), yes, set(chain.frontier)
+        v: Value = reach(m, {target}, "dtmc", exact)[0]
+        top: Value = min(reach(m, {target} | cut, "dtmc", exact)[0], one) if cut else v
     else:
-        m, group, _ = quotient(c)
-        lo = reach(m, {group[yes]}, "min", exact)[0]
-        hi = reach(m, {group[yes]}, "max", exact)[0]
-        v = Interval(lo, hi)
-    gap = unexplored.max if isinstance(unexplored, Interval) else unexplored
-    top = hi + (gap if gap is not None else zero_of(exact))
-    return QueryResult(q.text, q.about, v, min(top, one_of(exact)))
+        # the agent's strategies see its belief, not the true world (``quotient``); each of the
+        # minimum and the maximum is proven to lie between what the explored part gives (every
+        # unexplored run ends otherwise) and that strategy's chance of the formula or the unexplored
+        # part (every unexplored run ends with the formula true)
+        m, group, cut = quotient(c)
+        target = group[yes]
+        v = Interval(reach(m, {target}, "min", exact)[0], reach(m, {target}, "max", exact)[0])
+        if cut:
+            top = Interval(
+                min(reach(m, {target} | cut, "min", exact)[0], one),
+                min(reach(m, {target} | cut, "max", exact)[0], one),
+            )
+        else:
+            top = v
+    return QueryResult(q.text, q.about, v, top)
 
 
 @dataclass

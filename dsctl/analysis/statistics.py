@@ -72,7 +72,11 @@ def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
     lo = v.min if isinstance(v, Interval) else v
     hi = v.max if isinstance(v, Interval) else v
     gap = unexplored.max if isinstance(unexplored, Interval) else unexplored
-    return lo, min(hi + gap, 1)  # type: ignore[operator, return-value]
+    top = hi + gap  # type: ignore[operator]
+    if top > 1:
+        # 1 of the value's own kind (an exact result stays a rational, written "1", not the integer 1)
+        top = 1.0 if isinstance(top, float) else one_of(True)
+    return lo, top  # type: ignore[return-value]
 
 
 @without_collector
@@ -143,7 +147,7 @@ def analyse(
     if queries:
         from .queries import query_probability
 
-        an.queries = [query_probability(chain, q, unexplored) for q in queries]
+        an.queries = [query_probability(chain, q) for q in queries]
     if hl and chain.engine.mapping is not None:
         from .queries import misread_probability
 

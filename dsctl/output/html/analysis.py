@@ -16,6 +16,7 @@ def analysis_report(an: Analysis, program: str) -> str:
     """The HTML report of ``run --enumerate``: the numbers, the length distribution, the most likely
     traces and high-level traces."""
     from ...analysis.statistics import Interval
+    from ..values import bounded
 
     tips: dict[str, str] = {}
 
@@ -32,6 +33,17 @@ def analysis_report(an: Analysis, program: str) -> str:
         f"<tr><th>expected number of actions</th><td>{esc(val(an.expected_actions))}</td></tr>"
         f"<tr><th>states, transitions</th><td>{an.states}, {an.transitions}</td></tr></table>",
     ]
+    if an.misread is not None:
+        m = an.misread
+        shown = bounded(m.probability, m.at_most) if an.bound_hit else val(m.probability)
+        body.append(f'<p id="misread">misread probability: {esc(shown)}</p>')
+    if an.queries:
+        body.append('<table id="queries"><tr><th>query</th><th>about</th><th>probability</th></tr>')
+        for q in an.queries:
+            shown = bounded(q.probability, q.at_most) if an.bound_hit else val(q.probability)
+            where = "the true world" if q.about == "world" else "the final belief"
+            body.append(f"<tr><td>{esc(q.text)}</td><td>{esc(where)}</td><td>{esc(shown)}</td></tr>")
+        body.append("</table>")
     if an.bound_hit:
         body.append(f'<p class="note">bound hit ({esc(an.bound_hit)}): the numbers cover only the runs within it</p>')
     body.append("</div>")

@@ -52,7 +52,9 @@ def analysis_json(an: Analysis) -> dict[str, object]:
                 "query": q.text,
                 "about": q.about,
                 "probability": _val(q.probability),
-                "probability_at_most": to_json(q.at_most),
+                # with the unexplored runs; for a program with choices {"min", "max"}: the upper
+                # bound of each (equal to probability when nothing is unexplored)
+                "probability_at_most": _val(q.at_most),
             }
             for q in an.queries
         ]

@@ -9,7 +9,8 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from ...numbers import short, zero_of
+from ...numbers import short
+from ..values import between, bounded
 from .layout import distribution_chart
 from .worlds import trace_str
 
@@ -27,14 +28,6 @@ def _value(v: object) -> str:
     if v is None:
         return "∞ (some runs never end)"
     return short(v)  # type: ignore[arg-type]
-
-
-def between(lo: object, hi: object) -> str:
-    """A value proven to lie in [lo, hi]: both ends, or one number and the width when they look alike."""
-    a, b = short(lo), short(hi)  # type: ignore[arg-type]
-    if a == b:
-        return f"{a}  (proven to within {short(hi - lo)})" if hi != lo else a  # type: ignore[operator]
-    return f"at least {a}, at most {b}"
 
 
 def analysis(console: Console, an: Analysis, program: str) -> None:
@@ -116,10 +109,7 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
         for r in an.queries:
             where = "in the true world" if r.about == "world" else "in the final belief"
             if an.bound_hit:
-                lo, _ = bounds(r.probability, zero_of(an.exact))
-                val = between(lo, r.at_most)
-                if isinstance(r.probability, Interval):
-                    val += "  (over the agent's choices)"
+                val = bounded(r.probability, r.at_most)
             else:
                 val = _value(r.probability)
             q.add_row(Text(r.text), f"{val}  ({where})")
