@@ -14,10 +14,11 @@ from ..diagnostics import ModelError
 from ..numbers import Rational, one_of, zero_of
 from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
-from ..semantics.machine import Config
+from ..semantics.machine import Config, Event
 from ..semantics.model import Model, World
 from .explain.reasons import Alternative, DecisionReason, alternative, decisions, likelihoods, weighed
 from .explain.result import Failure
+from .misread import Misreads, RunMisread
 
 Num = Union[Rational, float]
 
@@ -33,6 +34,9 @@ class MonitorStep:
     why: list[DecisionReason] = field(default_factory=list)
     failure: Failure | None = None
     unexplained: Failure | None = None  # no refinement explains the step (a low-level program with a mapping)
+    # at the end of a high-level step (before this action), z_h disagreed with the actual world on a
+    # mapped atom (judged only where the trace determines the actual world)
+    misreads: list[RunMisread] = field(default_factory=list)
 
 
 @dataclass
@@ -42,6 +46,7 @@ class MonitorEnd:
     hl_events: list[str] = field(default_factory=list)
     next_steps: list[Alternative] = field(default_factory=list)
     failure: Failure | None = None
+    misreads: list[RunMisread] = field(default_factory=list)  # at the end of the run's last high-level steps
 
 
 class _Reader:
@@ -51,6 +56,7 @@ class _Reader:
     def __init__(self, engine: Engine):
         self.engine = engine
         self.layer: dict[Config, tuple[str, ...]] = {engine.machine.initial(): ()}
+        self.events: tuple[Event, ...] = ()  # the events of the last step followed (or of ending)
 
     def advance(self, a: C.GroundAction, b: Belief) -> tuple[list[str], str | None, list[str]] | None:
         """Follow ``a`` (decided against the belief ``b`` before it): the new high-level events and the
@@ -70,6 +76,7 @@ class _Reader:
                         nxt[o.next] = self.layer[cfg] + evs
                     if events is None:
                         events, tag = list(evs), o.tag.pretty() if o.tag is not None else None
+                        self.events = o.events
                 else:
                     self.expected.append(alternative(o))
             if not opts:
@@ -84,6 +91,7 @@ class _Reader:
         out: list[Alternative] = []
         final = False
         end_events: list[str] = []
+        self.events = ()
         for cfg in self.layer:
             opts, blk = self.engine.options(cfg, b)
             for o in opts:
@@ -91,6 +99,7 @@ class _Reader:
                 if o.final and not final:
                     final = True
                     end_events = [f"{e.kind} {e.hl.pretty()}" for e in o.events]
+                    self.events = o.events
             if not opts:
                 out.extend(Alternative("nothing", blocked=(x.reason,)) for x in blk[:1])
         return list(dict.fromkeys(out)), final, end_events
@@ -110,6 +119,27 @@ class Monitor:
         self.index = 0
         self.failure: Failure | None = None
         self.probability: Num = one_of(self.exact)
+        # z_h's state, followed through the high-level actions that end, to find misreadings
+        hl = engine if engine.mapping is not None else segmenter
+        self._hl = hl if hl is not None and hl.mapping is not None and hl.hl_model is not None else None
+        self.hl_state: World | None = self._hl.hl_initial() if self._hl is not None else None
+        self._judge = Misreads(self._hl.mapping, model) if self._hl is not None and self._hl.mapping else None
+
+    def _misreads(self, reader: _Reader | None, events: tuple[Event, ...]) -> list[RunMisread]:
+        """Follow z_h through ``events`` (before the next action, or at the end): the misreadings at
+        each end, judged in the actual world where the trace so far determines it."""
+        if self._hl is None or self._judge is None or self.hl_state is None or reader is None:
+            return []
+        actual = next(iter(self.worlds)) if len(self.worlds) == 1 else None
+        out: list[RunMisread] = []
+        for ev in events:
+            if ev.kind == "end":
+                self.hl_state = self._hl.hl_do(ev.hl, self.hl_state)
+                if actual is not None:
+                    out.extend(
+                        RunMisread(ev.hl, self.index, a.name, z) for a, z in self._judge.of(self.hl_state, actual)
+                    )
+        return out
 
     def step(self, a: C.GroundAction) -> MonitorStep:
         if self.failure is not None:
@@ -154,6 +184,7 @@ class Monitor:
             )
             self.failure = st.failure
             return st
+        hl_reader: _Reader | None = self.program if self.engine.mapping is not None else None
         if self.segmenter is not None:
             seg = self.segmenter.advance(a, b)
             if seg is None:
@@ -161,6 +192,9 @@ class Monitor:
                 self.segmenter = None
             else:
                 st.hl_events, st.hl_action, _ = seg
+                hl_reader = hl_reader or self.segmenter
+        if hl_reader is not None:
+            st.misreads = self._misreads(hl_reader, hl_reader.events)  # events before the action: the worlds before it
         self.worlds = nw
         self.probability = sum(nw.values(), zero_of(self.exact))
         self.belief = b2
@@ -176,6 +210,11 @@ class Monitor:
         if self.failure is not None:
             return MonitorEnd("impossible", self.index, failure=self.failure)
         nxt, final, events = self.program.options_now(self.belief)
+        hl_reader: _Reader | None = self.program if self.engine.mapping is not None else None
         if self.segmenter is not None and self.engine.mapping is None:
             _, _, events = self.segmenter.options_now(self.belief)
-        return MonitorEnd("complete" if final else "incomplete", self.index, events, [] if final else nxt)
+            hl_reader = self.segmenter
+        end = MonitorEnd("complete" if final else "incomplete", self.index, events, [] if final else nxt)
+        if final and hl_reader is not None:
+            end.misreads = self._misreads(hl_reader, hl_reader.events)
+        return end

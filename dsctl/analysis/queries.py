@@ -145,7 +145,7 @@ def misread_probability(chain: Chain) -> MisreadResult | None:
 
     from ..numbers import one_of, rational
     from .markov import MDP
-    from .verify import _ground_hl_atoms
+    from .misread import Misreads
 
     engine = chain.engine
     mapping = engine.mapping
@@ -155,23 +155,12 @@ def misread_probability(chain: Chain) -> MisreadResult | None:
     zero = zero_of(exact)
     h0 = engine.hl_initial()
     assert h0 is not None
-    atoms = [(mapping.fluents[f.name], args, f.name) for f, args in _ground_hl_atoms(mapping.high)]
-    model = engine.model
-    seen: dict[tuple[object, ...], bool] = {}
+    judge = Misreads(mapping, engine.model)
 
     def misreads(h: object, s: int) -> bool:
         st = chain.states[s]
         assert st is not None
-        w = st[1]
-        key = (h, w)
-        got = seen.get(key)
-        if got is None:
-            got = any(
-                (args in h.ext(name)) != model.ev.holds(entry.formula, dict(zip(entry.params, args)), w)  # type: ignore[attr-defined]
-                for entry, args, name in atoms
-            )
-            seen[key] = got
-        return got
+        return bool(judge.of(h, st[1]))  # type: ignore[arg-type]
 
     # product states: 0 start, 1 misread (target), 2 unexplored, 3 a run that ended without one
     index: dict[tuple[int, object], int] = {}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+import weakref
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -17,6 +18,8 @@ from ..semantics.machine import Event, Option
 from ..semantics.world import World
 
 if TYPE_CHECKING:  # pragma: no cover
+    from .confidence import Estimate
+    from .misread import Misreads, RunMisread
     from .shards import Intervals
 
 Number = Union[Rational, float]
@@ -58,6 +61,8 @@ class Run:
     hl_initial: World | None = None
     hl_final: World | None = None
     notes: list[str] = field(default_factory=list)
+    # at the end of a high-level step, z_h's state disagreed with the true world on a mapped atom
+    misreads: list[RunMisread] = field(default_factory=list)
 
     def __repr__(self) -> str:
         return (
@@ -128,6 +133,13 @@ def sample_run(
     reason = None
     final_events: tuple[Event, ...] = ()
     notes: list[str] = []
+    misreads: list[RunMisread] = []
+    judge = _judge(engine)
+
+    def hl_events(events: tuple[Event, ...], s_h: World | None) -> World | None:
+        # the events come before the option's action: the true world is still w
+        return _hl_events(engine, events, s_h, notes, len(steps), judge, w, misreads)
+
     try:
         while True:
             opts, blocked = engine.options(config, belief)
@@ -140,7 +152,7 @@ def sample_run(
             if opt.final:
                 status = "terminated"
                 final_events = opt.events
-                s_h = _hl_events(engine, opt.events, s_h, notes, len(steps))
+                s_h = hl_events(opt.events, s_h)
                 break
             if len(steps) >= max_actions:
                 status = "limit"
@@ -151,7 +163,7 @@ def sample_run(
                 reason = f"{opt.describe()} is not possible in the true world {w}"
                 break
             a, lik = engine.draw_nature(nat, rng)
-            s_h = _hl_events(engine, opt.events, s_h, notes, len(steps))
+            s_h = hl_events(opt.events, s_h)
             try:
                 belief = engine.progress(belief, a)
             except ModelError as exc:
@@ -164,12 +176,36 @@ def sample_run(
         if any(c.startswith("at step ") for d in exc.diagnostics for c in d.context):
             raise
         raise with_step(exc, len(steps)) from None
-    return Run(world, b_init, steps, status, prob, reason, final_events, hl0, s_h, notes)
+    return Run(world, b_init, steps, status, prob, reason, final_events, hl0, s_h, notes, misreads)
+
+
+def _judge(engine: Engine) -> Misreads | None:
+    """The misreadings of the engine's mapping, one judge per engine (its judgements are kept)."""
+    if engine.mapping is None or engine.hl_model is None:
+        return None
+    from .misread import Misreads
+
+    got = _JUDGES.get(engine)
+    if got is None:
+        got = _JUDGES[engine] = Misreads(engine.mapping, engine.model)
+    return got
+
+
+_JUDGES: weakref.WeakKeyDictionary[Engine, Misreads] = weakref.WeakKeyDictionary()
 
 
 def _hl_events(
-    engine: Engine, events: tuple[Event, ...], s_h: World | None, notes: list[str], index: int
+    engine: Engine,
+    events: tuple[Event, ...],
+    s_h: World | None,
+    notes: list[str],
+    index: int,
+    judge: Misreads | None = None,
+    w: World | None = None,
+    misreads: list[RunMisread] | None = None,
 ) -> World | None:
+    """z_h's state after the high-level events, with a note for a high-level action that is not
+    possible there, and (given a judge, the true world and a list) each misreading at an end."""
     if s_h is None:
         return None
     for ev in events:
@@ -177,6 +213,10 @@ def _hl_events(
             notes.append(f"before step {index}: {ev.hl.pretty()} is not possible at the high level in {s_h}")
         if ev.kind == "end":
             s_h = engine.hl_do(ev.hl, s_h)
+            if judge is not None and w is not None and misreads is not None:
+                from .misread import RunMisread
+
+                misreads.extend(RunMisread(ev.hl, index, atom.name, z) for atom, z in judge.of(s_h, w))
     return s_h
 
 
@@ -194,6 +234,16 @@ class SampleSummary:
     outcomes: list[tuple[int, str, Number]] = field(default_factory=list)  # (trace id, status, probability)
     trace_ids: list[tuple[str, ...]] = field(default_factory=list)  # the distinct traces, by first occurrence
     intervals: Intervals | None = None  # confidence intervals: only for runs seeded one by one (analysis.shards)
+    # runs in which z_h misread the true world at the end of some high-level step (None: no mapping)
+    misread_runs: int | None = None
+
+    def misread_frequency(self) -> Estimate | None:
+        """The share of runs with a misreading, with its 95% (Wilson) interval; None without a mapping."""
+        if self.misread_runs is None:
+            return None
+        from .confidence import wilson
+
+        return wilson(self.misread_runs, self.runs)
 
     def __repr__(self) -> str:
         """A summary, never every run: the outcomes, the mean length and the most frequent trace."""
@@ -232,6 +282,7 @@ def sample_many(
     keep = not engine.machine.support_decidable
     ids: dict[tuple[str, ...], int] = {}
     outcomes: list[tuple[int, str, Number]] = []
+    misread = 0
     for i in range(n):
         run = sample_run(engine, rng, world=world, strategy=strategy, max_actions=max_actions, keep_beliefs=keep)
         status[run.status] += 1
@@ -241,7 +292,10 @@ def sample_many(
         outcomes.append((ids.setdefault(tr, len(ids)), run.status, run.probability))
         if engine.mapping is not None:
             hl[tuple(str(a) for a in run.hl_trace())] += 1
+            misread += bool(run.misreads)
         if progress is not None:
             progress(i + 1)
     rep = "support" if not keep else "beliefs"
-    return SampleSummary(n, seed, status, lengths, traces, hl, rep, outcomes, list(ids))
+    s = SampleSummary(n, seed, status, lengths, traces, hl, rep, outcomes, list(ids))
+    s.misread_runs = misread if engine.mapping is not None and engine.hl_model is not None else None
+    return s

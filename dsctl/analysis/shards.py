@@ -73,6 +73,7 @@ class Shard:
     runs: list[tuple[int, str, Number, int]]
     representation: str
     error: tuple[str, list[Any]] | None = None  # (exception class name, diagnostics) of a failed shard
+    misread: int | None = None  # runs with a misreading of z_h (None: no mapping)
 
 
 def sample_shard(
@@ -83,6 +84,7 @@ def sample_shard(
     tids: dict[tuple[str, ...], int] = {}
     hids: dict[tuple[str, ...], int] = {}
     runs: list[tuple[int, str, Number, int]] = []
+    misread = 0
     rng = random.Random()
     for i in range(start, stop):
         rng.seed(run_seed(seed, i))
@@ -91,8 +93,12 @@ def sample_shard(
         h = -1
         if engine.mapping is not None:
             h = hids.setdefault(tuple(str(a) for a in run.hl_trace()), len(hids))
+            misread += bool(run.misreads)
         runs.append((tids.setdefault(tr, len(tids)), run.status, run.probability, h))
-    return Shard(start, list(tids), list(hids), runs, "support" if not keep else "beliefs")
+    mapped = engine.mapping is not None and engine.hl_model is not None
+    return Shard(
+        start, list(tids), list(hids), runs, "support" if not keep else "beliefs", misread=misread if mapped else None
+    )
 
 
 # ---------------------------------------------------------------- workers
@@ -235,11 +241,14 @@ class Merge:
     outcomes: list[tuple[int, str, Number]] = field(default_factory=list)
     representation: str = "support"
     runs: int = 0
+    misread: int | None = None
 
     def add(self, shard: Shard) -> None:
         _raise(shard)
         assert shard.start == self.runs, "shards must be merged in order"
         self.representation = shard.representation
+        if shard.misread is not None:
+            self.misread = (self.misread or 0) + shard.misread
         for t, status, p, h in shard.runs:
             tr = shard.traces[t]
             self.status[status] += 1
@@ -329,6 +338,7 @@ def sample_sharded(
         list(merge.ids),
     )
     s.intervals = Intervals(probs, mean, precision, met, batches if precision is not None else None)
+    s.misread_runs = merge.misread if engine.mapping is not None and engine.hl_model is not None else None
     return s
 
 

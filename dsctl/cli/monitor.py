@@ -90,12 +90,14 @@ def monitor(
                     "steps": end.steps,
                     "hl_events": end.hl_events,
                     "next": say.alternatives(end.next_steps),
+                    **({"misread": _misread_json(end.misreads)} if end.misreads else {}),
                 }
             )
         )
     else:
         for ev in end.hl_events:
             out.print(f"      z_h: {ev}", markup=False)
+        _misread_print(out, end.misreads)
         style = {"complete": "bold green", "incomplete": "bold yellow", "impossible": "bold red"}[end.status]
         out.print(f"{end.status} after {end.steps} action{'s' if end.steps != 1 else ''}", style=style, markup=False)
         if end.next_steps:
@@ -164,7 +166,18 @@ def _monitor_json(st: Any, exact: bool) -> dict[str, object]:
     )
     if st.unexplained is not None:
         obj["unexplained"] = say.unexplained(st.unexplained)
+    if st.misreads:
+        obj["misread"] = _misread_json(st.misreads)
     return obj
+
+
+def _misread_json(ms: Any) -> list[dict[str, object]]:
+    return [{"hl_action": str(m.hl_action), "after": m.after, "atom": m.atom, "z_h": m.z_h} for m in ms]
+
+
+def _misread_print(out: Any, ms: Any) -> None:
+    for m in ms:
+        out.print(f"      misread: {m.describe()}", markup=False, style="bold red")
 
 
 def _monitor_print(out: Any, st: Any, worlds: Any) -> None:
@@ -172,6 +185,7 @@ def _monitor_print(out: Any, st: Any, worlds: Any) -> None:
 
     for ev in st.hl_events:
         out.print(f"      z_h: {ev}", markup=False, style="bold")
+    _misread_print(out, st.misreads)
     if st.failure is not None:
         f = st.failure
         out.print(Text.assemble((f"{st.index:4}  {st.action.pretty()}  impossible: ", "bold red"), say.reason(f)))

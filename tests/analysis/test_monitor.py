@@ -17,7 +17,9 @@ from dsctl.analysis.monitor import Monitor
 from dsctl.output import explain_text
 from dsctl.semantics.engine import Engine
 from dsctl.semantics.world import World
-from tests.conftest import DELIVERY, ROBOT, ROOT, dsctl
+from tests.conftest import DELIVERY, DOMAINS, ROBOT, ROOT, dsctl
+
+GRIPPER = DOMAINS / "gripper"
 
 
 def plain(x: object) -> object:
@@ -42,6 +44,9 @@ CASES = [
     (DELIVERY / "deliver.golog", str(DELIVERY / "z_deliver.trace")),
     (DELIVERY / "deliver.golog", str(DELIVERY / "z_slip.trace")),
     (DELIVERY / "delivery.golog", str(DELIVERY / "z_lost.trace")),
+    (GRIPPER / "pick.golog", str(GRIPPER / "z_false_positive.trace")),
+    (GRIPPER / "pick.golog", str(GRIPPER / "z_retry.trace")),
+    (GRIPPER / "pick.golog", str(GRIPPER / "z_held.trace")),
 ]
 
 
@@ -75,6 +80,10 @@ def test_monitor_agrees_with_explain(program: Path, trace: str) -> None:
     # the high-level action of every step, as the segmentation of a refined program has it
     if ex.segments:
         assert [s.hl_action for s in ok] == [e.tag.pretty() if e.tag else None for e in ex.steps]
+    # the same misreadings: at the end of the same high-level steps, on the same atoms (issue 17, item 7)
+    got = [(m.hl_action, m.after, m.atom, m.z_h) for s in steps for m in s.misreads]
+    got += [(m.hl_action, m.after, m.atom, m.z_h) for m in end.misreads]
+    assert got == [(m.hl_action, m.step + 1, m.atom, m.z_h) for m in ex.misread]
 
 
 def test_monitor_with_a_mapping_reads_a_low_level_program_as_high_level_actions() -> None:

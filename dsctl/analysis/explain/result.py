@@ -76,6 +76,24 @@ class Misread:
     cause_action: C.GroundAction | None = None
 
 
+@dataclass
+class HLBlocked:
+    """A high-level action of z_h that is not possible (Poss false) in the high-level state z_h has
+    reached when it begins: z_h is then not executable at the high level."""
+
+    index: int  # its position in z_h (the action in progress: len(z_h))
+    hl_action: C.GroundAction
+    state: World
+    complete: bool  # False: the action in progress at the end of the trace
+
+    def describe(self) -> str:
+        where = ", ".join(self.state.atom_list()) or "the initial state"
+        which = "in progress" if not self.complete else f"action {self.index + 1} of z_h"
+        return (
+            f"z_h is not executable: {self.hl_action.pretty()} is not possible at the high level in {where} ({which})"
+        )
+
+
 FailureKind = Literal["program", "belief", "likelihood", "refinement"]
 ExplanationStatus = Literal["complete", "incomplete", "impossible"]
 
@@ -134,3 +152,6 @@ class Explanation:
     # step): then noise is judged against it, otherwise against the agent's most likely world
     actual_known: bool = True
     misread: list[Misread] = field(default_factory=list)
+    # z_h is not executable at the high level: the first of its actions (the one in progress too)
+    # whose precondition fails in the high-level state it is done in
+    hl_blocked: HLBlocked | None = None

@@ -18,7 +18,7 @@ from ...semantics.model import Model
 from ...sources import SourceMap
 from .parse import Layer, TraceParse
 from .reasons import Num, cond_text
-from .result import Explanation, Failure, Misread, MisreadCause, Reading, Segment
+from .result import Explanation, Failure, HLBlocked, Misread, MisreadCause, Reading, Segment
 
 MAX_SEGMENTATIONS = 10
 
@@ -159,14 +159,14 @@ def read_segments(
     if engine.hl_model is not None:
         s_h = engine.hl_initial()
         ex.hl_initial = s_h
-        for seg in best:
-            if not seg.complete or s_h is None:
+        for k, seg in enumerate(best):
+            if s_h is None:
                 break
-            if not engine.hl_poss(seg.hl_action, s_h):
-                ex.notes.append(
-                    f"{seg.hl_action.pretty()} is not possible at the high level in "
-                    f"{', '.join(s_h.atom_list()) or 'the initial state'}"
-                )
+            if ex.hl_blocked is None and not engine.hl_poss(seg.hl_action, s_h):
+                ex.hl_blocked = HLBlocked(k, seg.hl_action, s_h, seg.complete)
+                ex.notes.append(ex.hl_blocked.describe())
+            if not seg.complete:
+                break
             s_h = engine.hl_do(seg.hl_action, s_h)
             ex.hl_states.append(s_h)
         _readings(ex, engine, beliefs)
@@ -179,10 +179,10 @@ def _readings(ex: Explanation, engine: Engine, beliefs: list[Belief]) -> None:
     mapping = engine.mapping
     if mapping is None or engine.hl_model is None:
         return
-    from ..verify import ground_hl_atoms
+    from ..misread import mapped_atoms
 
     model = engine.model
-    atoms = ground_hl_atoms(mapping.high)[:16]
+    atoms = mapped_atoms(mapping, 16)
     initial = Belief(frozenset(w for w, _ in model.initial_belief()), None)
     for k, seg in enumerate(ex.segments):
         if not seg.complete or k >= len(ex.hl_states):
@@ -192,16 +192,14 @@ def _readings(ex: Explanation, engine: Engine, beliefs: list[Belief]) -> None:
         where = initial if seg.end == 0 else ex.steps[seg.end - 1].worlds if seg.end - 1 < len(ex.steps) else None
         actual = next(iter(where.support)) if where is not None and len(where.support) == 1 else None
         view = View(model, b)
-        for f, args in atoms:
-            name = f"{f.name}({', '.join(C.format_value(a) for a in args)})" if args else f.name
-            entry = mapping.fluents[f.name]
-            env = dict(zip(entry.params, args))
-            z = args in s_h.ext(f.name)
-            deg = view.degree(entry.formula, env)
+        for atom in atoms:
+            name = atom.name
+            z = atom.reads(s_h)
+            deg = view.degree(atom.formula, atom.env)
             degree: Num = (
                 deg if isinstance(deg, (Rational, float)) else (one_of(b.exact) if deg == 1 else zero_of(b.exact))
             )
-            truth = model.ev.holds(entry.formula, env, actual) if actual is not None else None
+            truth = atom.actual(model, actual) if actual is not None else None
             seg.readings.append(Reading(name, z, degree, truth))
             if truth is not None and truth != z:
                 cause, at = _misread_cause(ex, seg.end, z)

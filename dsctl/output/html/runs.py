@@ -38,6 +38,8 @@ def run_report(r: Run, t: Timeline, program: str, seed: int | None) -> str:
     if r.hl_initial is not None:
         zh = ", ".join(a.pretty() for a in r.hl_trace())
         body.append(f'<p id="zh">z_h = <span class="trace">⟨{esc(zh)}⟩</span></p>')
+        if r.misreads:
+            body.append('<div id="misread">' + bullet_list([f"misread: {m.describe()}" for m in r.misreads]) + "</div>")
     body.append("<h2>Timeline</h2>" + legend())
     body.append(f'<div class="scroll" id="timeline">{timeline_svg(t, tips)}</div>')
     body.append('<div id="info">hover over a step for its exact values</div>')
@@ -56,6 +58,7 @@ def samples_report(s: SampleSummary, program: str, top: int = 5) -> str:
         + ", ".join(f"{esc(k)} {v}" for k, v in sorted(s.status.items()) if v)
         + (f" (seed {s.seed})" if s.seed is not None else "")
         + "</div>",
+        *(_misread_line(s) if n else []),
         '<h2>Run length</h2><div class="scroll" id="lengths">',
         bars_svg({k: v / n for k, v in s.lengths.items()} if n else {}, "len", tips),
         "</div>",
@@ -66,3 +69,14 @@ def samples_report(s: SampleSummary, program: str, top: int = 5) -> str:
     body.append("</table>")
     body.append('<div id="info">hover over a bar for its exact value</div>')
     return page(f"dsctl: samples of {program}", "\n".join(body), tips)
+
+
+def _misread_line(s: SampleSummary) -> list[str]:
+    freq = s.misread_frequency()
+    if freq is None:
+        return []
+    return [
+        f'<p id="misread">misread (z_h disagrees with the true world at the end of some high-level step): '
+        f"{s.misread_runs} runs ({100 * freq.value:.1f}%), 95% Wilson interval "
+        f"[{esc(short(freq.low))}, {esc(short(freq.high))}]</p>"
+    ]

@@ -66,6 +66,16 @@ def explanation_json(ex: Explanation) -> dict[str, object]:
         "unexplained": failure_json(ex.unexplained, exact, unexplained=True),
         "hl_states": [w.atom_list() for w in ex.hl_states],
         "notes": ex.notes,
+        # z_h is not executable at the high level: the first action whose precondition fails there
+        "hl_executable": None if ex.mapping is None else ex.hl_blocked is None,
+        "hl_not_possible": None
+        if ex.hl_blocked is None
+        else {
+            "index": ex.hl_blocked.index,
+            "hl_action": str(ex.hl_blocked.hl_action),
+            "state": ex.hl_blocked.state.atom_list(),
+            "complete": ex.hl_blocked.complete,
+        },
         "actual_world_known": ex.actual_known,
         "misread": [
             {

@@ -42,6 +42,11 @@ def run_json(r: Run) -> dict[str, object]:
         out["hl_final_state"] = r.hl_final.atom_list() if r.hl_final is not None else None
     if r.notes:
         out["notes"] = r.notes
+    if r.hl_initial is not None:
+        # at the end of a high-level step z_h disagreed with the true world on a mapped atom
+        out["misread"] = [
+            {"hl_action": str(m.hl_action), "after": m.after, "atom": m.atom, "z_h": m.z_h} for m in r.misreads
+        ]
     return out
 
 
@@ -80,6 +85,11 @@ def samples_json(s: SampleSummary, top: int) -> dict[str, object]:
         summary["hl_traces"] = [
             {"trace": list(t), "runs": c, "frequency": c / n} for t, c in s.hl_traces.most_common(top)
         ]
+    freq = s.misread_frequency()
+    if freq is not None:
+        # runs in which z_h misread the true world at the end of some high-level step
+        summary["misread_runs"] = s.misread_runs
+        summary["misread_frequency"] = {"estimate": freq.value if n else None, "low": freq.low, "high": freq.high}
     if s.intervals is not None:
         _intervals_json(summary, s, top)
     runs = [{"trace": list(s.trace_ids[i]), "status": st, "probability": to_json(p)} for i, st, p in s.outcomes]

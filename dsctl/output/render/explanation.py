@@ -112,6 +112,8 @@ def explanation(console: Console, ex: Explanation, trace_name: str) -> None:
         open_seg = [s for s in ex.segments if not s.complete]
         extra = f" and {open_seg[-1].hl_action.pretty()} in progress" if open_seg else ""
         console.print(Text.assemble(("z_h = ", "bold"), z_h, extra))
+        if ex.hl_blocked is not None:
+            console.print(Text(ex.hl_blocked.describe(), style="bold red"))
         if ex.hl_states:
             console.print(Text.assemble(("high-level state after z_h  ", "bold"), world_str(ex.hl_states[-1])))
         readings = [s for s in ex.segments if s.readings]
@@ -154,6 +156,8 @@ def explanation(console: Console, ex: Explanation, trace_name: str) -> None:
             for line in say.details(ex.unexplained):
                 console.print(f"  because {line}")
     for note in ex.notes:
+        if ex.hl_blocked is not None and note == ex.hl_blocked.describe():
+            continue  # said under z_h
         console.print(f"note: {note}", style="yellow")
 
 

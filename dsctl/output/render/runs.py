@@ -98,6 +98,8 @@ def run(
         )
         if r.hl_final is not None:
             console.print(Text.assemble(("final high-level state  ", "bold"), world_str(r.hl_final)))
+        for m in r.misreads:
+            console.print(Text.assemble(("misread: ", "bold red"), m.describe()))
     for note in r.notes:
         console.print(f"note: {note}", style="yellow")
 
@@ -136,6 +138,12 @@ def samples(console: Console, s: SampleSummary, top: int = 5) -> None:
         lens = s.lengths
         console.print(f"run length: mean {s.mean_length():.2f}, min {min(lens)}, max {max(lens)}")
         distribution_chart(console, {k: v / n for k, v in lens.items()})
+    freq = s.misread_frequency()
+    if freq is not None and n:
+        console.print(
+            f"misread (z_h disagrees with the true world at the end of some high-level step): {s.misread_runs} "
+            f"runs ({100 * freq.value:.1f}%), 95% Wilson interval [{short(freq.low)}, {short(freq.high)}]"
+        )
     if iv is not None:
         _intervals(console, iv, n)
     _frequent(console, "most frequent traces", "trace", s.traces, n, top, iv is not None)
