@@ -64,6 +64,11 @@ class Analysis:
     epsilon: float | None = None  # exploration stopped when the unexplored probability fell below it
     queries: list[QueryResult] = field(default_factory=list)
     misread: MisreadResult | None = None  # P(z_h misreads the true world at the end of some high-level step)
+    # where exploration stopped early: what termination and stuck may grow to with the unexplored runs
+    # (for a program with choices an Interval: the upper bound of the minimum and that of the maximum,
+    # each strategy's chance of the end or the unexplored part); None when nothing is unexplored
+    termination_at_most: Value = None
+    stuck_at_most: Value = None
 
 
 def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
@@ -144,6 +149,10 @@ def analyse(
         else "distributions and traces are for the random strategy (each option equally likely)",
         diverged=diverged,
     )
+    if frontier:
+        an.termination_at_most, an.stuck_at_most = (
+            _at_most(v, unexplored, mdp, t, frontier, det, exact) for v, t in ((termination, term), (stuck_v, stuck))
+        )
     if queries:
         from .queries import query_probability
 
@@ -155,6 +164,19 @@ def analyse(
         an.hl_traces, an.hl_mass = hl_trace_distribution(chain, rnd)
         an.hl_stats = hl_statistics(chain, rnd, max_length)
     return an
+
+
+def _at_most(
+    v: Value, unexplored: Value, mdp: MDP, targets: set[int], frontier: set[int], det: bool, exact: bool
+) -> Value:
+    """The upper bound of a probability computed on a cut-off chain: the chance of reaching the
+    targets or the unexplored part; for a program with choices, for the minimum and the maximum
+    apart (each no more than 1, in the value's own kind of number)."""
+    if det:
+        return bounds(v, unexplored)[1]
+    one = one_of(exact)
+    both = targets | frontier
+    return Interval(min(reach(mdp, both, "min", exact)[0], one), min(reach(mdp, both, "max", exact)[0], one))
 
 
 def _diverged(mdp: MDP, ends: set[int], det: bool, exact: bool) -> Value:

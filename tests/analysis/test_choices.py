@@ -91,18 +91,39 @@ def test_bounded_min_and_max_each_get_their_bounds() -> None:
     assert fr(top["max"]) - fr(lo["max"]) <= Fraction(1, 10**4)
     # exact bounds are written as exact numbers, "1" too (it was the integer 1)
     assert out["termination_probability_at_most"] == "1" and isinstance(out["stuck_probability_at_most"], str)
+    # termination: a first 'yes' (.74) ends the loop; after a 'no' the agent may drop for ever (min
+    # 37/50, and no unexplored run can change that: the minimum's upper bound is 37/50 too), or drop
+    # and grasp again until it believes it holds (max 1, on a cycle of the explored part)
+    assert out["termination_probability"] == {"min": "37/50", "max": "1"}
+    assert out["termination_probability_min_at_most"] == "37/50"
+    assert fr(out["stuck_probability_min_at_most"]) <= fr(out["stuck_probability_at_most"])
+    assert fr(out["stuck_probability_at_most"]) <= fr(out["unexplored_probability"]["max"])
     # the retry strategy (always grasp) holds at the end with 40/41 (domains/gripper/README.md)
     assert fr(lo["max"]) <= Fraction(40, 41) <= fr(top["max"])
     code, text = dsctl("run", p, "--enumerate", "--epsilon", "1e-4", "--query", "Holding")
     assert code == 0, text
     line = next(x for x in text.splitlines() if x.startswith("Holding"))
     assert "min " in line and "; max " in line and "(over the agent's choices)" in line
+    line = next(x for x in text.splitlines() if x.startswith("termination probability"))
+    assert line.endswith("min 0.74; max 1  (over the agent's choices)"), line
     html = _DIR / "loop.html"
     code, text = dsctl("run", p, "--enumerate", "--epsilon", "1e-4", "--query", "Holding", "--html", html)
     assert code == 0, text
     page = html.read_text(encoding="utf-8")
     html.unlink()
     assert '<table id="queries">' in page and "; max " in page
+    assert "<tr><th>termination probability</th><td>min 0.74; max 1  (over the agent&#x27;s choices)</td></tr>" in page
+
+
+def test_html_gives_the_lower_bound_of_expected_actions_not_infinity() -> None:
+    """Where exploration stops early the expected number of actions is known only from below: the
+    HTML report said ∞ for the retry loop (980/369, about 2.656), the terminal 'at least 2.6558'."""
+    html = _DIR / "retry.html"
+    code, text = dsctl("run", GRIP / "retry.golog", "--enumerate", "--html", html)
+    assert code == 0, text
+    page = html.read_text(encoding="utf-8")
+    html.unlink()
+    assert "<tr><th>expected number of actions</th><td>at least 2.6558 (the unexplored runs add more)</td>" in page
 
 
 # ---------------------------------------------------------------- random programs and their resolutions

@@ -25,12 +25,23 @@ def analysis_report(an: Analysis, program: str) -> str:
             return short(v.min) if v.min == v.max else f"min {short(v.min)}, max {short(v.max)}"
         return "∞" if v is None else short(v)  # type: ignore[arg-type]
 
+    def end_value(v: object, top: object) -> str:
+        # where exploration stopped early: each value (for choices the minimum and the maximum) with its bounds
+        return bounded(v, top) if top is not None else val(v)
+
+    # not known where exploration stopped early: then at least what the explored part takes (it was
+    # shown as ∞); None there means some explored runs never end
+    expected = (
+        f"at least {val(an.expected_at_least)} (the unexplored runs add more)"
+        if an.bound_hit and an.expected_actions is None and an.expected_at_least is not None
+        else val(an.expected_actions)
+    )
     body = [
         f"<h1>Exact analysis of {esc(program)}</h1>",
         f'<div class="verdict" id="verdict"><table>'
-        f"<tr><th>termination probability</th><td>{esc(val(an.termination))}</td></tr>"
-        f"<tr><th>stuck probability</th><td>{esc(val(an.stuck))}</td></tr>"
-        f"<tr><th>expected number of actions</th><td>{esc(val(an.expected_actions))}</td></tr>"
+        f"<tr><th>termination probability</th><td>{esc(end_value(an.termination, an.termination_at_most))}</td></tr>"
+        f"<tr><th>stuck probability</th><td>{esc(end_value(an.stuck, an.stuck_at_most))}</td></tr>"
+        f"<tr><th>expected number of actions</th><td>{esc(expected)}</td></tr>"
         f"<tr><th>states, transitions</th><td>{an.states}, {an.transitions}</td></tr></table>",
     ]
     if an.misread is not None:

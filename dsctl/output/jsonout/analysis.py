@@ -60,10 +60,19 @@ def analysis_json(an: Analysis) -> dict[str, object]:
         ]
     if an.bound_hit:
         # cut off: the values above are lower bounds; the unexplored runs may add up to this much
-        from ...analysis.statistics import bounds
+        from ...analysis.statistics import Interval, bounds
 
-        out["termination_probability_at_most"] = to_json(bounds(an.termination, an.unexplored)[1])
-        out["stuck_probability_at_most"] = to_json(bounds(an.stuck, an.unexplored)[1])
+        for key, v, top in (
+            ("termination", an.termination, an.termination_at_most),
+            ("stuck", an.stuck, an.stuck_at_most),
+        ):
+            if isinstance(top, Interval):
+                # a program with choices: the upper bound of the maximum (over every strategy), and
+                # that of the minimum
+                out[f"{key}_probability_at_most"] = to_json(top.max)
+                out[f"{key}_probability_min_at_most"] = to_json(top.min)
+            else:
+                out[f"{key}_probability_at_most"] = to_json(top if top is not None else bounds(v, an.unexplored)[1])
     if an.misread is not None:
         # P(z_h misreads the true world at the end of some high-level step), and with the unexplored runs
         out["misread_probability"] = _val(an.misread.probability)

@@ -71,12 +71,13 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
     if an.bound_hit:
         # the unexplored runs may still end either way: each value lies between what the explored part
         # gives and that plus the probability of reaching the unexplored part
-        for label, v in (("termination probability", an.termination), ("stuck probability", an.stuck)):
-            lo, hi = bounds(v, an.unexplored)
-            t.add_row(
-                label,
-                between(lo, hi) + ("  (over the agent's choices)" if isinstance(v, Interval) else ""),
-            )
+        for label, v, top in (
+            ("termination probability", an.termination, an.termination_at_most),
+            ("stuck probability", an.stuck, an.stuck_at_most),
+        ):
+            if top is None:  # nothing unexplored after all (interrupted at the very end)
+                top = bounds(v, an.unexplored)[1] if not isinstance(v, Interval) else v
+            t.add_row(label, bounded(v, top))
     else:
         t.add_row("termination probability", _value(an.termination))
         t.add_row("stuck probability", _value(an.stuck))
