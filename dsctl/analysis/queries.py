@@ -7,13 +7,16 @@ an interval: what the explored part proves, and that plus the probability of the
 
 from __future__ import annotations
 
+from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from .. import core as C
 from ..diagnostics import InputError, error
 from ..numbers import one_of, zero_of
-from ..semantics.belief import View
-from .chain import Chain, Num, Transition, quotient
+from ..semantics.belief import Belief, View
+from ..semantics.world import World
+from .chain import BLOCKED, Chain, Num, Transition, quotient
 from .markov import reach
 from .statistics import Interval, Value
 
@@ -129,8 +132,8 @@ def query_probability(chain: Chain, q: Query) -> QueryResult:
 
 @dataclass
 class MisreadResult:
-    probability: Value  # in the explored part (for a program with choices: under the random strategy)
-    at_most: Num  # plus the probability of the unexplored runs
+    probability: Value  # in the explored part (for a program with choices: an Interval, min and max)
+    at_most: Value  # plus the unexplored runs (for a program with choices: the bound of each of min and max)
 
 
 def misread_probability(chain: Chain) -> MisreadResult | None:
@@ -139,10 +142,8 @@ def misread_probability(chain: Chain) -> MisreadResult | None:
     world (or the other way round). None for a program without a mapping.
 
     The chain does not keep the high-level state (runs with different z_h may meet in one state), so
-    this walks the product of the chain with it; for a program with choices, under the random
-    strategy (as the distributions of the analysis)."""
-    from collections import deque
-
+    this walks the product of the chain with it; for a program with choices, the minimum and
+    maximum over the agent's strategies."""
     from ..numbers import one_of, rational
     from .markov import MDP
     from .misread import Misreads
@@ -162,6 +163,8 @@ def misread_probability(chain: Chain) -> MisreadResult | None:
         assert st is not None
         return bool(judge.of(h, st[1]))  # type: ignore[arg-type]
 
+    if not chain.deterministic:
+        return _misread_over_strategies(chain, h0, misreads)
     # product states: 0 start, 1 misread (target), 2 unexplored, 3 a run that ended without one
     index: dict[tuple[int, object], int] = {}
     choices: list[list[tuple[list[tuple[int, Num]], int]]] = [[], [], [], []]
@@ -204,3 +207,60 @@ def misread_probability(chain: Chain) -> MisreadResult | None:
     v = reach(m, {1}, "dtmc", exact)[0]
     u = reach(m, {2}, "dtmc", exact)[0]
     return MisreadResult(v, min(v + u, one_of(exact)))
+
+
+def _misread_over_strategies(chain: Chain, h0: object, misreads: Callable[[object, int], bool]) -> MisreadResult:
+    """The misread probability of a program with choices: its minimum and maximum over the agent's
+    strategies. The product of the chain with z_h's state is a chain of its own (a state's
+    configuration is the program's with z_h's state: the agent knows which high-level actions it
+    has done), and its decision process is the quotient by what the agent knows, as for every
+    other value."""
+    engine = chain.engine
+    exact = chain.exact
+    one = one_of(exact)
+    # product states: 0 start, 1 misread (the target), 2 a run that ended without one, 3 unexplored
+    states: list[tuple[object, World, Belief] | None] = [None, None, None, None]
+    trans: list[list[Transition]] = [[], [], [], []]
+    index: dict[tuple[int, object], int] = {}
+    todo: deque[tuple[int, object]] = deque()
+
+    def node(s: int, h: object) -> int:
+        if s in chain.frontier:
+            return 3
+        if s in (chain.term, chain.stuck):
+            return 2
+        k = index.get((s, h))
+        if k is None:
+            st = chain.states[s]
+            assert st is not None
+            k = index[(s, h)] = len(states)
+            states.append(((st[0], h), st[1], st[2]))
+            trans.append([])
+            todo.append((s, h))
+        return k
+
+    trans[0] = [Transition(chain.trans[0][0].option, [(node(t, h0), p, a) for t, p, a in chain.trans[0][0].outcomes])]
+    while todo:
+        s, h = todo.popleft()
+        k = index[(s, h)]
+        ts = chain.trans[s]
+        if not ts:
+            trans[k] = [Transition(BLOCKED, [(2, one, None)])]
+            continue
+        out = []
+        for tr in ts:
+            h2 = h
+            bad = False
+            for ev in tr.option.events:
+                if ev.kind == "end":
+                    h2 = engine.hl_do(ev.hl, h2)  # type: ignore[arg-type]
+                    bad = bad or misreads(h2, s)
+            out.append(Transition(tr.option, [(1 if bad else node(t, h2), p, a) for t, p, a in tr.outcomes]))
+        trans[k] = out
+    n = len(states)
+    product = Chain(engine, states, trans, 1, 2, {3}, {}, [0] * n, exact)  # type: ignore[arg-type]
+    m, group, cut = quotient(product)
+    target = {group[1]}
+    v = Interval(reach(m, target, "min", exact)[0], reach(m, target, "max", exact)[0])
+    top = Interval(min(reach(m, target | cut, "min", exact)[0], one), min(reach(m, target | cut, "max", exact)[0], one))
+    return MisreadResult(v, top)

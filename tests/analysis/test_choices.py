@@ -291,6 +291,51 @@ def test_a_refined_program_with_choices_has_its_misread_probability(exact: bool)
     out = run_json(hl, *args)
     q = out["queries"][0]
     assert set(q["probability"]) == {"min", "max"} and set(q["probability_at_most"]) == {"min", "max"}
-    assert "misread_probability" in out and "misread_probability_at_most" in out
+    # dropping twice never misreads; a pick misreads with 1/41 (its abstraction error), and a pick
+    # that held cannot misread later: the maximum is 1/41
+    if exact:
+        lo, top = interval(out["misread_probability"]), interval(out["misread_probability_at_most"])
+        assert lo[0] == top[0] == 0
+        assert lo[1] <= Fraction(1, 41) <= top[1] and top[1] - lo[1] < Fraction(1, 10**5)
     code, text = dsctl("run", hl, *args)
     assert code == 0 and "misread probability" in text, text
+
+
+def hl_progs(depth: int) -> st.SearchStrategy[Prog]:
+    """Random high-level programs over Σ_pick (pick, drop), refined through pick.map."""
+    leaf = st.sampled_from(["pick()", "drop()", "nil"]).map(lambda a: Prog("act", text=a))
+    if depth == 0:
+        return leaf
+    sub = hl_progs(depth - 1)
+    return st.one_of(
+        leaf,
+        st.tuples(sub, sub).map(lambda p: Prog("seq", p)),
+        st.tuples(sub, sub).map(lambda p: Prog("choice", p)),
+        sub.map(lambda p: Prog("star", (p,))),
+    )
+
+
+def misread_values(out: dict) -> tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]:
+    return interval(out["misread_probability"]), interval(out["misread_probability_at_most"])
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(hl_progs(2), st.lists(st.booleans(), min_size=0, max_size=12))
+def test_misread_min_and_max_bracket_every_fixed_resolution(p: Prog, bits: list[bool]) -> None:
+    """The misread probability of a refined program with choices is its minimum and maximum over the
+    agent's strategies (it was the random strategy's alone); a fixed resolution's lies between."""
+    if not has_choice(p):
+        p = Prog("choice", (p, Prog("act", text="pick()")))
+    for name in ("gripper-hl.bat", "pick.map"):
+        (_DIR / name).write_text((GRIP / name).read_text(encoding="utf-8"), encoding="utf-8")
+
+    def analyse(text: str, name: str) -> dict:
+        path = _DIR / f"{name}.golog"
+        path.write_text(f'mapping "pick.map";\n{text}\n', encoding="utf-8")
+        return run_json(path, "--enumerate", "--exact", "--epsilon", "1e-4", "--max-actions", "12")
+
+    (min_lo, max_lo), (min_hi, max_hi) = misread_values(analyse(show(p), "hl-random"))
+    assert min_lo <= max_lo and min_hi <= max_hi
+    fixed = show(p, list(bits))
+    (f_lo, _), (f_hi, _) = misread_values(analyse(fixed, "hl-fixed"))
+    assert min_lo <= f_hi and f_lo <= max_hi, fixed

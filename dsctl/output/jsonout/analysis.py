@@ -76,7 +76,7 @@ def analysis_json(an: Analysis) -> dict[str, object]:
     if an.misread is not None:
         # P(z_h misreads the true world at the end of some high-level step), and with the unexplored runs
         out["misread_probability"] = _val(an.misread.probability)
-        out["misread_probability_at_most"] = to_json(an.misread.at_most)
+        out["misread_probability_at_most"] = _val(an.misread.at_most)
     if an.hl_traces or an.hl_stats:
         out["hl_traces"] = [
             {"trace": [str(a) for a in tr], "probability": to_json(p), "status": how} for tr, p, how in an.hl_traces

@@ -10,7 +10,7 @@ from rich.table import Table
 from rich.text import Text
 
 from ...numbers import short
-from ..values import between, bounded
+from ..values import bounded
 from .layout import distribution_chart
 from .worlds import trace_str
 
@@ -95,7 +95,7 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
         t.add_row("expected number of actions", _value(ex))
     if an.misread is not None:
         m = an.misread
-        t.add_row("misread probability", between(m.probability, m.at_most) if an.bound_hit else _value(m.probability))
+        t.add_row("misread probability", bounded(m.probability, m.at_most) if an.bound_hit else _value(m.probability))
     console.print(t)
     if an.misread is not None:
         console.print(
