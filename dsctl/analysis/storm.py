@@ -109,6 +109,12 @@ def _value(v: object, exact: bool) -> Rational | float:
         sys.set_int_max_str_digits(limit)
 
 
+STORM_NOTE = (
+    "the termination, stuck and unexplored probabilities and the expected number of actions are Storm's; "
+    "the queries, the misread probability and the bounds are dsctl's (--solver storm)"
+)
+
+
 class StormQueries:
     """Properties checked by Storm at the initial state of a model."""
 
@@ -157,7 +163,7 @@ def solve_with_storm(chain: Chain, an: Analysis) -> Analysis:
         unexplored=prob("unexplored") if frontier else zero,
         expected_actions=expected,
         solver="storm",
-        notes=[*an.notes, "the probabilities and the expected number of actions are Storm's (--solver storm)"],
+        notes=[*an.notes, STORM_NOTE],
     )
 
 

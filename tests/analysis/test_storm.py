@@ -369,7 +369,10 @@ def test_solver_storm_through_the_cli() -> None:
     own = json.loads(CliRunner().invoke(main, args).output)
     storm = json.loads(CliRunner().invoke(main, [*args, "--solver", "storm"]).output)
     assert storm.pop("solver") == "storm"
-    assert storm.pop("notes") == ["the probabilities and the expected number of actions are Storm's (--solver storm)"]
+    assert storm.pop("notes") == [
+        "the termination, stuck and unexplored probabilities and the expected number of actions are Storm's; "
+        "the queries, the misread probability and the bounds are dsctl's (--solver storm)"
+    ]
     assert storm == own
     text = CliRunner().invoke(main, [*args[:-1], "--solver", "storm"]).output
     assert "expected number of actions  17.9007" in text and "are Storm's" in text
