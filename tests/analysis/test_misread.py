@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import random
 from fractions import Fraction
+from pathlib import Path
 
 from click.testing import CliRunner
 
@@ -120,3 +121,15 @@ def test_explain_says_when_z_h_is_not_executable() -> None:
     assert ex["hl_executable"] is True and ex["hl_not_possible"] is None
     code, out = dsctl("explain", "trace", "sonar(3)", "--program", DOMAINS / "robot" / "robot.golog", "--json")
     assert json.loads(out)["hl_executable"] is None  # no mapping, no z_h
+
+
+def test_html_reports_show_the_misreadings(tmp_path: Path) -> None:
+    one, many = tmp_path / "run.html", tmp_path / "samples.html"
+    code, out = dsctl("run", PICK, "--seed", "2", "--html", one)
+    assert code == 0, out
+    page = one.read_text(encoding="utf-8")
+    assert '<div id="misread">' in page and "z_h says Holding, the true world ¬Holding" in page
+    code, out = dsctl("run", PICK, "--samples", "400", "--seed", "1", "--html", many)
+    assert code == 0, out
+    page = many.read_text(encoding="utf-8")
+    assert '<p id="misread">' in page and "95% Wilson interval" in page
