@@ -204,10 +204,17 @@ QUERIES = ("Holding", "B(Holding) > 0.5")
 BOUND = ("--max-actions", "5", "--max-states", "3000")
 
 
+def number(v: object) -> Fraction:
+    """An exact ("p/q") or a float result, as a fraction (a float converts exactly)."""
+    if isinstance(v, float):
+        return Fraction(v)
+    return fr(v)
+
+
 def interval(v: object) -> tuple[Fraction, Fraction]:
     if isinstance(v, dict):
-        return fr(v["min"]), fr(v["max"])
-    return fr(v), fr(v)
+        return number(v["min"]), number(v["max"])
+    return number(v), number(v)
 
 
 def values(out: dict) -> dict[str, tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]]:
@@ -223,8 +230,8 @@ def values(out: dict) -> dict[str, tuple[tuple[Fraction, Fraction], tuple[Fracti
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(progs(3, tests=False), st.lists(st.booleans(), min_size=0, max_size=24), st.booleans())
-def test_min_and_max_bracket_every_fixed_resolution(p: Prog, bits: list[bool], best_first: bool) -> None:
+@given(progs(3, tests=False), st.lists(st.booleans(), min_size=0, max_size=24), st.booleans(), st.booleans())
+def test_min_and_max_bracket_every_fixed_resolution(p: Prog, bits: list[bool], best_first: bool, exact: bool) -> None:
     """For a random program with choices: min <= the value of a fixed resolution <= max, for the
     termination probability and the queries. Each value is an interval where exploration stopped
     ([v, v + u]): then the lower bound of the minimum is at most the upper bound of the fixed value,
@@ -235,21 +242,23 @@ def test_min_and_max_bracket_every_fixed_resolution(p: Prog, bits: list[bool], b
     if not has_choice(p):
         p = Prog("choice", (p, Prog("act", text="grasp()")))
     stop = ("--epsilon", "1e-3") if best_first else ()
+    how = ("--exact",) if exact else ()
+    slack = Fraction(0) if exact else Fraction(1, 10**9)  # floats: the solvers' rounding
     qs = [a for q in QUERIES for a in ("--query", q)]
-    code, out = dsctl("run", program(show(p), "random"), "--enumerate", "--exact", *BOUND, *stop, *qs, "--json")
+    code, out = dsctl("run", program(show(p), "random"), "--enumerate", *how, *BOUND, *stop, *qs, "--json")
     assert code in (0, 1), out  # 1: the model breaks a rule of the semantics (a located error), never 70
     if code == 1:
         return
     mm = values(json.loads(out))
     fixed_text = show(p, list(bits))
-    code, out = dsctl("run", program(fixed_text, "fixed"), "--enumerate", "--exact", *BOUND, *stop, *qs, "--json")
+    code, out = dsctl("run", program(fixed_text, "fixed"), "--enumerate", *how, *BOUND, *stop, *qs, "--json")
     assert code == 0, (fixed_text, out)
     fx = values(json.loads(out))
     for key, ((min_lo, max_lo), (min_hi, max_hi)) in mm.items():
         (f_lo, _), (f_hi, _) = fx[key]
-        assert min_lo <= max_lo and min_hi <= max_hi, key
-        assert min_lo <= f_hi, (key, fixed_text)
-        assert f_lo <= max_hi, (key, fixed_text)
+        assert min_lo <= max_lo + slack and min_hi <= max_hi + slack, key
+        assert min_lo <= f_hi + slack, (key, fixed_text)
+        assert f_lo <= max_hi + slack, (key, fixed_text)
 
 
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
