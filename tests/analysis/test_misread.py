@@ -68,8 +68,8 @@ def test_samples_give_the_misread_frequency_with_its_wilson_interval() -> None:
     assert summary["misread_frequency"] == {"estimate": k / 4000, "low": e.low, "high": e.high}
     assert e.low <= 1 / 41 <= e.high
     code, out = dsctl("run", PICK, "--samples", "4000", "--seed", "1")
-    assert f"misread (z_h disagrees with the true world at the end of some high-level step): {k} runs" in out
-    assert "95% Wilson interval" in out
+    assert f"misread in {k} runs ({100 * k / 4000:.1f}%), 95% Wilson interval [" in out
+    assert "note: misread = z_h reads a mapped atom otherwise than the true world" in out
     # runs seeded one by one (--precision) count them too
     code, out = dsctl("run", PICK, "--samples", "500", "--seed", "1", "--precision", "0.5", "--json")
     summary = json.loads(out)["summary"]

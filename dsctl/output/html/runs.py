@@ -76,7 +76,7 @@ def _misread_line(s: SampleSummary) -> list[str]:
     if freq is None:
         return []
     return [
-        f'<p id="misread">misread (z_h disagrees with the true world at the end of some high-level step): '
-        f"{s.misread_runs} runs ({100 * freq.value:.1f}%), 95% Wilson interval "
-        f"[{esc(short(freq.low))}, {esc(short(freq.high))}]</p>"
+        f'<p id="misread">misread in {s.misread_runs} runs ({100 * freq.value:.1f}%), 95% Wilson interval '
+        f"[{esc(short(freq.low))}, {esc(short(freq.high))}] (z_h reads a mapped atom otherwise than the true "
+        "world at the end of some high-level step)</p>"
     ]

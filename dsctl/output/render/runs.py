@@ -141,8 +141,12 @@ def samples(console: Console, s: SampleSummary, top: int = 5) -> None:
     freq = s.misread_frequency()
     if freq is not None and n:
         console.print(
-            f"misread (z_h disagrees with the true world at the end of some high-level step): {s.misread_runs} "
-            f"runs ({100 * freq.value:.1f}%), 95% Wilson interval [{short(freq.low)}, {short(freq.high)}]"
+            f"misread in {s.misread_runs} runs ({100 * freq.value:.1f}%), "
+            f"95% Wilson interval [{short(freq.low)}, {short(freq.high)}]"
+        )
+        console.print(
+            "note: misread = z_h reads a mapped atom otherwise than the true world at the end of some high-level step",
+            style="dim",
         )
     if iv is not None:
         _intervals(console, iv, n)
