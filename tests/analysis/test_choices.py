@@ -278,6 +278,7 @@ def test_no_option_is_an_internal_error_on_choices(p: Prog, rep: str, choice: st
         ("--enumerate", "--epsilon", "1e-3", *qs, "--max-states", "3000"),
         ("--enumerate", "--exact", "--epsilon", "1e-3", *qs, "--max-states", "3000", "--json"),
         ("--enumerate", *qs, *BOUND, "--html", html),
+        ("--enumerate", "--solver", "storm", *qs, *BOUND, "--json"),  # exit 2 (E015) without stormpy
         ("--samples", "20", "--seed", "1", "--max-actions", "8"),
         ("--samples", "20", "--seed", "1", "--max-actions", "8", "--json"),
         ("--seed", "2", "--max-actions", "8"),
