@@ -18,7 +18,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal, Union
 
-from ..numbers import short, zero_of
+from ..numbers import short
 from . import explain_text as say
 from . import violations as words
 from .render.worlds import belief_inline, trace_str, world_str
@@ -107,6 +107,19 @@ def _looks(text: str) -> str:
     return m.group(1) if m else text.removeprefix("≈")
 
 
+def bounded(v: object, top: object) -> str:
+    """A value known to lie between ``v`` (the explored part's) and ``top``; for a program with
+    choices both are intervals, and the minimum and the maximum over the agent's strategies each get
+    their own bounds."""
+    from ..analysis.statistics import Interval
+
+    if isinstance(v, Interval) and isinstance(top, Interval):
+        if v.min == v.max and top.min == top.max:
+            return f"{between(v.min, top.min)}  (the same for every strategy)"
+        return f"min {between(v.min, top.min)}; max {between(v.max, top.max)}{CHOICES}"
+    return between(v, top)
+
+
 def analysis_title(program: str) -> Line:
     return line(("exact analysis of ", "strong"), program)
 
@@ -164,9 +177,13 @@ def analysis_rows(an: Analysis) -> list[tuple[str, str]]:
     if an.bound_hit:
         # the unexplored runs may still end either way: each value lies between what the explored part
         # gives and that plus the probability of reaching the unexplored part
-        for label, v in (("termination probability", an.termination), ("stuck probability", an.stuck)):
-            lo, hi = bounds(v, an.unexplored)
-            rows.append((label, between(lo, hi) + (CHOICES if isinstance(v, Interval) else "")))
+        for label, v, top in (
+            ("termination probability", an.termination, an.termination_at_most),
+            ("stuck probability", an.stuck, an.stuck_at_most),
+        ):
+            if top is None:  # nothing unexplored after all (interrupted at the very end)
+                top = bounds(v, an.unexplored)[1] if not isinstance(v, Interval) else v
+            rows.append((label, bounded(v, top)))
     else:
         rows.append(("termination probability", value(an.termination)))
         rows.append(("stuck probability", value(an.stuck)))
@@ -187,7 +204,7 @@ def analysis_rows(an: Analysis) -> list[tuple[str, str]]:
     if an.misread is not None:
         m = an.misread
         rows.append(
-            ("misread probability", between(m.probability, m.at_most) if an.bound_hit else value(m.probability))
+            ("misread probability", bounded(m.probability, m.at_most) if an.bound_hit else value(m.probability))
         )
     return rows
 
@@ -200,16 +217,11 @@ QUERIES_TITLE = "queries (probability that a run terminates with the formula tru
 
 def query_rows(an: Analysis) -> list[tuple[str, str]]:
     """Each --query and its probability (with its bounds when exploration stopped) and what it is about."""
-    from ..analysis.statistics import Interval, bounds
-
     rows = []
     for r in an.queries:
         where = "in the true world" if r.about == "world" else "in the final belief"
         if an.bound_hit:
-            lo, _ = bounds(r.probability, zero_of(an.exact))
-            val = between(lo, r.at_most)
-            if isinstance(r.probability, Interval):
-                val += CHOICES
+            val = bounded(r.probability, r.at_most)
         else:
             val = value(r.probability)
         rows.append((r.text, f"{val}  ({where})"))
@@ -314,6 +326,13 @@ def noise_note(k: int, step: int, action: str, words_: str) -> str:
     return f"noise[{k}] step {step} {action}: {words_}"
 
 
+def hl_blocked_line(ex: Explanation) -> Line | None:
+    """That z_h cannot be executed at the high level (the action that is not possible there)."""
+    if ex.hl_blocked is None:
+        return None
+    return line((ex.hl_blocked.describe(), "bad"))
+
+
 def zh_line(ex: Explanation) -> Line:
     open_seg = [s for s in ex.segments if not s.complete]
     extra = f" and {open_seg[-1].hl_action.pretty()} in progress" if open_seg else ""
@@ -403,6 +422,23 @@ def run_head(r: Run, seed: int | None = None, given_world: bool = False) -> list
     if r.hl_initial is not None:
         out.append(line(("high-level state    ", "strong"), world_str(r.hl_initial)))
     return out
+
+
+def run_misreads(r: Run) -> list[Line]:
+    """Where z_h misread the run's true world at the end of a high-level step."""
+    return [line(("misread: ", "bad"), m.describe()) for m in r.misreads]
+
+
+def samples_misread(s: SampleSummary) -> list[str]:
+    """How many sampled runs misread the true world, with the Wilson interval, and what misread means."""
+    freq = s.misread_frequency()
+    if freq is None or not s.runs:
+        return []
+    return [
+        f"misread in {s.misread_runs} runs ({100 * freq.value:.1f}%), "
+        f"95% Wilson interval [{short(freq.low)}, {short(freq.high)}]",
+        MISREAD_NOTE,
+    ]
 
 
 def run_final(r: Run) -> Line | None:

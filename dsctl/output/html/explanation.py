@@ -33,6 +33,9 @@ def explanation_report(ex: Explanation, t: Timeline, trace_name: str) -> str:
     body.append("</div>")
     if ex.mapping is not None:
         body.append(para(say.zh_line(ex), id="zh"))
+        blocked = say.hl_blocked_line(ex)
+        if blocked is not None:
+            body.append(para(blocked, id="hl-blocked"))
         state = say.hl_state_line(ex)
         if state is not None:
             body.append(para(state))

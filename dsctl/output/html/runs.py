@@ -35,6 +35,9 @@ def run_report(r: Run, t: Timeline, program: str, seed: int | None, given_world:
         final = say.run_final(r)
         if final is not None:
             body.append(para(final))
+        misreads = say.run_misreads(r)
+        if misreads:
+            body.append('<div id="misread">' + "".join(para(m) for m in misreads) + "</div>")
     body.append("<h2>Timeline</h2>" + legend(misread=False))
     body.append(f'<div class="scroll" id="timeline">{timeline_svg(t, tips)}</div>')
     body.append('<div id="info">hover over a step for its exact values</div>')
@@ -57,6 +60,10 @@ def samples_report(s: SampleSummary, program: str, top: int = 5) -> str:
     lengths = say.samples_lengths(s)
     if lengths is not None:
         body.append(para(lengths))
+    misread = say.samples_misread(s)
+    if misread:
+        body.append(para(misread[0], id="misread"))
+        body.append(para(misread[1], cls="dim"))
     if iv is not None:
         body.append(para(say.INTERVALS_TITLE))
         body.append(table(say.interval_rows(iv, n), id="intervals", num=(1,)))

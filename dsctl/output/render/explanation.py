@@ -73,6 +73,9 @@ def explanation(console: Console, ex: Explanation, trace_name: str) -> None:
         console.print(Text(words.noise_note(k, i, a.pretty(), note), style="magenta"))
     if ex.mapping is not None:
         console.print(text(words.zh_line(ex)))
+        blocked = words.hl_blocked_line(ex)
+        if blocked is not None:
+            console.print(text(blocked))
         state = words.hl_state_line(ex)
         if state is not None:
             console.print(text(state))
@@ -84,6 +87,8 @@ def explanation(console: Console, ex: Explanation, trace_name: str) -> None:
         for said in words.segmentation_lines(ex) + words.unexplained_lines(ex):
             console.print(text(said))
     for note in ex.notes:
+        if ex.hl_blocked is not None and note == ex.hl_blocked.describe():
+            continue  # said under z_h
         console.print(f"note: {note}", style="yellow")
 
 

@@ -71,6 +71,8 @@ def run(
         final = words.run_final(r)
         if final is not None:
             console.print(text(final))
+        for m in words.run_misreads(r):
+            console.print(text(m))
     for note in r.notes:
         console.print(f"note: {note}", style="yellow")
 
@@ -97,6 +99,8 @@ def samples(console: Console, s: SampleSummary, top: int = 5) -> None:
     if lengths is not None:
         console.print(lengths)
         distribution_chart(console, {k: v / n for k, v in s.lengths.items()})
+    for k, said in enumerate(words.samples_misread(s)):
+        console.print(said, style="dim" if k else "")
     if iv is not None:
         _intervals(console, iv, n)
     _frequent(console, "most frequent traces", "trace", s.traces, n, top, iv is not None)
