@@ -165,17 +165,28 @@ def sample_many(program: ProgramDef | Engine, n: int, seed: int | None = None, *
     return _sampling.sample_many(engine(program), n, seed, **kw)  # type: ignore[arg-type]
 
 
-def explore(program: ProgramDef | Engine, **kw: object) -> Chain:
-    """The Markov chain (a decision process if the program has choices) of every run of ``program``;
-    ``kw``: ``max_states``, ``max_actions``, ``progress``."""
+EPSILON = 1e-10  # as ``dsctl run --enumerate --epsilon`` and ``dsctl export --epsilon``
+
+
+def explore(program: ProgramDef | Engine, *, epsilon: float = EPSILON, **kw: object) -> Chain:
+    """The Markov chain (a decision process if the program has choices) of every run of ``program``,
+    breadth-first (as ``dsctl export``), stopping once the probability of reaching the states not yet
+    expanded is proven below ``epsilon`` (a chain that closes is explored whole; one that never closes,
+    a belief-threshold loop, is cut there: its ``frontier`` is the unexplored part); ``kw``:
+    ``max_states``, ``max_actions``, ``progress``, ``order`` (a frontier policy with its own stopping
+    rule, instead of ``epsilon``'s)."""
+    if "order" not in kw:
+        kw["order"] = BreadthFirst(epsilon)
     return _chain.explore(engine(program), **kw)  # type: ignore[arg-type]
 
 
-def analyse(what: ProgramDef | Engine | Chain, **kw: object) -> Analysis:
+def analyse(what: ProgramDef | Engine | Chain, *, epsilon: float = EPSILON, **kw: object) -> Analysis:
     """The exact analysis (``dsctl run --enumerate``) of a program, an engine or an explored chain:
     termination and stuck probabilities, expected length, length distribution, the most likely traces;
-    ``kw``: ``top``, ``max_length``."""
-    chain = what if isinstance(what, Chain) else explore(what)
+    a program or engine is explored most probable state first until the unexplored probability is
+    proven below ``epsilon`` (as ``run --enumerate --epsilon``; the values are then intervals);
+    ``kw``: ``top``, ``max_length``, ``queries``."""
+    chain = what if isinstance(what, Chain) else explore(what, order=BestFirst(epsilon))
     return _statistics.analyse(chain, **kw)  # type: ignore[arg-type]
 
 

@@ -57,6 +57,16 @@ class Chain:
     partial: bool = False
     # the stopping rule, when exploration stopped at it (``--epsilon``)
     epsilon: float | None = None
+    # float beliefs (issue 17, item 2): states whose beliefs were taken for one because they agree to
+    # 12 digits, with no exact proof that they are equal (only from ``starts`` given as floats): the
+    # chain is then "closed by rounding" and nothing from it is exact or proved
+    rounded: int = 0
+    # beliefs that agree to 12 digits but differ in exact arithmetic, kept as states of their own
+    split: int = 0
+    # beliefs that agree to 12 digits and were proved equal in exact arithmetic, taken for one
+    certified: int = 0
+    # the exact beliefs of the states, replayed on demand (``Interning.exact_of``)
+    interning: Interning | None = None
 
     def along_path(self, s: int, memo: dict[int, V], step: Callable[[V, int], V]) -> V:
         """A value defined along the breadth-first path to ``s``: ``memo`` holds it for the starts (at
@@ -148,6 +158,7 @@ def explore(
     starts: list[tuple[Config, World, Belief, Num]] | None = None,
     keep_weights: bool = False,
     order: Frontier | None = None,
+    exact_start: Callable[[], Belief] | None = None,
 ) -> Chain:
     """Exploration of (configuration, true world, belief), from the initial belief (each initial world
     with its weight as the true world) or from the given ``starts``: breadth-first to the end, or in
@@ -155,7 +166,8 @@ def explore(
     with choices drops the weights after its last choice, unless ``keep_weights`` (the end beliefs
     are used further). ``progress`` is told the states, the depth reached and what is known of the
     unexplored probability. Ctrl-C stops exploring: the chain comes back ``partial``, its frontier
-    where it stood."""
+    where it stood. ``exact_start``: the exact belief of the ``starts`` (all share one), which float
+    beliefs that agree to 12 digits are replayed from to prove them equal (see ``Interning``)."""
     exact = engine.exact
     one: Num = one_of(exact)
     states: list[tuple[Config, World, Belief] | None] = [None, None, None]
@@ -170,18 +182,35 @@ def explore(
     start_outcomes: list[tuple[int, Num, C.GroundAction | None]] = []
     queue: Frontier = order if order is not None else BreadthFirst()
 
+    def add_state(cfg: Config, w: World, b: Belief, d: int, parent: int, a: C.GroundAction | None) -> int:
+        i = len(states)
+        states.append((cfg, w, b))
+        trans.append([])
+        depth.append(d)
+        parents.append((parent, a))
+        queue.add(i)
+        return i
+
+    # from the initial belief unequal beliefs are kept apart; from given starts (verify-mapping's
+    # refinements, explored from every pair) they are merged and counted, which is cheaper and enough
+    # for a verdict that says it is bounded
+    ids = Interning(
+        engine, parents, certify=starts is None or exact_start is not None, start=exact_start, split=starts is None
+    )
+
     def intern(cfg: Config, w: World, b: Belief, d: int, parent: int, a: C.GroundAction | None) -> int:
         key = (cfg, w, b.key())
         i = index.get(key)
         if i is None:
-            i = len(states)
-            index[key] = i
-            states.append((cfg, w, b))
-            trans.append([])
-            depth.append(d)
-            parents.append((parent, a))
-            queue.add(i)
-        return i
+            i = index[key] = add_state(cfg, w, b, d, parent, a)
+            return i
+        if b.weights is None or exact:
+            return i  # the key is exact: the support, or exact weights
+        got = ids.same(key, i, parent, a, b)
+        if got is None:
+            got = add_state(cfg, w, b, d, parent, a)
+            ids.kept_apart(key, got)
+        return got
 
     if starts is None:
         assert b0 is not None
@@ -296,7 +325,101 @@ def explore(
         parents,
         partial,
         epsilon,
+        ids.rounded,
+        ids.split,
+        ids.certified,
+        ids,
     )
+
+
+class Interning:
+    """Whether a float belief that agrees to 12 digits with a state's (the key of ``Belief.key``) is that
+    state's belief, decided in exact arithmetic (issue 17, item 2).
+
+    Floats that agree to 12 digits need not be equal: a belief-threshold loop whose beliefs converge
+    gives floats that meet (even bit for bit) where the exact beliefs never do, and taking them for
+    one closes an infinite chain. So each candidate is replayed exactly: a state's exact belief is the
+    initial belief progressed in rationals along the actions that first led to it (``parents``),
+    computed only for the states a candidate meets and kept. Equal: the same state (``certified``; a
+    belief with one possible world is the point belief, in floats as in rationals, without replaying).
+    Not equal: a state of its own (``split``), and later candidates are compared with each. Without
+    an exact start (``certify`` False: exploration from given float beliefs) a candidate is taken for
+    the state it meets, and that is counted (``rounded``): the chain is then closed by rounding; so is
+    a candidate that is not equal when ``split`` is False."""
+
+    def __init__(
+        self,
+        engine: Engine,
+        parents: list[tuple[int, C.GroundAction | None]],
+        *,
+        certify: bool,
+        start: Callable[[], Belief] | None = None,
+        split: bool = True,
+    ):
+        self.engine = engine
+        self.splits = split  # keep unequal beliefs apart (else merge them and count it in ``rounded``)
+        self._start = start  # the exact belief of the starts (default: the initial belief)
+        self.parents = parents
+        self.certify = certify
+        self.exact: dict[int, Belief] = {}
+        self.apart: dict[object, dict[object, int]] = {}  # key -> exact belief's key -> state
+        self.rounded = 0
+        self.split = 0
+        self.certified = 0
+        self._b0: Belief | None = None
+        self._pending: Belief | None = None
+
+    def exact_of(self, s: int, like: Belief | None = None) -> Belief:
+        """The exact belief of state ``s`` (kept as its support when ``like`` has no weights)."""
+        todo = []
+        cur = s
+        while cur not in self.exact and cur != 0:
+            todo.append(cur)
+            cur = self.parents[cur][0]
+        b = self.exact[cur] if cur != 0 else self._initial()
+        for t in reversed(todo):
+            b = self.exact[t] = self.step(b, self.parents[t][1])
+        return b
+
+    def _initial(self) -> Belief:
+        if self._b0 is None:
+            self._b0 = self._start() if self._start is not None else Belief.initial(self.engine.model, exact=True)
+        return self._b0
+
+    def step(self, b: Belief, a: C.GroundAction | None) -> Belief:
+        return self._initial() if a is None else b.progress(self.engine.model, a)
+
+    def same(self, key: object, i: int, parent: int, a: C.GroundAction | None, b: Belief) -> int | None:
+        """The state the candidate (reached from ``parent`` by ``a``, float belief ``b``) is, or None
+        when it must be a state of its own."""
+        if len(b.support) == 1:
+            # one possible world: its weight is 1, exactly in floats too (p / p), and the support is exact
+            self.certified += 1
+            return i
+        if not self.certify:
+            self.rounded += 1
+            return i
+        mine = self.step(self.exact_of(parent), a) if a is not None else self._initial()
+        group = self.apart.get(key)
+        if group is None:
+            group = self.apart[key] = {self.exact_of(i).key(): i}
+        j = group.get(mine.key())
+        if j is not None:
+            self.certified += 1
+            return j
+        if not self.splits:
+            self.rounded += 1
+            return i
+        self.split += 1
+        self._pending = mine
+        return None
+
+    def kept_apart(self, key: object, s: int) -> None:
+        """The candidate ``same`` refused became state ``s``."""
+        mine = self._pending
+        assert mine is not None
+        self.exact[s] = mine
+        self.apart[key][mine.key()] = s
 
 
 def _reach_bound(trans: list[list[Transition]], targets: set[int]) -> float:
@@ -305,6 +428,14 @@ def _reach_bound(trans: list[list[Transition]], targets: set[int]) -> float:
     m = MDP([[([(t, float(p)) for t, p, _ in tr.outcomes], 0) for tr in ts] for ts in trans])
     mode = "max" if any(len(ts) > 1 for ts in trans) else "dtmc"
     v = float(reach(m, targets, mode, exact=False)[0])
+    return min(1.0, v * (1 + 1e-9) + 1e-300)
+
+
+def reach_bound(edges: list[list[tuple[int, float]]], targets: set[int]) -> float:
+    """``_reach_bound`` for a Markov chain given by each state's successors (no choices; a state
+    without successors is absorbing)."""
+    m = MDP([[(succ, 0)] if succ else [] for succ in edges])
+    v = float(reach(m, targets, "dtmc", exact=False)[0])
     return min(1.0, v * (1 + 1e-9) + 1e-300)
 
 

@@ -43,10 +43,18 @@ class Frontier(Protocol):
 
 
 class BreadthFirst:
-    """Every state, in the order found."""
+    """Every state, in the order found; with ``epsilon``, stop once the probability of reaching the
+    states not yet expanded is proven below it (checked each time the states expanded have grown by
+    half, as ``BestFirst`` does). A chain that closes is explored and numbered as without it: this is
+    the order ``export`` writes in, ε-bounded for chains that never close."""
 
-    def __init__(self) -> None:
+    def __init__(self, epsilon: float | None = None) -> None:
+        if epsilon is not None and not epsilon > 0:
+            raise ValueError("epsilon must be positive")
         self._queue: deque[int] = deque()
+        self.epsilon = epsilon
+        self._next_check = 64
+        self.proven: float | None = None
 
     def add(self, s: int) -> None:
         self._queue.append(s)
@@ -61,11 +69,18 @@ class BreadthFirst:
         return list(self._queue)
 
     def stop(self, expanded: int, check: UnexploredCheck) -> str | None:
+        if self.epsilon is None or not self._queue or expanded < self._next_check:
+            return None
+        bound = check(set(self._queue))
+        self.proven = bound
+        if bound < self.epsilon:
+            return f"--epsilon {self.epsilon:g}"
+        self._next_check = expanded + expanded // 2 + 8
         return None
 
     @property
     def unexplored(self) -> float:
-        return float("nan")
+        return self.proven if self.proven is not None else float("nan")
 
 
 class BestFirst:

@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..diagnostics import InputError, error
-from .app import CONTEXT, State, _load_program, guarded, main
+from .app import CONTEXT, DEFAULT_EPSILON, State, _load_program, guarded, main
 
 
 @main.command(context_settings=CONTEXT)
@@ -45,6 +45,14 @@ from .app import CONTEXT, State, _load_program, guarded, main
     help='Bound on the states explored; states beyond it are labelled "unexplored".',
 )
 @click.option(
+    "--epsilon",
+    type=click.FloatRange(min=0, min_open=True, max=1),
+    default=DEFAULT_EPSILON,
+    show_default=True,
+    help="Stop exploring once the probability of the runs not followed to their end is proven below this "
+    '(as run --enumerate); the states left are labelled "unexplored". A chain that closes is written whole.',
+)
+@click.option(
     "--stream",
     is_flag=True,
     help="DRN only: write each state as it is explored, never keeping the chain (for chains too big to "
@@ -63,6 +71,7 @@ def export(
     max_states: int,
     stream: bool,
     force: bool = False,
+    epsilon: float = DEFAULT_EPSILON,
 ) -> None:
     """Write PROGRAM's Markov chain (a decision process if it has choices) for Storm or PRISM, or as a
     Graphviz graph.
@@ -88,15 +97,19 @@ def export(
     engine = Engine(prog, exact=exact, representation=representation)
     if stream:
         try:
-            _export_stream(state, engine, output, max_states)
+            res = _export_stream(state, engine, output, max_states, epsilon)
         except OSError as exc:
             raise InputError(error("E007", f"cannot write {output}: {exc.strerror or exc}")) from None
+        _say_bounded(state, res.epsilon, res.bound_hit, res.frontier)
         return
+    from ..analysis.frontier import BreadthFirst
     from ..output.progress import exploring
 
     with exploring(state.err, False) as tick:
-        chain = explore(engine, max_states=max_states, progress=tick)
+        # breadth-first, so that a chain that closes is numbered as always; ε-bounded where it never does
+        chain = explore(engine, max_states=max_states, progress=tick, order=BreadthFirst(epsilon))
     text = do_export(chain, fmt)
+    _say_bounded(state, chain.epsilon, chain.bound_hit, len(chain.frontier))
     if output is None:
         click.echo(text, nl=not text.endswith("\n"))
     else:
@@ -108,7 +121,18 @@ def export(
         state.err().print(f"wrote {output} ({chain.n_states} states, {chain.n_transitions} transitions)")
 
 
-def _export_stream(state: State, engine: Any, output: Path | None, max_states: int) -> None:
+def _say_bounded(state: State, epsilon: float | None, bound: str | None, unexplored: int) -> None:
+    """One line on standard error when the chain written is not the whole chain (exit status 0)."""
+    if epsilon is not None:
+        state.err().print(
+            f"note: the chain is cut at --epsilon {epsilon:g}: the runs reaching its {unexplored} states labelled "
+            f'"unexplored" have probability below {epsilon:g}'
+        )
+    elif bound is not None:
+        state.err().print(f'note: the chain is cut at {bound}: {unexplored} states are labelled "unexplored"')
+
+
+def _export_stream(state: State, engine: Any, output: Path | None, max_states: int, epsilon: float) -> Any:
     import os
     import sys
     import tempfile
@@ -118,24 +142,25 @@ def _export_stream(state: State, engine: Any, output: Path | None, max_states: i
 
     with exploring(state.err, output is None) as tick:
         if output is None:
-            res = stream_drn(engine, sys.stdout, max_states=max_states, progress=tick)
+            res = stream_drn(engine, sys.stdout, max_states=max_states, progress=tick, epsilon=epsilon)
             sys.stdout.flush()
-            return
+            return res
         if output.exists() and not output.is_file():  # a device or a pipe: write to it, never replace it
             with open(output, "w", encoding="utf-8") as f:
-                res = stream_drn(engine, f, max_states=max_states, progress=tick)
+                res = stream_drn(engine, f, max_states=max_states, progress=tick, epsilon=epsilon)
             state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
-            return
+            return res
         # into a temporary file beside the output, renamed at the end: no half-written model
         fd, tmp = tempfile.mkstemp(prefix=".dsctl-", suffix=".drn", dir=output.parent if str(output.parent) else ".")
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as f:
-                res = stream_drn(engine, f, max_states=max_states, progress=tick)
+                res = stream_drn(engine, f, max_states=max_states, progress=tick, epsilon=epsilon)
             os.replace(tmp, output)
         except BaseException:
             os.unlink(tmp)
             raise
     state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
+    return res
 
 
 def _input_files(prog: Any) -> list[str]:

@@ -42,6 +42,9 @@ class StreamResult:
     transitions: int
     frontier: int
     bound_hit: str | None
+    epsilon: float | None = None  # the exploration stopped at --epsilon (the unexplored runs are below it)
+    unexplored: float | None = None  # the proven bound on the probability of the unexplored runs
+    split: int = 0  # beliefs that agree to 12 digits but not exactly, kept as states of their own
 
 
 def _safe(text: str) -> str:
@@ -91,8 +94,13 @@ def stream_drn(
     max_states: int = 200_000,
     max_actions: int | None = None,
     progress: Callable[[int], None] | None = None,
+    epsilon: float | None = None,
 ) -> StreamResult:
-    """Explore ``engine``'s program breadth-first and write its Markov chain to ``out`` in DRN."""
+    """Explore ``engine``'s program breadth-first and write its Markov chain to ``out`` in DRN; with
+    ``epsilon``, stop once the probability of reaching the states not yet expanded is proven below it
+    (the transitions' numbers are kept for that proof, the states are not)."""
+    from ..analysis.chain import Interning, reach_bound
+
     if engine.machine.has_choices:
         raise InputError(
             error(
@@ -120,17 +128,38 @@ def stream_drn(
     bound_hit: str | None = None
     written = 0
     sink = -1
+    parents: list[tuple[int, C.GroundAction | None]] = [(0, None), (0, None), (0, None)]
+    ids = Interning(engine, parents, certify=True)
+    edges: list[list[tuple[int, float]]] = [[], [(1, 1.0)], [(2, 1.0)]]  # for the proof of --epsilon
+    cut: str | None = None  # exploration stopped: every state left is written as unexplored
+    proven: float | None = None
+    next_check = 64
+    expanded = 0
 
-    def intern(cfg: Config, w: World, b: Belief, d: int) -> int:
+    def add_state(cfg: Config, w: World, b: Belief, d: int, parent: int, a: C.GroundAction | None) -> int:
+        i = len(states)
+        states.append((cfg, w, b))
+        depth.append(d)
+        parents.append((parent, a))
+        edges.append([])
+        queue.append(i)
+        return i
+
+    def intern(cfg: Config, w: World, b: Belief, d: int, parent: int = 0, a: C.GroundAction | None = None) -> int:
+        # as chain.explore interns: float beliefs that agree to 12 digits are one state only when
+        # they are equal in exact arithmetic
         key = (cfg, w, b.key())
         i = index.get(key)
         if i is None:
-            i = len(states)
-            index[key] = i
-            states.append((cfg, w, b))
-            depth.append(d)
-            queue.append(i)
-        return i
+            i = index[key] = add_state(cfg, w, b, d, parent, a)
+            return i
+        if b.weights is None or exact:
+            return i
+        got = ids.same(key, i, parent, a, b)
+        if got is None:
+            got = add_state(cfg, w, b, d, parent, a)
+            ids.kept_apart(key, got)
+        return got
 
     def labels(s: int, w: World | None, b: Belief | None, extra: list[str]) -> list[str]:
         labs = list(extra)
@@ -175,18 +204,25 @@ def stream_drn(
     write(0, ["init"], merge([(t, p if exact else float(p)) for t, p in starts], "the start"), 0)
     write(1, ["terminated"], [(1, one)], 0)
     write(2, ["stuck"], [(2, one)], 0)
+    edges[0] = [(t, float(p)) for t, p in starts]
     while queue:
+        if epsilon is not None and cut is None and expanded >= next_check:
+            proven = reach_bound(edges, set(queue) | ({sink} if sink >= 0 else set()))
+            if proven < epsilon:
+                cut = f"--epsilon {epsilon:g}"
+            next_check = expanded + expanded // 2 + 8
         s = queue.popleft()
         absorbing_until(s)
         st = states[s]
         assert st is not None
         states[s] = None  # written below: only its key stays
         cfg, w, b = st
-        if len(states) > max_states:
+        if len(states) > max_states or cut is not None:
             frontier += 1
-            bound_hit = bound_hit or f"--max-states {max_states}"
+            bound_hit = bound_hit or cut or f"--max-states {max_states}"
             write(s, labels(s, w, b, ["unexplored"]), [(s, one)], 0)
             continue
+        expanded += 1
         try:
             opts, blocked = engine.options(cfg, b)
         except ModelError as exc:
@@ -222,8 +258,11 @@ def stream_drn(
         succ = []
         for a, p in nat:
             b2 = engine.successor_belief(b, a, depth[s], keep_weights)
-            succ.append((intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1), p if exact else float(p)))
-        write(s, labs, merge(succ, f"state {s}"), 1)
+            succ.append((intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1, s, a), p if exact else float(p)))
+        merged = merge(succ, f"state {s}")
+        if epsilon is not None:
+            edges[s] = [(t, float(p)) for t, p in merged]
+        write(s, labs, merged, 1)
         if progress is not None and len(states) % 1000 == 0:
             progress(len(states))
     absorbing_until(len(states))
@@ -238,6 +277,13 @@ def stream_drn(
     ]
     if bound_hit:
         head.append(f"// {frontier} unexplored states (the exploration stopped at {bound_hit})")
+    if cut is not None and proven is not None:
+        head.append(
+            f"// the runs reaching the unexplored states have probability at most {proven:.4g} (proven below "
+            f"--epsilon {epsilon:g}): this is not the whole chain"
+        )
+    if ids.split:
+        head.append(f"// {ids.split} beliefs agree with another to 12 digits but not in exact arithmetic: kept apart")
     head.append("// labels: the true atoms of the true world (Loc(3) as Loc_3, Loc(-1) as Loc_m1, At(r,k) as At_r_k),")
     head.append("// and the program's conditions where the belief satisfies them:" + ("" if conds else " none"))
     head += [f"//   {label}: {where}" for label, _, where in conds]
@@ -264,7 +310,9 @@ def stream_drn(
     body.seek(0)
     shutil.copyfileobj(body, out)
     body.close()
-    return StreamResult(n, n_trans, frontier, bound_hit)
+    return StreamResult(
+        n, n_trans, frontier, bound_hit, epsilon if cut is not None else None, proven if cut else None, ids.split
+    )
 
 
 __all__ = ["StreamResult", "closed_conditions", "stream_drn"]

@@ -8,6 +8,7 @@ likely pairs first) up to a bound, and the answer says how far it got.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import itertools
 import time
@@ -155,8 +156,11 @@ class Verifier:
         b0 = Belief.initial(self.low, exact=self.exact, support_only=self.support)
         init_w: dict[World, Trail] = {w: EMPTY for w in b0.support}
         iso_broken = self._iso_violation("initial state", [], [], s_h0, b0, None)
-        start = _Pair(s_h0, b0, [], init_w, 0, 1.0)
-        seen = {(s_h0, b0.key())}
+        weighted = b0.weights is not None and not self.exact  # float weights: merges must be proved
+        b0_exact = functools.partial(Belief.initial, self.low, exact=True) if weighted else None
+        start = _Pair(s_h0, b0, [], init_w, 0, 1.0, b0_exact)
+        # each pair's exact belief on demand, to prove that a pair found again is the same (issue 17, item 2)
+        seen: dict[object, Callable[[], Belief] | None] = {(s_h0, b0.key()): b0_exact}
         counter = itertools.count()
         # breadth-first for supports (a proof: every pair is explored); best-first for beliefs with
         # weights: the pair whose witness run is most likely first, ties by depth
@@ -174,6 +178,7 @@ class Verifier:
         bounded_reason = None
         sound_broken = complete_broken = False
         errors: list[Diagnostic] = []
+        rounded_pairs = 0
         while heap and not errors:
             pair = heapq.heappop(heap)[3]
             if self.max_depth is not None and pair.depth >= self.max_depth:
@@ -207,15 +212,18 @@ class Verifier:
                 complete_broken |= res.complete_broken
                 if res.bound:
                     bounded_reason = bounded_reason or res.bound
-                for s_h2, b2, witness, p2 in res.successors:
+                rounded_pairs += res.rounded
+                for (s_h2, b2, witness, p2), ex2 in zip(res.successors, res.successor_exact):
                     key = (s_h2, b2.key())
                     if key in seen:
+                        if weighted and len(b2.support) > 1 and not _same(seen[key], ex2):
+                            rounded_pairs += 1  # equal to 12 digits, not proved equal (one world: weight 1)
                         continue
                     if pairs >= self.max_pairs:
                         bounded_reason = bounded_reason or f"--max-pairs {self.max_pairs}"
                         beyond.add(key)
                         continue
-                    seen.add(key)
+                    seen[key] = ex2
                     pairs += 1
                     w0 = next(iter(witness.values())).to_list()
                     if self._iso_violation("isomorphism", pair.hl_trace + [g], w0, s_h2, b2, g):
@@ -224,11 +232,16 @@ class Verifier:
                         # pair is reported, not explored
                         iso_broken = True
                         continue
-                    push(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1, pair.prob * p2))
+                    push(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1, pair.prob * p2, ex2))
             self._status = (pairs, explored, depth, len(heap))
             self._report(0)
         if errors:
             bounded_reason = "the exploration stopped at an error of the theories"
+        merged = rounded_pairs
+        if merged and bounded_reason is None:
+            # the pairs or a refinement's chain closed only because float beliefs that agree to 12 digits
+            # were taken for one: what exact arithmetic would find beyond them is not known (DESIGN.md 2)
+            bounded_reason = f"{merged} merges of float beliefs equal only to 12 digits; --exact decides"
         bounded = bounded_reason is not None
         sound = False if (sound_broken or iso_broken) else (None if bounded else True)
         complete = False if (complete_broken or iso_broken) else (None if bounded else True)
@@ -273,6 +286,11 @@ class Verifier:
         if len(b0) != 1:
             next(iter(self.refinements.engines.values())).hl_initial()  # raises E741, with the place
         return b0[0][0]
+
+
+def _same(a: Callable[[], Belief] | None, b: Callable[[], Belief] | None) -> bool:
+    """Whether two exact beliefs given on demand are equal (False when one is not known)."""
+    return a is not None and b is not None and a().key() == b().key()
 
 
 def verify_mapping(

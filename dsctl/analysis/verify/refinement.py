@@ -12,6 +12,7 @@ abstraction error of A at this pair when beliefs are kept with their weights.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -75,6 +76,8 @@ class Pair:
     witness: dict[World, Trail]  # a low-level trace reaching b with each true world
     depth: int
     prob: float  # probability of its witness run: the priority of best-first exploration
+    # float beliefs with weights: the exact belief, replayed on demand, to prove merges (issue 17, item 2)
+    exact: Callable[[], Belief] | None = None
 
 
 @dataclass
@@ -82,6 +85,9 @@ class StepResult:
     """What checking one high-level action from one pair found."""
 
     successors: list[tuple[World, Belief, dict[World, Trail], float]] = field(default_factory=list)
+    # for each successor, its exact belief replayed on demand (None: the belief is exact or a support)
+    successor_exact: list[Callable[[], Belief] | None] = field(default_factory=list)
+    rounded: int = 0  # final beliefs taken for one because they agree to 12 digits, not proved equal
     violations: list[Violation] = field(default_factory=list)  # in the order found
     sound_broken: bool = False
     complete_broken: bool = False
@@ -151,13 +157,14 @@ class Refinements:
                 max_states=limit,
                 starts=starts,
                 keep_weights=not self.support,
+                exact_start=pair.exact,
                 progress=(lambda n, _depth, _unexplored: report(n)) if report is not None else None,
             )
         except ModelError as exc:
             hl = ", ".join(a.pretty() for a in pair.hl_trace)
             raise model_error_with(exc, f"in m({g.pretty()}) after the high-level trace ⟨{hl}⟩") from None
         self.ll_states += chain.n_states
-        res = StepResult()
+        res = StepResult(rounded=chain.rounded)
         if chain.frontier:
             res.bound = (
                 f"--max-states {self.max_states}"
@@ -199,6 +206,7 @@ class Refinements:
             s = finals[0]
             found("precondition", witness(s), PossFalse(g, pair.s_h, _true_world(chain, s)))
         succ: dict[object, tuple[Belief, dict[World, Trail], float]] = {}
+        succ_state: dict[object, int] = {}
         path_prob = PathProbs(chain, pair.b, worlds)
         for s in finals:
             st = chain.states[s]
@@ -216,13 +224,26 @@ class Refinements:
                 p = path_prob(s)
                 if entry is None:
                     succ[key] = (b, {w: trail(s)}, p)
+                    succ_state[key] = s
                 else:
+                    if b is not entry[0] and b.weights is not None and not self.exact and len(b.support) > 1:
+                        ids = chain.interning
+                        if (
+                            ids is None
+                            or not ids.certify
+                            or ids.exact_of(s).key() != ids.exact_of(succ_state[key]).key()
+                        ):
+                            res.rounded += 1
                     if w not in entry[1]:
                         entry[1][w] = trail(s)
                     succ[key] = (entry[0], entry[1], max(entry[2], p))
         if poss and s_h2 is not None:
-            for b, wit, p in succ.values():
+            ids = chain.interning if pair.exact is not None else None
+            for key, (b, wit, p) in succ.items():
                 res.successors.append((s_h2, b, wit, p))
+                res.successor_exact.append(
+                    functools.partial(ids.exact_of, succ_state[key]) if ids is not None and b.weights else None
+                )
             if not self.support:
                 res.error = abstraction_error(self.iso, chain, finals, s_h2, pair.b, worlds, self.exact)
             # completeness: from every world the agent considers possible, m(A) terminates with probability

@@ -176,6 +176,17 @@ def chain_title(chain: Chain) -> list[str]:
     ]
     if chain.frontier:
         lines.append(f"{len(chain.frontier)} unexplored states (the exploration stopped at {chain.bound_hit})")
+    if chain.epsilon is not None:
+        lines.append(
+            f"the runs reaching the unexplored states have probability below --epsilon {chain.epsilon:g}: "
+            "this is not the whole chain"
+        )
+    if chain.rounded:
+        lines.append(
+            f"closed by rounding beliefs to 12 digits ({chain.rounded} merges not proved exact): not the exact chain"
+        )
+    if chain.split:
+        lines.append(f"{chain.split} beliefs agree with another to 12 digits but not in exact arithmetic: kept apart")
     return lines
 
 

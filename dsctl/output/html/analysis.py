@@ -33,7 +33,10 @@ def analysis_report(an: Analysis, program: str) -> str:
         f"<tr><th>states, transitions</th><td>{an.states}, {an.transitions}</td></tr></table>",
     ]
     if an.bound_hit:
-        body.append(f'<p class="note">bound hit ({esc(an.bound_hit)}): the numbers cover only the runs within it</p>')
+        body.append(
+            f'<p class="note">bound hit ({esc(an.bound_hit)}): the numbers cover only the runs within it; '
+            f"the runs not followed to their end have probability {esc(val(an.unexplored))}</p>"
+        )
     body.append("</div>")
     body.append('<h2>Run length</h2><div class="scroll" id="lengths">')
     body.append(bars_svg({k: float(v) for k, v in an.length_distribution.items()}, "len", tips))

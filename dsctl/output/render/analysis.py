@@ -29,11 +29,14 @@ def _value(v: object) -> str:
     return short(v)  # type: ignore[arg-type]
 
 
-def between(lo: object, hi: object) -> str:
-    """A value proven to lie in [lo, hi]: both ends, or one number and the width when they look alike."""
+def between(lo: object, hi: object, gap: object = 0) -> str:
+    """A value proven to lie in [lo, hi]: both ends, or one number and the width when they look alike.
+    ``gap``: the probability of the unexplored runs, which floats may have lost in ``hi - lo`` (1 minus
+    2e-26 is 1 in floats); a value is shown alone only when nothing is unexplored."""
     a, b = short(lo), short(hi)  # type: ignore[arg-type]
     if a == b:
-        return f"{a}  (proven to within {short(hi - lo)})" if hi != lo else a  # type: ignore[operator]
+        width = hi - lo if hi != lo else gap  # type: ignore[operator]
+        return f"{a}  (proven to within {short(width)})" if width else a  # type: ignore[arg-type]
     return f"at least {a}, at most {b}"
 
 
@@ -80,9 +83,10 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
         # gives and that plus the probability of reaching the unexplored part
         for label, v in (("termination probability", an.termination), ("stuck probability", an.stuck)):
             lo, hi = bounds(v, an.unexplored)
+            gap = an.unexplored.max if isinstance(an.unexplored, Interval) else an.unexplored
             t.add_row(
                 label,
-                between(lo, hi) + ("  (over the agent's choices)" if isinstance(v, Interval) else ""),
+                between(lo, hi, gap) + ("  (over the agent's choices)" if isinstance(v, Interval) else ""),
             )
     else:
         t.add_row("termination probability", _value(an.termination))
