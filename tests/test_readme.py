@@ -184,7 +184,7 @@ def test_tutorial_expected_actions_is_the_hand_derivation() -> None:
     from dsctl import api
 
     prog = api.load_program(str(ROOT / "domains" / "gripper" / "retry.golog"))
-    an = api.analyse(api.explore(api.Engine(prog, exact=True), max_states=200))
+    an = api.analyse(api.explore(api.Engine(prog, exact=True), max_states=200, epsilon=1e-30))
     dist = an.length_distribution
     assert dist[2] == Fraction(37, 50) and dist[4] == Fraction(513, 2500)
     assert set(dist) <= set(range(2, 1000, 2))

@@ -77,7 +77,7 @@ def export(
     Graphviz graph.
 
     Labels: "terminated", "stuck", "diverged" (loops for ever without acting) and "unexplored" (when
-    --max-states cuts the exploration); the reward structure "actions" counts actions. For example, with Storm:
+    --epsilon or --max-states cuts the exploration); the reward structure "actions" counts actions. For example, with Storm:
     storm --prism robot.prism --prop 'P=? [F "terminated"]'  (Pmin=? / Pmax=? for a program with choices).
 
     With --stream (DRN, programs without choices), the states are written while exploring and each
