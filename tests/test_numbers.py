@@ -166,7 +166,8 @@ def _outputs(backend: str) -> tuple[str, str]:
 @pytest.mark.parametrize("backend", ["gmpy2", "flint"])
 def test_every_backend_gives_byte_identical_outputs(backend: str) -> None:
     if not _available(backend):
-        pytest.skip(f"{backend} is not installed (pip install 'dsctl[fast]' brings gmpy2)")
+        extra = {"gmpy2": "fast", "flint": "flint"}[backend]
+        pytest.skip(f"{backend} is not installed (pip install 'dsctl[{extra}]' brings it)")
     chosen, reference = _outputs("fraction")
     assert chosen == "fraction"
     chosen, theirs = _outputs(backend)

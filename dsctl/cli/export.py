@@ -79,6 +79,8 @@ def export(
     Labels: "terminated", "stuck", "diverged" (loops for ever without acting) and "unexplored" (when
     --epsilon or --max-states cuts the exploration); the reward structure "actions" counts actions. For example, with Storm:
     storm --prism robot.prism --prop 'P=? [F "terminated"]'  (Pmin=? / Pmax=? for a program with choices).
+    A run that terminates ends in a terminated state of its final world, labelled with the world's true
+    atoms (Loc(3) as Loc_3; state 1 when none is true), so outcomes can be asked: P=? [F "terminated" & "Loc_6"].
 
     With --stream (DRN, programs without choices), the states are written while exploring and each
     state is also labelled with the true atoms of its true world (Loc(3) as Loc_3, Loc(-1) as Loc_m1)
@@ -148,7 +150,7 @@ def _export_stream(state: State, engine: Any, output: Path | None, max_states: i
         if output.exists() and not output.is_file():  # a device or a pipe: write to it, never replace it
             with open(output, "w", encoding="utf-8") as f:
                 res = stream_drn(engine, f, max_states=max_states, progress=tick, epsilon=epsilon)
-            state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
+            state.err().print(f"wrote {output} ({res.program_states} states, {res.transitions} transitions)")
             return res
         # into a temporary file beside the output, renamed at the end: no half-written model
         fd, tmp = tempfile.mkstemp(prefix=".dsctl-", suffix=".drn", dir=output.parent if str(output.parent) else ".")
@@ -159,7 +161,7 @@ def _export_stream(state: State, engine: Any, output: Path | None, max_states: i
         except BaseException:
             os.unlink(tmp)
             raise
-    state.err().print(f"wrote {output} ({res.states - 3} states, {res.transitions} transitions)")
+    state.err().print(f"wrote {output} ({res.program_states} states, {res.transitions} transitions)")
     return res
 
 

@@ -17,7 +17,6 @@ so users can ask Storm their own properties: ``P=? [F "Loc_0"]``, ``P=? [G !"con
 
 from __future__ import annotations
 
-import re
 import shutil
 import tempfile
 from collections import deque
@@ -33,7 +32,7 @@ from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config
 from ..semantics.model import World
-from .export.explicit import REWARD, merge, number
+from .export.explicit import REWARD, atom_label, merge, number
 
 
 @dataclass
@@ -45,22 +44,16 @@ class StreamResult:
     epsilon: float | None = None  # the exploration stopped at --epsilon (the unexplored runs are below it)
     unexplored: float | None = None  # the proven bound on the probability of the unexplored runs
     split: int = 0  # beliefs that agree to 12 digits but not exactly, kept as states of their own
+    ends: int = 0  # terminated states of a final world (among ``states``)
+
+    @property
+    def program_states(self) -> int:
+        return self.states - 3 - self.ends
 
 
 def _safe(text: str) -> str:
     """A comment from a source file: no control characters."""
     return "".join(c if c.isprintable() else "?" for c in text)
-
-
-_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-
-
-def atom_label(atom: str) -> str | None:
-    """An atom as a label Storm's property parser reads (an identifier): ``Loc(3)`` is ``Loc_3``,
-    ``Loc(-1)`` is ``Loc_m1``, ``At(r1,k)`` is ``At_r1_k``, ``Dist(0.5)`` is ``Dist_0p5``; None when the
-    atom has characters no identifier has."""
-    name = atom.replace("(", "_").replace(",", "_").replace(")", "").replace("-", "m").replace(".", "p")
-    return name if _IDENT.fullmatch(name) else None
 
 
 def closed_conditions(engine: Engine) -> list[tuple[str, C.Expr, str]]:
@@ -195,10 +188,32 @@ def stream_drn(
         n_trans += len(succ)
         written += 1
 
+    ends: dict[World, int] = {}  # the terminated state of each final world with true atoms
+    ended: dict[int, World] = {}
+
+    def end_of(w: World) -> int:
+        """Where a run that terminates in ``w`` goes: a terminated state of that world (labelled with its
+        atoms, so that Storm can ask about the final world), or state 1 when no atom is true."""
+        if not w.atom_list():
+            return term
+        t = ends.get(w)
+        if t is None:
+            t = ends[w] = len(states)
+            ended[t] = w
+            states.append(None)
+            depth.append(0)
+            parents.append((0, None))
+            edges.append([])
+        return t
+
     def absorbing_until(s: int) -> None:
-        """States before ``s`` not expanded: the sink of --max-actions."""
+        """States before ``s`` not expanded: terminated states of a final world, and the sink of
+        --max-actions."""
         while written < s:
-            write(written, ["unexplored"], [(written, one)], 0)
+            if written in ended:
+                write(written, labels(written, ended[written], None, ["terminated"]), [(written, one)], 0)
+            else:
+                write(written, ["unexplored"], [(written, one)], 0)
 
     starts = [(intern(engine.machine.initial(), w, engine.initial_belief(), 0), p) for w, p in engine.initial_worlds()]
     write(0, ["init"], merge([(t, p if exact else float(p)) for t, p in starts], "the start"), 0)
@@ -217,7 +232,7 @@ def stream_drn(
         assert st is not None
         states[s] = None  # written below: only its key stays
         cfg, w, b = st
-        if len(states) > max_states or cut is not None:
+        if len(states) - len(ends) > max_states or cut is not None:
             frontier += 1
             bound_hit = bound_hit or cut or f"--max-states {max_states}"
             write(s, labels(s, w, b, ["unexplored"]), [(s, one)], 0)
@@ -239,13 +254,18 @@ def stream_drn(
             continue
         (opt,) = opts  # a program without choices has one option
         if opt.final:
-            write(s, labs, [(term, one)], 0)
+            t = end_of(w)
+            if epsilon is not None:
+                edges[s] = [(t, 1.0)]
+            write(s, labs, [(t, one)], 0)
             continue
         if max_actions is not None and depth[s] >= max_actions:
             if sink < 0:
                 sink = len(states)
                 states.append(None)
                 depth.append(depth[s] + 1)
+                parents.append((s, None))
+                edges.append([])
                 frontier += 1
             bound_hit = bound_hit or f"--max-actions {max_actions}"
             write(s, labs, [(sink, one)], 0)
@@ -272,7 +292,8 @@ def stream_drn(
     head = [
         f"// dsctl export of {name}" + (" (refined through its mapping)" if engine.mapping is not None else ""),
         f"// a Markov chain; {rep}; written while exploring",
-        f"// {n - 3} program states ({n} with the start, terminated and stuck), {n_trans} transitions",
+        f"// {n - 3 - len(ends)} program states ({n} with the start, terminated and stuck states), "
+        f"{n_trans} transitions",
         f"// state 0: start; state {term}: terminated; state {stuck}: stuck",
     ]
     if bound_hit:
@@ -281,6 +302,13 @@ def stream_drn(
         head.append(
             f"// the runs reaching the unexplored states have probability at most {proven:.4g} (proven below "
             f"--epsilon {epsilon:g}): this is not the whole chain"
+        )
+    if ends:
+        example = next((atom_labels.get(a) for w in ends for a in w.atom_list() if atom_labels.get(a)), None)
+        head.append(
+            f"// a run that terminates ends in a terminated state of its final world ({len(ends)} of them, "
+            f"counted above), labelled with its true atoms (state {term}: no atom true)"
+            + (f': P=? [F "terminated" & "{example}"] asks about the final world' if example else "")
         )
     if ids.split:
         head.append(f"// {ids.split} beliefs agree with another to 12 digits but not in exact arithmetic: kept apart")
@@ -311,7 +339,14 @@ def stream_drn(
     shutil.copyfileobj(body, out)
     body.close()
     return StreamResult(
-        n, n_trans, frontier, bound_hit, epsilon if cut is not None else None, proven if cut else None, ids.split
+        n,
+        n_trans,
+        frontier,
+        bound_hit,
+        epsilon if cut is not None else None,
+        proven if cut else None,
+        ids.split,
+        len(ends),
     )
 
 

@@ -402,3 +402,43 @@ def test_streamed_drn_agrees_with_dsctl(exact: bool, tmp_path: Path) -> None:
         assert same(storm.at_init('P=? [F "Loc_0"]'), want, exact)
         # the agent's condition: the first loop's condition holds until it knows it is close
         assert same(storm.at_init('P=? [F !"cond2"]'), 1, exact)
+
+
+# ---------------------------------------------------------------- the final world (issue 17, item 7)
+
+
+@pytest.mark.parametrize("fmt", ["prism", "drn", "stream"])
+@pytest.mark.parametrize("exact", [False, True], ids=["float", "exact"])
+def test_storm_asks_about_the_final_world_as_dsctl_query_does(fmt: str, exact: bool, tmp_path: Path) -> None:
+    """An exported chain keeps the final world: P=? [F "terminated" & "Holding"] on retry.golog is the
+    probability of ``--query Holding`` (40/41 to within the ε the export is cut at), and for the
+    robot P=? [F "terminated" & "Loc_6"] that of ``--query 'Loc(6)'``."""
+    import io
+
+    from dsctl.analysis.frontier import BestFirst, BreadthFirst
+    from dsctl.analysis.queries import parse_query
+    from dsctl.output.stream import stream_drn
+
+    gripper = ROBOT.parent / "gripper" / "retry.golog"
+    for path, atom, label in ((gripper, "Holding", "Holding"), (ROBOT / "robot.golog", "Loc(6)", "Loc_6")):
+        eng = Engine(Loader().program(path), exact=exact)
+        chain = explore(eng, order=BreadthFirst(1e-10))
+        if fmt == "stream":
+            buf = io.StringIO()
+            stream_drn(Engine(Loader().program(path), exact=exact), buf, epsilon=1e-10)
+            text = buf.getvalue()
+        else:
+            text = to_prism(chain) if fmt == "prism" else to_drn(chain)
+        storm = Storm(text, "prism" if fmt == "prism" else "drn", exact, tmp_path, name=path.stem)
+        got = storm.at_init(f'P=? [F "terminated" & "{label}"]')
+        # dsctl's own answer, from its own (best-first) exploration
+        q = parse_query(atom, eng.machine.theory)
+        full = explore(Engine(Loader().program(path), exact=exact), order=BestFirst(1e-12))
+        (res,) = analyse(full, queries=(q,)).queries
+        lo, hi = float(res.probability), float(res.at_most)  # type: ignore[arg-type]
+        assert lo - 1e-9 <= float(got) <= hi + 1e-10 + 1e-9, (path.name, got, lo, hi)
+        if path == gripper:
+            assert abs(float(got) - 40 / 41) < 1e-9
+        # and the runs that terminate in another world are not counted
+        other = storm.at_init('P=? [F "terminated"]')
+        assert float(got) < float(other)

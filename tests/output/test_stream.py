@@ -14,6 +14,7 @@ from dsctl.analysis.chain import explore
 from dsctl.cli import main
 from dsctl.lang.loader import load_program
 from dsctl.output.export import to_drn
+from dsctl.output.export.explicit import with_final_worlds
 from dsctl.output.stream import atom_label, closed_conditions, stream_drn
 from dsctl.semantics.engine import Engine
 from tests.conftest import ROOT
@@ -68,10 +69,13 @@ def test_stream_labels() -> None:
     belief satisfies the robot's two loop conditions."""
     path = PROGRAMS[0]
     text = streamed(engine_of(path))
-    chain = explore(engine_of(path))
+    chain, ends = with_final_worlds(explore(engine_of(path)))  # numbered as the stream numbers them
     labels = {int(m[0]): m[1].split() for m in re.findall(r"^state (\d+) \[0\] ?(.*)$", text, re.M)}
     for s in range(3, len(chain.states)):
         st = chain.states[s]
+        if s in ends:  # a terminated state of a final world: its atoms too
+            assert labels[s] == ["terminated"] + [atom_label(a) for a in ends[s].atom_list()]
+            continue
         assert st is not None
         atoms = [atom_label(a) for a in st[1].atom_list()]
         assert [lab for lab in labels[s] if lab.startswith("Loc_")] == atoms
@@ -94,7 +98,8 @@ def test_stream_cli(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["export", str(PROGRAMS[0]), "--format", "drn", "--stream", "-o", str(out)])
     assert r.exit_code == 0, r.output
     assert "wrote" in r.output and "176 states" in r.output
-    assert out.read_text(encoding="utf-8").count("\nstate ") == 179
+    # 179 states and a terminated state for each of the 4 final worlds
+    assert out.read_text(encoding="utf-8").count("\nstate ") == 183
     assert not list(tmp_path.glob(".dsctl-*"))  # the temporary file is gone
     r = CliRunner().invoke(main, ["export", str(PROGRAMS[0]), "--format", "prism", "--stream"])
     assert r.exit_code == 2

@@ -4,7 +4,9 @@ exactly; the labels."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Union
@@ -15,6 +17,7 @@ from ...numbers import RATIONALS, Rational, fraction_text, one_of, rational
 if TYPE_CHECKING:  # pragma: no cover
     from ...analysis.chain import Chain
     from ...analysis.markov import MDP
+    from ...semantics.world import World
 
 
 Num = Union[Rational, float, int]
@@ -22,6 +25,17 @@ Num = Union[Rational, float, int]
 
 LABELS = ("terminated", "stuck", "diverged", "unexplored")
 REWARD = "actions"
+RESERVED = {"init", "deadlock", *LABELS}  # labels an atom's label must not take
+
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def atom_label(atom: str) -> str | None:
+    """An atom as a label Storm's property parser reads (an identifier): ``Loc(3)`` is ``Loc_3``,
+    ``Loc(-1)`` is ``Loc_m1``, ``At(r1,k)`` is ``At_r1_k``, ``Dist(0.5)`` is ``Dist_0p5``; None when the
+    atom has characters no identifier has."""
+    name = atom.replace("(", "_").replace(",", "_").replace(")", "").replace("-", "m").replace(".", "p")
+    return name if _IDENT.fullmatch(name) else None
 
 
 # ---------------------------------------------------------------- numbers
@@ -99,14 +113,134 @@ class ExplicitModel:
         return sum(len(ch.succ) for c in self.choices for ch in c)
 
 
+def with_final_worlds(chain: Chain) -> tuple[Chain, dict[int, World]]:
+    """The chain with the final world kept (issue 17, item 7): a run that terminates goes to a
+    terminated state of its final world (one per world with true atoms; a world without true atoms
+    ends in ``chain.term`` as before), so that a model checker can ask about it
+    (``P=? [F "terminated" & "Holding"]``). Each such state is numbered where breadth-first
+    exploration meets it, right after the successors found before it, as ``export --stream``
+    numbers it. Returns the chain (a copy when it changed) and the true world of each terminated
+    state it added."""
+    from ...analysis.chain import Transition
+
+    n = len(chain.states)
+
+    def ends_in(s: int) -> World | None:
+        st = chain.states[s]
+        if s < 3 or st is None or not st[1].atom_list():
+            return None
+        if any(
+            tr.option.final and tr.outcomes and all(t == chain.term for t, _, _ in tr.outcomes) for tr in chain.trans[s]
+        ):
+            return st[1]
+        return None
+
+    if not any(ends_in(s) is not None for s in range(3, n)):
+        return chain, {}
+    # the order breadth-first exploration finds states in: the chain's, each world's terminated state
+    # slotted in when the first state that terminates in it is expanded
+    order: list[int | World] = [0, 1, 2]
+    found = 3
+    seen_worlds: set[World] = set()
+    first: dict[World, int] = {}  # the first state that terminates in each world
+    for s in range(n):
+        for tr in chain.trans[s]:
+            for t, _, _ in tr.outcomes:
+                while found < n and t >= found:
+                    order.append(found)
+                    found += 1
+        w = ends_in(s)
+        if w is not None and w not in seen_worlds:
+            seen_worlds.add(w)
+            first[w] = s
+            order.append(w)
+    order += range(found, n)
+    new_of: dict[int, int] = {}
+    end_of: dict[World, int] = {}
+    for i, x in enumerate(order):
+        if isinstance(x, int):
+            new_of[x] = i
+        else:
+            end_of[x] = i
+    states: list[object] = []
+    trans: list[list[Transition]] = []
+    depth: list[int] = []
+    parents: list[tuple[int, object]] = []
+    for x in order:
+        if not isinstance(x, int):
+            # the state it is reached from stands for it (absorbing: no choices; its world is the final one)
+            states.append(chain.states[first[x]])
+            trans.append([])
+            depth.append(0)
+            parents.append((0, None))
+            continue
+        w = ends_in(x)
+        out = []
+        for tr in chain.trans[x]:
+            to_end = w is not None and tr.option.final and all(t == chain.term for t, _, _ in tr.outcomes)
+            out.append(
+                Transition(tr.option, [(end_of[w] if to_end else new_of[t], p, a) for t, p, a in tr.outcomes])  # type: ignore[index]
+            )
+        states.append(chain.states[x])
+        trans.append(out)
+        depth.append(chain.depth[x])
+        parent, a = chain.parents[x] if x < len(chain.parents) else (0, None)
+        parents.append((new_of.get(parent, 0), a))
+    changed = dataclasses.replace(
+        chain,
+        states=states,
+        trans=trans,
+        depth=depth,
+        parents=parents,
+        frontier={new_of[s] for s in chain.frontier},
+        stuck_reasons={new_of[s]: r for s, r in chain.stuck_reasons.items()},
+        interning=None,
+    )
+    return changed, {i: w for w, i in end_of.items()}
+
+
+def final_world_labels(ends: dict[int, World], terminated: set[int]) -> tuple[dict[str, set[int]], list[str]]:
+    """The labels of the terminated states: "terminated" on each, and a label per true atom of its
+    world (``atom_label``); and the header lines that say so (atoms without a label listed)."""
+    labels: dict[str, set[int]] = {"terminated": set(terminated) | set(ends)}
+    owner: dict[str, str] = {}
+    unlabelled: set[str] = set()
+    for t, w in ends.items():
+        for a in w.atom_list():
+            lab = atom_label(a)
+            if lab is None or lab in RESERVED or owner.get(lab, a) != a:
+                unlabelled.add(a)
+                continue
+            owner[lab] = a
+            labels.setdefault(lab, set()).add(t)
+    for lab in [k for k, v in owner.items() if v in unlabelled]:  # a clash: neither atom has the label
+        labels.pop(lab, None)
+    if not ends:
+        return labels, []
+    shown = ", ".join(f"{t} {{{', '.join(w.atom_list())}}}" for t, w in sorted(ends.items())[:4])
+    more = f", and {len(ends) - 4} more" if len(ends) > 4 else ""
+    example = next((k for k in sorted(labels) if k != "terminated"), None)
+    lines = [
+        "a run that terminates ends in a terminated state of its final world, labelled with its true atoms "
+        f"(Loc(3) as Loc_3; state {min(terminated)}: no atom true): {shown}{more}"
+    ]
+    if example is not None:
+        lines.append(f'e.g. P=? [F "terminated" & "{example}"]: the probability that a run ends with {owner[example]}')
+    if unlabelled:
+        lines.append("atoms without a label (their names clash or are no identifier): " + ", ".join(sorted(unlabelled)))
+    return labels, lines
+
+
 def _from_chain(chain: Chain) -> ExplicitModel:
+    title = chain_title(chain)
+    chain, ends = with_final_worlds(chain)
     one = one_of(chain.exact)
     choices: list[list[ExplicitChoice]] = []
     for s, ts in enumerate(chain.trans):
         if not ts:
             what = (
                 "terminated"
-                if s == chain.term
+                if s == chain.term or s in ends
                 else "stuck"
                 if s == chain.stuck
                 else "unexplored"
@@ -138,8 +272,9 @@ def _from_chain(chain: Chain) -> ExplicitModel:
         for s, ts in enumerate(chain.trans)
         if len(ts) == 1 and all(t == s and a is None for t, _, a in ts[0].outcomes)
     }
-    labels = {"terminated": {chain.term}, "stuck": {chain.stuck}, "diverged": idle, "unexplored": set(chain.frontier)}
-    return ExplicitModel(choices, labels, 0, chain_title(chain))
+    finals, lines = final_world_labels(ends, {chain.term})
+    labels = {"stuck": {chain.stuck}, "diverged": idle, "unexplored": set(chain.frontier), **finals}
+    return ExplicitModel(choices, labels, 0, title + lines)
 
 
 def _from_quotient(chain: Chain) -> ExplicitModel:
@@ -148,12 +283,20 @@ def _from_quotient(chain: Chain) -> ExplicitModel:
     strategies, like the agent's, choose by what the agent believes and not by the true world."""
     from ...analysis.chain import quotient
 
-    q, _, frontier = quotient(chain)
-    m = from_mdp(q, {"terminated": {chain.term}, "stuck": {chain.stuck}, "unexplored": frontier}, 0)
-    m.title = chain_title(chain)[:2] + [
-        f"{q.n - 3} decision states (program position and belief; the true world weighed by its belief), "
-        f"state 0: start; state {chain.term}: terminated; state {chain.stuck}: stuck",
-    ]
+    title = chain_title(chain)
+    chain, ends = with_final_worlds(chain)
+    q, group, frontier = quotient(chain)
+    finals, lines = final_world_labels({group[t]: w for t, w in ends.items()}, {chain.term})
+    m = from_mdp(q, {"stuck": {chain.stuck}, "unexplored": frontier, **finals}, 0)
+    m.title = (
+        title[:2]
+        + [
+            f"{q.n - 3} decision states (program position and belief; the true world weighed by its belief), "
+            f"state 0: start; state {chain.term}: terminated; state {chain.stuck}: stuck",
+        ]
+        + title[4:]
+        + lines
+    )
     return m
 
 
