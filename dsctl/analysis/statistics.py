@@ -64,6 +64,9 @@ class Analysis:
     epsilon: float | None = None  # exploration stopped when the unexplored probability fell below it
     queries: list[QueryResult] = field(default_factory=list)
     misread: MisreadResult | None = None  # P(z_h misreads the true world at the end of some high-level step)
+    # states taken for one because their float beliefs agree to 12 digits, not proved equal (only a
+    # chain explored from given float beliefs has them): then no value is exact (DESIGN.md 2)
+    rounded: int = 0
 
 
 def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
@@ -139,6 +142,7 @@ def analyse(
         if det
         else "distributions and traces are for the random strategy (each option equally likely)",
         diverged=diverged,
+        rounded=chain.rounded,
     )
     if queries:
         from .queries import query_probability

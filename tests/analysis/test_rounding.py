@@ -184,3 +184,31 @@ def test_float_and_exact_verdicts_are_of_one_class_on_the_reproduction(tmp_path:
     fl = api.verify_mapping(mapping, threshold=0.95)
     ex = api.verify_mapping(mapping, threshold=0.95, exact=True, max_total_states=5000)
     assert verdict_class(fl) == verdict_class(ex) == "bounded"
+
+
+def test_a_chain_closed_by_rounding_says_so_in_every_renderer() -> None:
+    """Explored from float beliefs given to it (as verify-mapping's refinements are), a chain takes
+    beliefs that agree to 12 digits for one and counts it; the analysis says its values are not exact."""
+    import json
+
+    from rich.console import Console
+
+    from dsctl.output.jsonout.analysis import analysis_json
+    from dsctl.output.render.analysis import analysis as render
+
+    prog = api.load_program(str(RETRY))
+    eng = api.engine(prog)
+    starts = [(eng.machine.initial(), w, eng.initial_belief(), p) for w, p in eng.initial_worlds()]
+    chain = explore(eng, starts=starts, max_states=5000)
+    assert chain.rounded > 0 and chain.bound_hit is None  # closed, by rounding
+    an = api.analyse(chain)
+    assert an.rounded == chain.rounded
+    assert json.loads(json.dumps(analysis_json(an)))["rounding_merges"] == chain.rounded
+    con = Console(record=True, width=200)
+    render(con, an, "retry.golog")
+    assert "closed by rounding" in con.export_text()
+    from dsctl.output.html.analysis import analysis_report
+
+    assert "closed by rounding" in analysis_report(an, "retry.golog")
+    # from the initial belief the same program is cut at epsilon instead, with nothing merged by rounding
+    assert api.explore(eng).rounded == 0

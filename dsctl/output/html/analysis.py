@@ -32,6 +32,11 @@ def analysis_report(an: Analysis, program: str) -> str:
         f"<tr><th>expected number of actions</th><td>{esc(val(an.expected_actions))}</td></tr>"
         f"<tr><th>states, transitions</th><td>{an.states}, {an.transitions}</td></tr></table>",
     ]
+    if an.rounded:
+        body.append(
+            f'<p class="note">closed by rounding: {an.rounded} states were taken for one because their float '
+            "beliefs agree to 12 digits, not proved equal; the values are not exact (--exact decides)</p>"
+        )
     if an.bound_hit:
         body.append(
             f'<p class="note">bound hit ({esc(an.bound_hit)}): the numbers cover only the runs within it; '

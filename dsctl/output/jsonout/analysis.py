@@ -45,6 +45,8 @@ def analysis_json(an: Analysis) -> dict[str, object]:
         "expected_actions_at_least": _val(an.expected_at_least),
         "partial": an.partial,
         "epsilon": an.epsilon,
+        # merges of float beliefs equal only to 12 digits (0 but for chains explored from given floats)
+        "rounding_merges": an.rounded,
     }
     if an.queries:
         out["queries"] = [

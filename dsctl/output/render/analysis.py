@@ -75,6 +75,14 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
                 f"probability of reaching unexplored states: {_value(an.unexplored)}",
             )
         )
+    if an.rounded:
+        console.print(
+            Text.assemble(
+                ("closed by rounding:", "bold yellow"),
+                f" {an.rounded} states were taken for one because their float beliefs agree to 12 digits, "
+                "not proved equal; the values below are not exact (--exact decides)",
+            )
+        )
     t = Table(box=None, show_header=False, pad_edge=False)
     t.add_column(style="bold")
     t.add_column()
