@@ -434,7 +434,7 @@ def _reach_bound(trans: list[list[Transition]], targets: set[int]) -> float:
 def reach_bound(edges: list[list[tuple[int, float]]], targets: set[int]) -> float:
     """``_reach_bound`` for a Markov chain given by each state's successors (no choices; a state
     without successors is absorbing)."""
-    m = MDP([[(succ, 0)] if succ else [] for succ in edges])
+    m = MDP([[(list[tuple[int, Num]](succ), 0)] if succ else [] for succ in edges])
     v = float(reach(m, targets, "dtmc", exact=False)[0])
     return min(1.0, v * (1 + 1e-9) + 1e-300)
 

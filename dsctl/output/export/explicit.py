@@ -9,7 +9,7 @@ import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Union
+from typing import TYPE_CHECKING, Any, Union
 
 from ...diagnostics import printable
 from ...numbers import RATIONALS, Rational, fraction_text, one_of, rational
@@ -162,10 +162,10 @@ def with_final_worlds(chain: Chain) -> tuple[Chain, dict[int, World]]:
             new_of[x] = i
         else:
             end_of[x] = i
-    states: list[object] = []
+    states: list[Any] = []
     trans: list[list[Transition]] = []
     depth: list[int] = []
-    parents: list[tuple[int, object]] = []
+    parents: list[tuple[int, Any]] = []
     for x in order:
         if not isinstance(x, int):
             # the state it is reached from stands for it (absorbing: no choices; its world is the final one)
