@@ -11,6 +11,7 @@ import pytest
 
 from dsctl.analysis import linear, statistics
 from dsctl.analysis.chain import explore
+from dsctl.analysis.frontier import BreadthFirst
 from dsctl.lang.loader import Loader
 from dsctl.semantics.engine import Engine
 from tests.conftest import DOMAINS, ROBOT
@@ -24,7 +25,8 @@ def close(a: float, b: float) -> bool:
 
 @pytest.mark.parametrize("path", PROGRAMS, ids=lambda p: p.name)
 def test_large_path_agrees_with_the_small_one(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    chain = explore(Engine(Loader().program(path)))
+    # sonar3.golog's chain is infinite: cut at epsilon, as export cuts it
+    chain = explore(Engine(Loader().program(path)), order=BreadthFirst(1e-10))
     small = statistics.analyse(chain, top=0, hl=False)
     monkeypatch.setattr(statistics, "SMALL", 0)
     monkeypatch.setattr(linear, "SMALL", 0)
@@ -35,7 +37,10 @@ def test_large_path_agrees_with_the_small_one(path: Path, monkeypatch: pytest.Mo
         assert close(float(p), float(large.length_distribution[k])), k
     assert close(float(small.length_tail), float(large.length_tail))
     for a, b in [
-        (small.expected_actions, large.expected_actions),
+        # (a chain cut at epsilon has the explored part's expected actions, a lower bound)
+        (small.expected_actions, large.expected_actions)
+        if not chain.frontier
+        else (small.expected_at_least, large.expected_at_least),
         (small.termination, large.termination),
         (small.stuck, large.stuck),
     ]:

@@ -560,9 +560,12 @@ def test_robot_expected_actions(robot_exact) -> None:
 
 def test_prism_text(robot_exact) -> None:
     from dsctl.output.export import to_prism
+    from dsctl.output.export.explicit import with_final_worlds
 
-    ch = robot_exact
-    text = to_prism(ch)
+    text = to_prism(robot_exact)
+    # written with a terminated state of each final world (issue 17, item 7)
+    ch, ends = with_final_worlds(robot_exact)
+    assert len(ends) == 4 and len(ch.states) == len(robot_exact.states) + 4
     assert text.startswith("// dsctl export of robot.golog")
     assert "\ndtmc\n" in text
     assert f"s : [0..{len(ch.states) - 1}] init 0;" in text
@@ -574,7 +577,9 @@ def test_prism_text(robot_exact) -> None:
         assert total == 1, f"state {s}"
     acts = sum(1 for lab, _, _ in cmds if lab == "act")
     assert acts == sum(r for chs in ch.mdp().choices for _, r in chs)
-    assert 'label "terminated" = s=1;' in text and 'label "stuck" = s=2;' in text
+    assert re.search(r'label "terminated" = s=1 \| ', text) and 'label "stuck" = s=2;' in text
+    for t, w in ends.items():
+        assert re.search(rf'label "Loc_{w.atom_list()[0][4:-1]}" = s={t};', text)
     assert 'label "unexplored" = false;' in text
     assert 'rewards "actions"\n  [act] true : 1;\nendrewards' in text
 
@@ -596,9 +601,10 @@ def test_prism_float_numbers_round_trip() -> None:
 
 def test_drn_text(robot_exact) -> None:
     from dsctl.output.export import to_drn
+    from dsctl.output.export.explicit import with_final_worlds
 
-    ch = robot_exact
-    text = to_drn(ch)
+    text = to_drn(robot_exact)
+    ch, _ = with_final_worlds(robot_exact)  # a terminated state of each final world too
     lines = text.splitlines()
     assert "@type: DTMC" in lines
     i = lines.index("@parameters")
@@ -660,6 +666,7 @@ def test_export_program_with_choices(tmp_path: Path) -> None:
     from dsctl.analysis.chain import explore
     from dsctl.lang.loader import Loader
     from dsctl.output.export import to_dot, to_drn, to_prism
+    from dsctl.output.export.explicit import with_final_worlds
     from dsctl.semantics.engine import Engine
 
     f = tmp_path / "choice.golog"
@@ -668,7 +675,8 @@ def test_export_program_with_choices(tmp_path: Path) -> None:
     assert not ch.deterministic
     prism = to_prism(ch)
     assert "\nmdp\n" in prism
-    assert prism.count(" -> ") == sum(max(len(ts), 1) for ts in ch.trans)
+    ends = with_final_worlds(ch)[1]  # a terminated state of each final world, absorbing
+    assert ends and prism.count(" -> ") == sum(max(len(ts), 1) for ts in ch.trans) + len(ends)
     assert "@type: MDP" in to_drn(ch)
     dot = to_dot(ch)
     several = [s for s, ts in enumerate(ch.trans) if len(ts) > 1]
