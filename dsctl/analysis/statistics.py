@@ -69,6 +69,9 @@ class Analysis:
     # each strategy's chance of the end or the unexplored part); None when nothing is unexplored
     termination_at_most: Value = None
     stuck_at_most: Value = None
+    # states taken for one because their float beliefs agree to 12 digits, not proved equal (only a
+    # chain explored from given float beliefs has them): then no value is exact (DESIGN.md 2)
+    rounded: int = 0
 
 
 def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
@@ -148,6 +151,7 @@ def analyse(
         if det
         else "distributions and traces are for the random strategy (each option equally likely)",
         diverged=diverged,
+        rounded=chain.rounded,
     )
     if frontier:
         an.termination_at_most, an.stuck_at_most = (

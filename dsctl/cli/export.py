@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..diagnostics import InputError, error
-from .app import CONTEXT, State, _load_program, _write, check_outputs, force_option, guarded, main
+from .app import CONTEXT, DEFAULT_EPSILON, State, _load_program, _write, check_outputs, force_option, guarded, main
 
 
 @main.command(context_settings=CONTEXT)
@@ -45,6 +45,14 @@ from .app import CONTEXT, State, _load_program, _write, check_outputs, force_opt
     help='Bound on the states explored; states beyond it are labelled "unexplored".',
 )
 @click.option(
+    "--epsilon",
+    type=click.FloatRange(min=0, min_open=True, max=1),
+    default=DEFAULT_EPSILON,
+    show_default=True,
+    help="Stop exploring once the probability of the runs not followed to their end is proven below this "
+    '(as run --enumerate); the states left are labelled "unexplored". A chain that closes is written whole.',
+)
+@click.option(
     "--stream",
     is_flag=True,
     help="DRN only: write each state as it is explored, never keeping the chain (for chains too big to "
@@ -63,13 +71,16 @@ def export(
     max_states: int,
     stream: bool,
     force: bool = False,
+    epsilon: float = DEFAULT_EPSILON,
 ) -> None:
     """Write PROGRAM's Markov chain (a decision process if it has choices) for Storm or PRISM, or as a
     Graphviz graph.
 
     Labels: "terminated", "stuck", "diverged" (loops for ever without acting) and "unexplored" (when
-    --max-states cuts the exploration); the reward structure "actions" counts actions. For example, with Storm:
+    --epsilon or --max-states cuts the exploration); the reward structure "actions" counts actions. For example, with Storm:
     storm --prism robot.prism --prop 'P=? [F "terminated"]'  (Pmin=? / Pmax=? for a program with choices).
+    A run that terminates ends in a terminated state of its final world, labelled with the world's true
+    atoms (Loc(3) as Loc_3; state 1 when none is true), so outcomes can be asked: P=? [F "terminated" & "Loc_6"].
 
     With --stream (DRN, programs without choices), the states are written while exploring and each
     state is also labelled with the true atoms of its true world (Loc(3) as Loc_3, Loc(-1) as Loc_m1)
@@ -92,20 +103,38 @@ def export(
     engine.model.bound_initial(max_states, "--max-states")  # (every initial world is a state)
     build_initial(state.err, False, engine.model)
     if stream:
-        _export_stream(state, engine, output, max_states)
+        res = _export_stream(state, engine, output, max_states, epsilon)
+        _say_bounded(state, res.epsilon, res.bound_hit, res.frontier)
         return
+    from ..analysis.frontier import BreadthFirst
     from ..output.progress import exploring
 
     with exploring(state.err, False) as tick:
-        chain = explore(engine, max_states=max_states, progress=tick)
+        # breadth-first, so that a chain that closes is numbered as always; ε-bounded where it never does
+        chain = explore(engine, max_states=max_states, progress=tick, order=BreadthFirst(epsilon))
     text = do_export(chain, fmt)
+    _say_bounded(state, chain.epsilon, chain.bound_hit, len(chain.frontier))
     if output is None:
         click.echo(text, nl=not text.endswith("\n"))
     else:
         _write(state, output, text, f"the chain ({chain.n_states} states, {chain.n_transitions} transitions)")
 
 
-def _export_stream(state: State, engine: Any, output: Path | None, max_states: int) -> None:
+def _say_bounded(state: State, epsilon: float | None, bound: str | None, unexplored: int) -> None:
+    """One line on standard error when the chain written is not the whole chain (exit status 0)."""
+    if epsilon is not None:
+        state.err().print(
+            f"note: the chain is cut at --epsilon {epsilon:g}: the runs reaching its {unexplored} states labelled "
+            f'"unexplored" have probability below {epsilon:g}',
+            markup=False,
+        )
+    elif bound is not None:
+        state.err().print(
+            f'note: the chain is cut at {bound}: {unexplored} states are labelled "unexplored"', markup=False
+        )
+
+
+def _export_stream(state: State, engine: Any, output: Path | None, max_states: int, epsilon: float) -> Any:
     import sys
 
     from ..output.progress import exploring
@@ -114,17 +143,18 @@ def _export_stream(state: State, engine: Any, output: Path | None, max_states: i
 
     with exploring(state.err, output is None) as tick:
         if output is None:
-            res = stream_drn(engine, sys.stdout, max_states=max_states, progress=tick)
+            res = stream_drn(engine, sys.stdout, max_states=max_states, progress=tick, epsilon=epsilon)
             sys.stdout.flush()
-            return
+            return res
         # written as explored, into a temporary file renamed at the end: no half-written model
         try:
             with open_atomic(output) as f:
-                res = stream_drn(engine, f, max_states=max_states, progress=tick)
+                res = stream_drn(engine, f, max_states=max_states, progress=tick, epsilon=epsilon)
         except OSError as exc:
             raise InputError(error("E007", f"cannot write {output}: {exc.strerror or exc}")) from None
     state.err().print(
-        f"wrote the chain ({res.states - 3} states, {res.transitions} transitions) to {output}",
+        f"wrote the chain ({res.program_states} states, {res.transitions} transitions) to {output}",
         markup=False,
         highlight=False,
     )
+    return res

@@ -85,16 +85,19 @@ def value(v: object) -> str:
     return short(v)  # type: ignore[arg-type]
 
 
-def between(lo: object, hi: object) -> str:
+def between(lo: object, hi: object, gap: object = 0) -> str:
     """A value proven to lie in [lo, hi]: both ends, or one number and the width when they look alike
-    (marked ≈ unless one end is that very number)."""
+    (marked ≈ unless one end is that very number). ``gap``: the probability of the unexplored runs,
+    which floats may have lost in ``hi - lo`` (1 minus 2e-26 is 1 in floats); a value is shown alone
+    only when nothing is unexplored."""
     a, b = short(lo), short(hi)  # type: ignore[arg-type]
-    if a == b and hi == lo:
+    width = hi - lo if hi != lo else gap  # type: ignore[operator]
+    if a == b and not width:
         return a
     core_a, core_b = _looks(a), _looks(b)
     if core_a == core_b:
         shown = core_a if core_a in (a, b) else "≈" + core_a
-        return f"{shown}  (proven to within {short(hi - lo)})"  # type: ignore[operator]
+        return f"{shown}  (proven to within {short(width)})"  # type: ignore[arg-type]
     return f"at least {a}, at most {b}"
 
 
@@ -107,7 +110,7 @@ def _looks(text: str) -> str:
     return m.group(1) if m else text.removeprefix("≈")
 
 
-def bounded(v: object, top: object) -> str:
+def bounded(v: object, top: object, gap: object = 0) -> str:
     """A value known to lie between ``v`` (the explored part's) and ``top``; for a program with
     choices both are intervals, and the minimum and the maximum over the agent's strategies each get
     their own bounds."""
@@ -116,8 +119,9 @@ def bounded(v: object, top: object) -> str:
     if isinstance(v, Interval) and isinstance(top, Interval):
         if v.min == v.max and top.min == top.max:
             return f"{between(v.min, top.min)}  (the same for every strategy)"
+        # (each end has its own upper bound: no gap, which is the unexplored probability of some strategy)
         return f"min {between(v.min, top.min)}; max {between(v.max, top.max)}{CHOICES}"
-    return between(v, top)
+    return between(v, top, gap)
 
 
 def analysis_title(program: str) -> Line:
@@ -141,6 +145,14 @@ def analysis_head(an: Analysis) -> list[Line]:
     stop = analysis_stop(an)
     if stop is not None:
         out.append(stop)
+    if an.rounded:
+        out.append(
+            line(
+                ("closed by rounding:", "warn"),
+                f" {an.rounded} states were taken for one because their float beliefs agree to 12 digits, "
+                "not proved equal; the values below are not exact (--exact decides)",
+            )
+        )
     return out
 
 
@@ -183,7 +195,8 @@ def analysis_rows(an: Analysis) -> list[tuple[str, str]]:
         ):
             if top is None:  # nothing unexplored after all (interrupted at the very end)
                 top = bounds(v, an.unexplored)[1] if not isinstance(v, Interval) else v
-            rows.append((label, bounded(v, top)))
+            gap = an.unexplored.max if isinstance(an.unexplored, Interval) else an.unexplored
+            rows.append((label, bounded(v, top, gap)))
     else:
         rows.append(("termination probability", value(an.termination)))
         rows.append(("stuck probability", value(an.stuck)))

@@ -17,7 +17,6 @@ so users can ask Storm their own properties: ``P=? [F "Loc_0"]``, ``P=? [G !"con
 
 from __future__ import annotations
 
-import re
 import shutil
 import tempfile
 from collections import deque
@@ -33,7 +32,7 @@ from ..semantics.belief import Belief
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config
 from ..semantics.model import World
-from .export.explicit import REWARD, merge, number
+from .export.explicit import REWARD, atom_label, merge, number
 
 
 @dataclass
@@ -42,22 +41,19 @@ class StreamResult:
     transitions: int
     frontier: int
     bound_hit: str | None
+    epsilon: float | None = None  # the exploration stopped at --epsilon (the unexplored runs are below it)
+    unexplored: float | None = None  # the proven bound on the probability of the unexplored runs
+    split: int = 0  # beliefs that agree to 12 digits but not exactly, kept as states of their own
+    ends: int = 0  # terminated states of a final world (among ``states``)
+
+    @property
+    def program_states(self) -> int:
+        return self.states - 3 - self.ends
 
 
 def _safe(text: str) -> str:
     """A comment from a source file: no control characters."""
     return "".join(c if c.isprintable() else "?" for c in text)
-
-
-_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-
-
-def atom_label(atom: str) -> str | None:
-    """An atom as a label Storm's property parser reads (an identifier): ``Loc(3)`` is ``Loc_3``,
-    ``Loc(-1)`` is ``Loc_m1``, ``At(r1,k)`` is ``At_r1_k``, ``Dist(0.5)`` is ``Dist_0p5``; None when the
-    atom has characters no identifier has."""
-    name = atom.replace("(", "_").replace(",", "_").replace(")", "").replace("-", "m").replace(".", "p")
-    return name if _IDENT.fullmatch(name) else None
 
 
 def closed_conditions(engine: Engine) -> list[tuple[str, C.Expr, str]]:
@@ -91,8 +87,13 @@ def stream_drn(
     max_states: int = 200_000,
     max_actions: int | None = None,
     progress: Callable[[int], None] | None = None,
+    epsilon: float | None = None,
 ) -> StreamResult:
-    """Explore ``engine``'s program breadth-first and write its Markov chain to ``out`` in DRN."""
+    """Explore ``engine``'s program breadth-first and write its Markov chain to ``out`` in DRN; with
+    ``epsilon``, stop once the probability of reaching the states not yet expanded is proven below it
+    (the transitions' numbers are kept for that proof, the states are not)."""
+    from ..analysis.chain import Interning, reach_bound
+
     if engine.machine.has_choices:
         raise InputError(
             error(
@@ -120,17 +121,38 @@ def stream_drn(
     bound_hit: str | None = None
     written = 0
     sink = -1
+    parents: list[tuple[int, C.GroundAction | None]] = [(0, None), (0, None), (0, None)]
+    ids = Interning(engine, parents, certify=True)
+    edges: list[list[tuple[int, float]]] = [[], [(1, 1.0)], [(2, 1.0)]]  # for the proof of --epsilon
+    cut: str | None = None  # exploration stopped: every state left is written as unexplored
+    proven: float | None = None
+    next_check = 64
+    expanded = 0
 
-    def intern(cfg: Config, w: World, b: Belief, d: int) -> int:
+    def add_state(cfg: Config, w: World, b: Belief, d: int, parent: int, a: C.GroundAction | None) -> int:
+        i = len(states)
+        states.append((cfg, w, b))
+        depth.append(d)
+        parents.append((parent, a))
+        edges.append([])
+        queue.append(i)
+        return i
+
+    def intern(cfg: Config, w: World, b: Belief, d: int, parent: int = 0, a: C.GroundAction | None = None) -> int:
+        # as chain.explore interns: float beliefs that agree to 12 digits are one state only when
+        # they are equal in exact arithmetic
         key = (cfg, w, b.key())
         i = index.get(key)
         if i is None:
-            i = len(states)
-            index[key] = i
-            states.append((cfg, w, b))
-            depth.append(d)
-            queue.append(i)
-        return i
+            i = index[key] = add_state(cfg, w, b, d, parent, a)
+            return i
+        if b.weights is None or exact:
+            return i
+        got = ids.same(key, i, parent, a, b)
+        if got is None:
+            got = add_state(cfg, w, b, d, parent, a)
+            ids.kept_apart(key, got)
+        return got
 
     def labels(s: int, w: World | None, b: Belief | None, extra: list[str]) -> list[str]:
         labs = list(extra)
@@ -166,28 +188,57 @@ def stream_drn(
         n_trans += len(succ)
         written += 1
 
+    ends: dict[World, int] = {}  # the terminated state of each final world with true atoms
+    ended: dict[int, World] = {}
+
+    def end_of(w: World) -> int:
+        """Where a run that terminates in ``w`` goes: a terminated state of that world (labelled with its
+        atoms, so that Storm can ask about the final world), or state 1 when no atom is true."""
+        if not w.atom_list():
+            return term
+        t = ends.get(w)
+        if t is None:
+            t = ends[w] = len(states)
+            ended[t] = w
+            states.append(None)
+            depth.append(0)
+            parents.append((0, None))
+            edges.append([])
+        return t
+
     def absorbing_until(s: int) -> None:
-        """States before ``s`` not expanded: the sink of --max-actions."""
+        """States before ``s`` not expanded: terminated states of a final world, and the sink of
+        --max-actions."""
         while written < s:
-            write(written, ["unexplored"], [(written, one)], 0)
+            if written in ended:
+                write(written, labels(written, ended[written], None, ["terminated"]), [(written, one)], 0)
+            else:
+                write(written, ["unexplored"], [(written, one)], 0)
 
     engine.model.bound_initial(max_states, "--max-states")  # every initial world is a state (E901)
     starts = [(intern(engine.machine.initial(), w, engine.initial_belief(), 0), p) for w, p in engine.initial_worlds()]
     write(0, ["init"], merge([(t, p if exact else float(p)) for t, p in starts], "the start"), 0)
     write(1, ["terminated"], [(1, one)], 0)
     write(2, ["stuck"], [(2, one)], 0)
+    edges[0] = [(t, float(p)) for t, p in starts]
     while queue:
+        if epsilon is not None and cut is None and expanded >= next_check:
+            proven = reach_bound(edges, set(queue) | ({sink} if sink >= 0 else set()))
+            if proven < epsilon:
+                cut = f"--epsilon {epsilon:g}"
+            next_check = expanded + expanded // 2 + 8
         s = queue.popleft()
         absorbing_until(s)
         st = states[s]
         assert st is not None
         states[s] = None  # written below: only its key stays
         cfg, w, b = st
-        if len(states) > max_states:
+        if len(states) - len(ends) > max_states or cut is not None:
             frontier += 1
-            bound_hit = bound_hit or f"--max-states {max_states}"
+            bound_hit = bound_hit or cut or f"--max-states {max_states}"
             write(s, labels(s, w, b, ["unexplored"]), [(s, one)], 0)
             continue
+        expanded += 1
         try:
             opts, blocked = engine.options(cfg, b)
         except ModelError as exc:
@@ -204,13 +255,18 @@ def stream_drn(
             continue
         (opt,) = opts  # a program without choices has one option
         if opt.final:
-            write(s, labs, [(term, one)], 0)
+            t = end_of(w)
+            if epsilon is not None:
+                edges[s] = [(t, 1.0)]
+            write(s, labs, [(t, one)], 0)
             continue
         if max_actions is not None and depth[s] >= max_actions:
             if sink < 0:
                 sink = len(states)
                 states.append(None)
                 depth.append(depth[s] + 1)
+                parents.append((s, None))
+                edges.append([])
                 frontier += 1
             bound_hit = bound_hit or f"--max-actions {max_actions}"
             write(s, labs, [(sink, one)], 0)
@@ -223,8 +279,11 @@ def stream_drn(
         succ = []
         for a, p in nat:
             b2 = engine.successor_belief(b, a, depth[s], keep_weights)
-            succ.append((intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1), p if exact else float(p)))
-        write(s, labs, merge(succ, f"state {s}"), 1)
+            succ.append((intern(opt.next, engine.model.do(a, w), b2, depth[s] + 1, s, a), p if exact else float(p)))
+        merged = merge(succ, f"state {s}")
+        if epsilon is not None:
+            edges[s] = [(t, float(p)) for t, p in merged]
+        write(s, labs, merged, 1)
         if progress is not None and len(states) % 1000 == 0:
             progress(len(states))
     absorbing_until(len(states))
@@ -234,11 +293,26 @@ def stream_drn(
     head = [
         f"// dsctl export of {name}" + (" (refined through its mapping)" if engine.mapping is not None else ""),
         f"// a Markov chain; {rep}; written while exploring",
-        f"// {n - 3} program states ({n} with the start, terminated and stuck), {n_trans} transitions",
+        f"// {n - 3 - len(ends)} program states ({n} with the start, terminated and stuck states), "
+        f"{n_trans} transitions",
         f"// state 0: start; state {term}: terminated; state {stuck}: stuck",
     ]
     if bound_hit:
         head.append(f"// {frontier} unexplored states (the exploration stopped at {bound_hit})")
+    if cut is not None and proven is not None:
+        head.append(
+            f"// the runs reaching the unexplored states have probability at most {proven:.4g} (proven below "
+            f"--epsilon {epsilon:g}): this is not the whole chain"
+        )
+    if ends:
+        example = next((atom_labels.get(a) for w in ends for a in w.atom_list() if atom_labels.get(a)), None)
+        head.append(
+            f"// a run that terminates ends in a terminated state of its final world ({len(ends)} of them, "
+            f"counted above), labelled with its true atoms (state {term}: no atom true)"
+            + (f': P=? [F "terminated" & "{example}"] asks about the final world' if example else "")
+        )
+    if ids.split:
+        head.append(f"// {ids.split} beliefs agree with another to 12 digits but not in exact arithmetic: kept apart")
     head.append("// labels: the true atoms of the true world (Loc(3) as Loc_3, Loc(-1) as Loc_m1, At(r,k) as At_r_k),")
     head.append("// and the program's conditions where the belief satisfies them:" + ("" if conds else " none"))
     head += [f"//   {label}: {where}" for label, _, where in conds]
@@ -265,7 +339,16 @@ def stream_drn(
     body.seek(0)
     shutil.copyfileobj(body, out)
     body.close()
-    return StreamResult(n, n_trans, frontier, bound_hit)
+    return StreamResult(
+        n,
+        n_trans,
+        frontier,
+        bound_hit,
+        epsilon if cut is not None else None,
+        proven if cut else None,
+        ids.split,
+        len(ends),
+    )
 
 
 __all__ = ["StreamResult", "closed_conditions", "stream_drn"]

@@ -8,6 +8,7 @@ likely pairs first) up to a bound, and the answer says how far it got.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import itertools
 import time
@@ -173,8 +174,11 @@ class Verifier:
         b0 = Belief.initial(self.low, exact=self.exact, support_only=self.support)
         init_w: dict[World, Trail] = {w: EMPTY for w in b0.support}
         iso_broken = self._iso_violation("initial state", [], [], s_h0, b0, None)
-        start = _Pair(s_h0, b0, [], init_w, 0, 1.0)
-        seen = {(s_h0, b0.key())}
+        weighted = b0.weights is not None and not self.exact  # float weights: merges must be proved
+        b0_exact = functools.partial(Belief.initial, self.low, exact=True) if weighted else None
+        start = _Pair(s_h0, b0, [], init_w, 0, 1.0, b0_exact)
+        # each pair's exact belief on demand, to prove that a pair found again is the same (issue 17, item 2)
+        seen: dict[object, Callable[[], Belief] | None] = {(s_h0, b0.key()): b0_exact}
         counter = itertools.count()
         # a check: (0 if it is its action's first where Poss holds else 1, the pair's priority, its
         # depth, order queued, the action's index, whether Poss holds, the pair's number, the pair)
@@ -205,6 +209,7 @@ class Verifier:
         depth = 0
         sound_broken = complete_broken = False
         errors: list[Diagnostic] = []
+        rounded_pairs = 0
         while heap and not errors:
             item = heapq.heappop(heap)
             cls, _, _, _, k, poss, num, pair = item
@@ -239,19 +244,22 @@ class Verifier:
                 self.errors.record(g, pair.hl_trace, res.error)
             sound_broken |= res.sound_broken
             complete_broken |= res.complete_broken
+            rounded_pairs += res.rounded
             if res.bound:
                 _note(step_bounds, res.bound)
                 if res.poss:
                     self.errors.cut.add(g)
-            for s_h2, b2, witness, p2 in res.successors:
+            for (s_h2, b2, witness, p2), ex2 in zip(res.successors, res.successor_exact):
                 key = (s_h2, b2.key())
                 if key in seen:
+                    if weighted and len(b2.support) > 1 and not _same(seen[key], ex2):
+                        rounded_pairs += 1  # equal to 12 digits, not proved equal (one world: weight 1)
                     continue
                 if pairs >= self.max_pairs:
                     _note(pair_bounds, f"--max-pairs {self.max_pairs}")
                     beyond.add(key)
                     continue
-                seen.add(key)
+                seen[key] = ex2
                 pairs += 1
                 w0 = next(iter(witness.values())).to_list()
                 if self._iso_violation("isomorphism", pair.hl_trace + [g], w0, s_h2, b2, g):
@@ -260,12 +268,16 @@ class Verifier:
                     # pair is reported, not explored
                     iso_broken = True
                     continue
-                push(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1, pair.prob * p2))
+                push(_Pair(s_h2, b2, pair.hl_trace + [g], witness, pair.depth + 1, pair.prob * p2, ex2))
             self._status = (pairs, explored, depth, len(left))
             self._report(0)
         bounds = pair_bounds + [b for b in step_bounds if b not in pair_bounds]
         if errors:
             bounds = ["the exploration stopped at an error of the theories"]
+        elif rounded_pairs:
+            # the pairs or a refinement's chain closed only because float beliefs that agree to 12 digits
+            # were taken for one: what exact arithmetic would find beyond them is not known (DESIGN.md 2)
+            bounds.append(f"{rounded_pairs} merges of float beliefs equal only to 12 digits; --exact decides")
         return self._verdict(
             pairs=pairs,
             explored=explored,
@@ -355,6 +367,11 @@ def _note(bounds: list[str], why: str) -> None:
     """A bound hit, named once, in the order first hit."""
     if why not in bounds:
         bounds.append(why)
+
+
+def _same(a: Callable[[], Belief] | None, b: Callable[[], Belief] | None) -> bool:
+    """Whether two exact beliefs given on demand are equal (False when one is not known)."""
+    return a is not None and b is not None and a().key() == b().key()
 
 
 def verify_mapping(
