@@ -99,12 +99,7 @@ def format_value(v: object) -> str:
     if isinstance(v, RATIONALS):
         if v.denominator == 1:
             return int_text(v.numerator)
-        d = v.denominator
-        while d % 2 == 0:
-            d //= 2
-        while d % 5 == 0:
-            d //= 5
-        if d == 1:
+        if _decimal_places(int(v.denominator)) is not None:
             return _decimal(v)
         return f"{int_text(v.numerator)}/{int_text(v.denominator)}"
     if isinstance(v, float):
@@ -114,15 +109,33 @@ def format_value(v: object) -> str:
     return str(v)
 
 
+def _decimal_places(d: int) -> int | None:
+    """How many decimal places ``n/d`` (in lowest terms) takes, when ``d`` is ``2**a * 5**b``: max(a, b).
+
+    None for any other denominator. Found from the bit length, not by dividing out 2s and 5s one
+    at a time: that is quadratic in a literal of 40,000 digits (issue 18, item 6)."""
+    a = (d & -d).bit_length() - 1
+    odd = d >> a
+    if odd == 1:
+        return a
+    b = max(1, round((odd.bit_length() - 1) / _LOG2_5))
+    for guess in (b, b - 1, b + 1):
+        if guess > 0 and 5**guess == odd:
+            return max(a, guess)
+    return None
+
+
+_LOG2_5 = 2.321928094887362  # log2(5)
+
+
 def _decimal(v: Rational) -> str:
+    """The decimal numeral of ``v``, whose denominator is ``2**a * 5**b``: all of its digits, scaled
+    to a whole number at once (a digit at a time with rational arithmetic is quadratic)."""
     sign = "-" if v < 0 else ""
-    v = abs(v)
-    whole = v.numerator // v.denominator
-    rest = v - whole
-    digits = []
-    while rest:
-        rest *= 10
-        d = rest.numerator // rest.denominator
-        digits.append(str(d))
-        rest -= d
-    return f"{sign}{int_text(whole)}.{''.join(digits)}"
+    n, d = abs(int(v.numerator)), int(v.denominator)
+    k = _decimal_places(d)
+    assert k is not None
+    if k == 0:
+        return f"{sign}{int_text(n)}"
+    digits = int_text(n * (10**k // d)).rjust(k + 1, "0")
+    return f"{sign}{digits[:-k]}.{digits[-k:]}"

@@ -85,32 +85,51 @@ def _pos_to_linecol(text: str, pos: int) -> tuple[int, int]:
 
 
 def _previous_token_end(text: str, pos: int) -> int:
-    """Where the last token before ``pos`` ends (skipping blanks, line and block comments)."""
+    """Where the last token before ``pos`` ends (skipping blanks, line and block comments).
+
+    It walks back with bounded searches and never copies the text before ``pos``: a long file (or
+    a long comment line) before a syntax error costs time in proportion to what it skips, not to
+    its size times its lines (issue 18, item 6)."""
     i = pos
     while i > 0:
-        chunk = text[:i]
-        stripped = chunk.rstrip()
-        if len(stripped) != len(chunk):
-            i = len(stripped)
+        j = i
+        while j > 0 and text[j - 1].isspace():
+            j -= 1
+        if j != i:
+            i = j
             continue
-        if chunk.endswith("*/"):
-            start = chunk.rfind("/*")
+        if text.endswith("*/", 0, i):
+            start = text.rfind("/*", 0, i)
             if start >= 0:
                 i = start
                 continue
-        line_start = chunk.rfind("\n") + 1
-        line = chunk[line_start:]
-        m = re.search(r"(//|#).*\Z", line)
-        if m and not line[: m.start()].count('"') % 2:
-            i = line_start + m.start()
-            continue
+        line_start = text.rfind("\n", 0, i) + 1
+        marks = [k for k in (text.find("//", line_start, i), text.find("#", line_start, i)) if k >= 0]
+        if marks:
+            k = min(marks)
+            if not text.count('"', line_start, k) % 2:
+                i = k
+                continue
         return i
     return 0
 
 
 def _previous_word(text: str, end: int) -> tuple[str, int] | None:
-    m = re.search(r"([^\W\d]\w*)\Z", text[:end])
-    return (m.group(1), m.start()) if m else None
+    """The name that ends at ``end`` (a letter or ``_`` then letters, digits, ``_``), and where it starts.
+
+    A walk back over the word's characters: a regular expression anchored at ``end`` and searched
+    from the start of the file tried every earlier run of letters to its end, quadratic in a long
+    comment line (issue 18, item 6)."""
+    start = end
+    while start > 0 and _WORD_CHAR.match(text[start - 1]):
+        start -= 1
+    while start < end and not _WORD_START.match(text[start]):  # a digit: a name cannot start with it
+        start += 1
+    return (text[start:end], start) if start < end else None
+
+
+_WORD_CHAR = re.compile(r"\w")
+_WORD_START = re.compile(r"[^\W\d]")
 
 
 def syntax_diagnostic(kind: str, path: str, text: str, exc: UnexpectedInput) -> Diagnostic:
