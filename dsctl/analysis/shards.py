@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import random
+import re
 import secrets
 from collections import Counter
 from collections.abc import Callable, Iterator
@@ -187,11 +188,46 @@ class Processes(Executor):
         self.pool.shutdown(wait=True)
 
 
+_ADDRESS = re.compile(
+    r"(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+):(?P<port>[0-9]{1,5})"
+)
+
+
+def cluster_address(address: str) -> str:
+    """``address`` as a Dask scheduler's address dsctl can connect to (``[tcp://]host:port``), or an
+    E014 that says what is wrong with it. Checked before Dask sees it: a malformed address made the
+    half-built client fail again when it was collected at exit, with a traceback after 20 s, and a
+    tls:// address an internal error, since dsctl has no options for TLS certificates (issue 18,
+    item 7)."""
+    if address.startswith("inproc://"):  # a scheduler in this same process (the API, tests)
+        return address
+    m = _ADDRESS.fullmatch(address)
+    hint = "give the scheduler's address as tcp://host:port (tcp://127.0.0.1:8786)"
+    if m is None:
+        raise InputError(error("E014", f"--cluster {address!r} is not a scheduler address", hint=hint))
+    scheme = (m.group("scheme") or "tcp").lower()
+    if scheme in ("tls", "wss"):
+        raise InputError(
+            error(
+                "E014",
+                f"--cluster {address!r}: dsctl connects to a scheduler over tcp:// only; "
+                f"{scheme}:// needs TLS certificates, which it has no options for",
+                hint=hint,
+            )
+        )
+    if scheme != "tcp":
+        raise InputError(error("E014", f"--cluster {address!r}: dsctl connects over tcp:// only", hint=hint))
+    if not 1 <= int(m.group("port")) <= 65535:
+        raise InputError(error("E014", f"--cluster {address!r}: port {m.group('port')} is not 1 to 65535", hint=hint))
+    return f"tcp://{m.group('host')}:{int(m.group('port'))}"
+
+
 class Cluster(Executor):
     """A Dask cluster at ``address`` (the optional extra ``dask``). Its workers need dsctl installed and
     the program's files at the same paths (a shared file system)."""
 
     def __init__(self, address: str, job: SamplingJob, seed: int):
+        address = cluster_address(address)
         try:
             from distributed import Client
         except ImportError:
@@ -204,7 +240,7 @@ class Cluster(Executor):
             ) from None
         try:
             self.client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-        except (OSError, TimeoutError, ValueError) as exc:
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise InputError(error("E014", f"cannot connect to the Dask scheduler at {address}: {exc}")) from None
         self.job, self.seed = job, seed
         self.futures: list[Any] = []

@@ -61,6 +61,9 @@ class Analysis:
     # None when some explored runs never end (then the expectation is infinite)
     expected_at_least: Value = None
     partial: bool = False  # interrupted: what the exploration had reached
+    # where Ctrl-C stopped it: "exploration" (the values cover the runs explored so far) or
+    # "analysis" (the chain is whole; the values printed are exact, what came after was not computed)
+    interrupted: str | None = None
     epsilon: float | None = None  # exploration stopped when the unexplored probability fell below it
     queries: list[QueryResult] = field(default_factory=list)
     misread: MisreadResult | None = None  # P(z_h misreads the true world at the end of some high-level step)
@@ -112,9 +115,6 @@ def analyse(
         hi = expected_reward(mdp, absorbing, "max", exact)[0]
         explored_part = Interval(lo, hi)
     expected: Value = None if frontier else explored_part
-    rnd = chain.random_policy_chain() if not det else mdp
-    dist, tail = length_distribution(chain, rnd, max_length)
-    traces, mass = top_traces(chain, top)
     an = Analysis(
         chain.engine.rep.name,
         exact,
@@ -126,30 +126,45 @@ def analyse(
         stuck_v,
         unexplored,
         expected,
-        dist,
-        tail,
-        traces,
-        mass,
+        {},
+        zero_of(exact),
+        [],
+        zero_of(exact),
         chain.bound_hit,
         notes=notes,
         expected_at_least=explored_part,
         partial=chain.partial,
+        interrupted="exploration" if chain.partial else None,
         epsilon=chain.epsilon,
         strategy_note=None
         if det
         else "distributions and traces are for the random strategy (each option equally likely)",
         diverged=diverged,
     )
-    if queries:
-        from .queries import query_probability
+    # The probabilities above are the result; what follows describes the runs further. Ctrl-C here
+    # keeps the result and says what was not computed (issue 18, item 7); before, it propagates.
+    stage = "the run lengths"
+    try:
+        rnd = chain.random_policy_chain() if not det else mdp
+        an.length_distribution, an.length_tail = length_distribution(chain, rnd, max_length)
+        stage = "the most likely traces"
+        an.traces, an.trace_mass = top_traces(chain, top)
+        if queries:
+            from .queries import query_probability
 
-        an.queries = [query_probability(chain, q, unexplored) for q in queries]
-    if hl and chain.engine.mapping is not None:
-        from .queries import misread_probability
+            stage = "the queries"
+            an.queries = [query_probability(chain, q, unexplored) for q in queries]
+        if hl and chain.engine.mapping is not None:
+            from .queries import misread_probability
 
-        an.misread = misread_probability(chain)
-        an.hl_traces, an.hl_mass = hl_trace_distribution(chain, rnd)
-        an.hl_stats = hl_statistics(chain, rnd, max_length)
+            stage = "the misread probability and the high-level traces"
+            an.misread = misread_probability(chain)
+            an.hl_traces, an.hl_mass = hl_trace_distribution(chain, rnd)
+            an.hl_stats = hl_statistics(chain, rnd, max_length)
+    except KeyboardInterrupt:
+        an.partial = True
+        an.interrupted = "analysis"
+        an.notes.append(f"interrupted during the analysis: {stage} and what follows them were not computed")
     return an
 
 

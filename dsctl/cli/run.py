@@ -271,7 +271,16 @@ def run(
                 order=BestFirst(epsilon),
                 keep_weights=any(q.needs_weights for q in qs),  # the queries read the final beliefs
             )
-        an = analyse(chain, top=top, queries=tuple(qs))
+        try:
+            an = analyse(chain, top=top, queries=tuple(qs))
+        except KeyboardInterrupt:  # before the first value: say what the exploration found
+            if as_json:
+                from ..output.jsonout.analysis import interrupted_json
+
+                click.echo(jsonout.dumps(interrupted_json(chain.n_states, chain.n_transitions)))
+            else:
+                render_analysis.interrupted_before_values(out, str(program), chain.n_states, chain.n_transitions)
+            raise SystemExit(130) from None
         if solver == "storm":
             from ..analysis.storm import solve_with_storm
 

@@ -18,6 +18,8 @@ WHAT = {"bat": "a theory", "golog": "a program", "map": "a mapping", "trace": "a
 def not_a_file(target: Path) -> str | None:
     """Why ``target`` cannot be read as a file, said plainly: a folder, a symbolic link that loops
     or leads nowhere; None otherwise (also when it does not exist: that has its own message)."""
+    if "\0" in str(target):
+        return "cannot be a file name: it holds a NUL character (\\0)"
     try:
         os.stat(target)
     except OSError as exc:

@@ -113,6 +113,11 @@ class Loader:
 
     def _named(self, loaded: Loaded, d: S.Directive, kind: str) -> Loaded | None:
         base = Path(loaded.path).parent
+        if "\0" in d.target:  # no file system can name it (os.stat raises ValueError, not OSError)
+            loaded.diagnostics.append(
+                error("E004", f"'{d.target}' cannot name a file: it holds a NUL character (\\0)", d.span)
+            )
+            return None
         target = base / d.target
         try:
             exists = target.is_file()

@@ -44,6 +44,7 @@ def analysis_json(an: Analysis) -> dict[str, object]:
         # a lower bound otherwise (null: some runs never end)
         "expected_actions_at_least": _val(an.expected_at_least),
         "partial": an.partial,
+        "interrupted": an.interrupted,  # "exploration", "analysis" or null
         "epsilon": an.epsilon,
     }
     if an.queries:
@@ -87,3 +88,15 @@ def analysis_json(an: Analysis) -> dict[str, object]:
     if an.strategy_note:
         out["strategy"] = "random"
     return out
+
+
+def interrupted_json(states: int, transitions: int) -> dict[str, object]:
+    """Ctrl-C in the analysis before its first probability: the exploration's size, and no value."""
+    return {
+        "schema": SCHEMA_VERSION,
+        "states": states,
+        "transitions": transitions,
+        "partial": True,
+        "interrupted": "analysis",
+        "notes": ["interrupted during the analysis: the chain was explored in full, but no probability was computed"],
+    }

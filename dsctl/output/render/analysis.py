@@ -51,7 +51,15 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
         f"states: {an.states}, transitions: {an.transitions}; numbers "
         f"{'exact (rationals)' if an.exact else 'in floating point'}"
     )
-    if an.partial:
+    if an.interrupted == "analysis":
+        console.print(
+            Text.assemble(
+                ("partial result (interrupted during the analysis):", "bold yellow"),
+                " the chain was explored in full and the values below are computed; what is named "
+                "in the note below was not",
+            )
+        )
+    elif an.partial:
         console.print(
             Text.assemble(
                 ("partial result (interrupted):", "bold yellow"),
@@ -163,3 +171,16 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
             cell.append(status, style="red" if tp.status == "stuck" else "yellow")
         t.add_row(short(tp.probability), str(len(tp.trace)), cell)
     console.print(t)
+
+
+def interrupted_before_values(console: Console, program: str, states: int, transitions: int) -> None:
+    """Ctrl-C in the analysis before its first probability: what the exploration found, and that
+    no value was computed."""
+    console.print(Text.assemble(("exact analysis of ", "bold"), program))
+    console.print(f"states: {states}, transitions: {transitions}")
+    console.print(
+        Text.assemble(
+            ("partial result (interrupted during the analysis):", "bold yellow"),
+            " the chain was explored in full, but no probability was computed",
+        )
+    )

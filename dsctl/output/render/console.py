@@ -68,6 +68,21 @@ class _StripTrailing:
         return str(getattr(self.stream, "encoding", "utf-8"))
 
 
+MIN_COLUMNS, MAX_COLUMNS = 40, 400
+
+
+def columns(value: str | None) -> int | None:
+    """The width COLUMNS asks for, kept to 40-400 columns; None when it is unset, empty, not a
+    number or 0 (then the terminal's width, or 100 on a file or pipe). Given to the console
+    explicitly, since the console library reads COLUMNS itself: 0 made every line empty, so that
+    commands printed nothing, and a huge width an internal error (issue 18, item 7)."""
+    text = (value or "").strip()
+    if not text.isascii() or not text.isdigit() or not text.lstrip("0"):
+        return None
+    digits = text.lstrip("0")
+    return MAX_COLUMNS if len(digits) > 3 else min(MAX_COLUMNS, max(MIN_COLUMNS, int(digits)))
+
+
 def make_console(color: bool | None, width: int | None, stderr: bool = False) -> Console:
     """A console for stdout (or stderr). Colour follows --color/--no-color, then NO_COLOR (any
     value but empty turns colour off), then whether the stream is a terminal. On a file or pipe,
@@ -79,7 +94,9 @@ def make_console(color: bool | None, width: int | None, stderr: bool = False) ->
     tty = stream.isatty()
     if color is None and os.environ.get("NO_COLOR"):
         color = False
-    if width is None and not os.environ.get("COLUMNS") and not tty:
+    if width is None:
+        width = columns(os.environ.get("COLUMNS"))
+    if width is None and not tty:
         width = 100  # files and pipes get 100 columns, the width the output is laid out for
     return SafeConsole(
         file=stream if tty or color else _StripTrailing(stream),  # type: ignore[arg-type]
