@@ -261,12 +261,60 @@ needs_chromium = pytest.mark.skipif(_chromium() is None, reason="chromium is not
 
 
 @needs_chromium
-def test_the_browser_check_sees_a_script_error(tmp_path: Path) -> None:
+def test_the_browser_check_sees_a_script_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # in the page's own script (whose hash the policy names): an injected script does not run at all
+    from dsctl.output.html import page as html
+
+    monkeypatch.setattr(html, "SCRIPT", html.SCRIPT + "undefinedFunction();\n")
     page = tmp_path / "broken.html"
-    good = html_page("t", "<p>x</p>", {})
-    page.write_text(good.replace("</body>", "<script>undefinedFunction();</script></body>"), encoding="utf-8")
+    page.write_text(html.page("t", "<p>x</p>", {}), encoding="utf-8")
     res = _browser(tmp_path, page, "--dump-dom")
     assert any("undefinedFunction" in e for e in _errors(res))
+
+
+# What an escaping slip would let through: inline handlers and a script of the input's own.
+INJECTED = (
+    "<svg onload=\"document.documentElement.setAttribute('data-pwned', 'svg')\"></svg>"
+    "<img src=\"data:,\" onerror=\"document.documentElement.setAttribute('data-pwned', 'img')\">"
+    "<p id=\"t\" onclick=\"document.documentElement.setAttribute('data-pwned', 'click')\">x</p>"
+    "<script>document.documentElement.setAttribute('data-pwned', 'script')</script>"
+    "<script>document.getElementById('t').click()</script>"
+)
+
+
+@needs_chromium
+def test_the_policy_runs_no_injected_handler_or_script(tmp_path: Path) -> None:
+    page = tmp_path / "injected.html"
+    page.write_text(html_page("t", f'<p>x</p>{INJECTED}<div id="info"></div>', {}), encoding="utf-8")
+    res = _browser(tmp_path, page, "--dump-dom")
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert 'data-ready="yes"' in res.stdout, "the page's own script did not run"
+    assert "data-pwned=" not in res.stdout.split("<body", 1)[0], res.stdout[:600]
+    # the same page with the former policy runs them: the check above can fail
+    loose = page.read_text(encoding="utf-8")
+    start = loose.index("script-src ")
+    loose = loose[:start] + "script-src 'unsafe-inline'" + loose[loose.index('"', start) :]
+    page.write_text(loose, encoding="utf-8")
+    assert "data-pwned=" in _browser(tmp_path, page, "--dump-dom").stdout.split("<body", 1)[0]
+
+
+def test_the_policy_names_only_the_pages_own_scripts() -> None:
+    import base64
+    import hashlib
+    import re
+
+    from dsctl.output.html import page as html
+
+    text = html_page("t", "<p>x</p>", {"a": "b"})
+    policy = re.search(r'http-equiv="Content-Security-Policy" content="([^"]*)"', text)
+    assert policy is not None
+    sources = dict(part.strip().split(" ", 1) for part in policy.group(1).split(";"))
+    assert sources["default-src"] == "'none'"
+    assert "unsafe-inline" not in sources["script-src"] and "unsafe-hashes" not in sources["script-src"]
+    scripts = re.findall(r"<script>(.*?)</script>", text, flags=re.S)
+    assert scripts == [html.ERRORS, html.SCRIPT]
+    want = {f"'sha256-{base64.b64encode(hashlib.sha256(s.encode()).digest()).decode()}'" for s in scripts}
+    assert set(sources["script-src"].split()) == want
 
 
 @needs_chromium

@@ -4,6 +4,8 @@ safe JSON block itself."""
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import html as _html
 import json
 from collections.abc import Iterable, Mapping
@@ -65,12 +67,25 @@ window.addEventListener('error', function(e){ window.dsctlErrors.push(String(e.m
 """
 
 
+def script_hash(script: str) -> str:
+    """The CSP source that lets exactly this inline script run: ``'sha256-…'`` of its text."""
+    digest = hashlib.sha256(script.encode("utf-8")).digest()
+    return f"'sha256-{base64.b64encode(digest).decode('ascii')}'"
+
+
+def csp(*scripts: str) -> str:
+    """The page's content security policy: nothing loads from anywhere, styles may be inline, and
+    the only scripts that run are the page's own, named by their hashes. No inline handler
+    (``onload=``, ``onerror=``) and no other script runs, so a slip in escaping the input's text
+    does not make it run (issue 18, item 8)."""
+    return f"default-src 'none'; style-src 'unsafe-inline'; script-src {' '.join(script_hash(s) for s in scripts)}"
+
+
 def page(title: str, body: str, tips: Mapping[str, str]) -> str:
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
-        '<meta http-equiv="Content-Security-Policy" content="default-src \'none\'; '
-        "style-src 'unsafe-inline'; script-src 'unsafe-inline'\">"
+        f'<meta http-equiv="Content-Security-Policy" content="{csp(ERRORS, SCRIPT)}">'
         f"<title>{esc(title)}</title><style>{CSS}</style><script>{ERRORS}</script></head>\n<body>\n"
         f"{body}\n{_json_script({'tips': dict(tips)})}<script>{SCRIPT}</script>\n</body></html>\n"
     )
