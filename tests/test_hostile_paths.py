@@ -223,3 +223,16 @@ def test_ctrl_c_before_the_first_value_prints_the_exploration(monkeypatch: Any) 
     data = json.loads(_cli([*args, "--json"]).output)
     assert (data["states"], data["partial"], data["interrupted"]) == (176, True, "analysis")
     assert "termination_probability" not in data
+
+
+def test_json_lines_are_inert_and_read_back() -> None:
+    # found by the online protocol's fuzzer: an executor's error text, with a right-to-left
+    # override, reached the terminal through run --online --json (and monitor --json's lines)
+    from dsctl.output import jsonout
+    from tests.hostile import HOSTILE, assert_inert
+
+    obj = {"reason": "".join(HOSTILE), "n": 10**5000}
+    text = jsonout.line(obj)
+    assert_inert(text)
+    with long_numbers():
+        assert "\n" not in text and json.loads(text) == obj

@@ -13,6 +13,7 @@ Then two size limits found on the way, as strict xfails: deep syntax trees overf
 from __future__ import annotations
 
 import functools
+import os
 import re
 import tempfile
 from pathlib import Path
@@ -119,7 +120,9 @@ TOKENS = [
 ]
 _TOKEN_RE = re.compile(r"[^\W\d]\w*'*|\d+(?:\.\d+)?|\.\d+|\"[^\"\n]*\"|<->|->|\|->|\.\.|:=|\S")
 
-FUZZ = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# DSCTL_FUZZ_EXAMPLES: inputs per property for a long run (docs/ARCHITECTURE.md, Tests)
+_LONG = int(os.environ.get("DSCTL_FUZZ_EXAMPLES") or 0)
+FUZZ = settings(max_examples=_LONG or 100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 # ---------------------------------------------------------------- mutations
@@ -302,7 +305,7 @@ _COMMANDS = {
 }
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=_LONG or 40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(mutated_file(), st.integers(0, 2), st.booleans())
 def test_hostile_mutations_through_the_command_line(case: tuple[Path, str], which: int, colour: bool) -> None:
     # every command on a mutated domain file (hostile text among the mutations): an answer or a

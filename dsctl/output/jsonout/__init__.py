@@ -39,8 +39,10 @@ def dumps(obj: object) -> str:
 
 
 def line(obj: object) -> str:
-    """One JSON object on one line (for JSON-lines streams)."""
-    return json.dumps(obj, ensure_ascii=False, separators=(",", ":"))
+    """One JSON object on one line (for JSON-lines streams), with no character a terminal acts on
+    (as ``dumps``: an executor's error text reached the terminal with its bidirectional overrides)."""
+    with long_numbers():
+        return json.dumps(obj, ensure_ascii=False, separators=(",", ":")).translate(_JSON_ACTIVE)
 
 
 def belief_json(b: Belief) -> list[dict[str, object]]:
