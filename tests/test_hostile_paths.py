@@ -190,7 +190,7 @@ def _interrupt(*args: object, **kwargs: object) -> Any:
     raise KeyboardInterrupt
 
 
-def test_ctrl_c_during_the_analysis_prints_what_was_computed(monkeypatch: Any) -> None:
+def test_ctrl_c_during_the_analysis_prints_what_was_computed(monkeypatch: Any, tmp_path: Path) -> None:
     import dsctl.analysis.statistics as statistics
 
     args = ["run", str(ROBOT / "robot.golog"), "--enumerate", "--exact"]
@@ -203,6 +203,17 @@ def test_ctrl_c_during_the_analysis_prints_what_was_computed(monkeypatch: Any) -
     prob = next(line for line in whole.output.splitlines() if line.startswith("termination probability"))
     assert prob in res.output.splitlines()  # the values computed are the whole chain's
     assert "most likely traces (of" not in res.output
+    monkeypatch.setattr(statistics, "length_distribution", _interrupt)
+    early = _cli(args)
+    assert early.exit_code == 130 and prob in early.output.splitlines()
+    assert "the run lengths and what follows them were not computed" in early.output
+    assert "run length" not in early.output.replace("the run lengths", "")  # not an empty chart
+    page = tmp_path / "r.html"
+    assert _cli([*args, "--html", str(page)]).exit_code == 130
+    report = page.read_text(encoding="utf-8")
+    assert "interrupted during the analysis" in report and "Run length" not in report
+    monkeypatch.undo()
+    monkeypatch.setattr(statistics, "top_traces", _interrupt)
     part = _cli([*args, "--json"])
     assert part.exit_code == 130
     data = json.loads(part.output)

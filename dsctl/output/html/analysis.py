@@ -34,10 +34,13 @@ def analysis_report(an: Analysis, program: str) -> str:
     ]
     if an.bound_hit:
         body.append(f'<p class="note">bound hit ({esc(an.bound_hit)}): the numbers cover only the runs within it</p>')
+    if an.interrupted == "analysis":
+        body.append('<p class="note">partial result (interrupted during the analysis): see the notes below</p>')
     body.append("</div>")
-    body.append('<h2>Run length</h2><div class="scroll" id="lengths">')
-    body.append(bars_svg({k: float(v) for k, v in an.length_distribution.items()}, "len", tips))
-    body.append("</div>")
+    if an.length_distribution or an.interrupted != "analysis":  # not computed when interrupted before it
+        body.append('<h2>Run length</h2><div class="scroll" id="lengths">')
+        body.append(bars_svg({k: float(v) for k, v in an.length_distribution.items()}, "len", tips))
+        body.append("</div>")
     if an.hl_traces:
         body.append('<h2>High-level traces</h2><table id="hl"><tr><th>probability</th><th>ends</th><th>z_h</th></tr>')
         for tr, p, how in an.hl_traces[:10]:

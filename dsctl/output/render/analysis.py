@@ -136,8 +136,9 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
         console.print(f"note: {note}", style="dim")
     if an.strategy_note:
         console.print(f"note: {an.strategy_note}", style="dim")
-    console.print(Text("run length (number of actions)", style="bold"))
-    distribution_chart(console, an.length_distribution, an.length_tail)
+    if an.length_distribution or an.interrupted != "analysis":  # not computed when interrupted before it
+        console.print(Text("run length (number of actions)", style="bold"))
+        distribution_chart(console, an.length_distribution, an.length_tail)
     if an.hl_traces:
         console.print(Text("high-level traces", style="bold"))
         t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
