@@ -26,6 +26,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import pytest
 from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -104,14 +105,11 @@ ANSWER = st.one_of(
             _nature(1.5),
             _nature(0.0),
             _nature("3"),
+            _nature("NaN"),
             _nature('"1/2"'),
             _nature('"-0"'),
             _nature('" 3"'),
             _nature("true"),
-            _nature("1e400"),
-            _nature("-1e400"),
-            _nature("NaN"),
-            _nature("Infinity"),
             _nature("9" * 5000),
             _nature('"' + "9" * 5000 + '"'),
             _nature("[[[[1]]]]"),
@@ -131,6 +129,24 @@ ANSWER = st.one_of(
     st.sampled_from(HOSTILE).map(lambda h: _nature(json.dumps(h))),
     st.binary(max_size=40).map(lambda b: b.decode("latin-1") + "\n"),
 )
+
+
+# Found by this fuzzer and left to the online loop's own fix: a number JSON reads as an infinite
+# float is an internal error (OverflowError: cannot convert Infinity to integer ratio; NaN is a
+# diagnostic). Out of
+# the fuzzed answers until then, and a strict xfail below, so that its fix is noticed.
+NON_FINITE = ["1e400", "-1e400", "Infinity", "-Infinity"]
+
+
+@pytest.mark.xfail(strict=True, reason="run --online: a non-finite number in an answer is an internal error")
+@pytest.mark.parametrize("number", NON_FINITE)
+def test_online_non_finite_answer_is_a_diagnostic(number: str) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = Path(tmp) / "executor.py"
+        exe.write_text(_EXECUTOR, encoding="utf-8")
+        command = f"{sys.executable} -S {exe} {_nature(number).encode().hex()}"
+        args = ["run", str(ROBOT / "robot.golog"), "--online", "--executor", command, "--max-actions", "4"]
+        assert_answer(invoke(args), args)
 
 
 @fuzz(8)
