@@ -46,7 +46,7 @@ def fuzz(default: int) -> Any:
     )
 
 
-def invoke(args: list[str], stdin: str | None = None) -> Any:
+def invoke(args: list[str], stdin: str | bytes | None = None) -> Any:
     return CliRunner().invoke(main, args, input=stdin)
 
 
@@ -210,7 +210,8 @@ def feed(draw: st.DrawFn) -> str:
 @given(lines=feed(), how=st.sampled_from([["robot.golog"], ["goto.golog"]]), as_json=st.booleans())
 def test_monitor_answers_every_feed(lines: str, how: list[str], as_json: bool) -> None:
     args = ["monitor", str(ROBOT / how[0]), "-", *(["--json"] if as_json else [])]
-    res = invoke(args, stdin=lines)
+    # as bytes: a lone surrogate of the mutations is bytes that are not UTF-8 on the standard input
+    res = invoke(args, stdin=lines.encode("utf-8", "surrogatepass"))
     assert_answer(res, args)
     if as_json:
         json_values(res.output)
