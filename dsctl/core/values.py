@@ -118,6 +118,8 @@ def _decimal_places(d: int) -> int | None:
     odd = d >> a
     if odd == 1:
         return a
+    if odd % 5:  # most denominators (2/3, an exact probability's): no power of 5 to compute
+        return None
     b = max(1, round((odd.bit_length() - 1) / _LOG2_5))
     for guess in (b, b - 1, b + 1):
         if guess > 0 and 5**guess == odd:
