@@ -158,6 +158,12 @@ def analysis_head(an: Analysis) -> list[Line]:
 
 def analysis_stop(an: Analysis) -> Line | None:
     """The sentence that says the numbers are bounds, and why (None for a closed chain)."""
+    if an.interrupted == "analysis":
+        return line(
+            ("partial result (interrupted during the analysis):", "warn"),
+            " the chain was explored in full and the values below are computed; what is named "
+            "in the note below was not",
+        )
     if an.partial:
         return line(
             ("partial result (interrupted):", "warn"),

@@ -31,9 +31,10 @@ def analysis_report(an: Analysis, program: str) -> str:
         body.append(table(say.query_rows(an), id="queries"))
     for note in say.analysis_notes(an):
         body.append(para(note, cls="note"))
-    body.append('<h2>Run length (number of actions)</h2><div class="scroll" id="lengths">')
-    body.append(bars_svg({k: float(v) for k, v in an.length_distribution.items()}, "len", tips))
-    body.append("</div>")
+    if an.length_distribution or an.interrupted != "analysis":  # not computed when interrupted before it
+        body.append('<h2>Run length (number of actions)</h2><div class="scroll" id="lengths">')
+        body.append(bars_svg({k: float(v) for k, v in an.length_distribution.items()}, "len", tips))
+        body.append("</div>")
     if an.length_tail:
         body.append(para(f"{float(an.length_tail):.2e} beyond the last length computed", cls="dim"))
     if an.hl_traces:

@@ -42,8 +42,9 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
         console.print(q)
     for note in say.analysis_notes(an):
         console.print(note, style="dim")
-    console.print(Text("run length (number of actions)", style="bold"))
-    distribution_chart(console, an.length_distribution, an.length_tail)
+    if an.length_distribution or an.interrupted != "analysis":  # not computed when interrupted before it
+        console.print(Text("run length (number of actions)", style="bold"))
+        distribution_chart(console, an.length_distribution, an.length_tail)
     if an.hl_traces:
         console.print(Text("high-level traces", style="bold"))
         t = Table(box=None, show_header=True, header_style="bold", pad_edge=False)
@@ -72,3 +73,16 @@ def analysis(console: Console, an: Analysis, program: str) -> None:
             cell.append(status, style="red" if tp.status == "stuck" else "yellow")
         t.add_row(short(tp.probability), str(len(tp.trace)), cell)
     console.print(t)
+
+
+def interrupted_before_values(console: Console, program: str, states: int, transitions: int) -> None:
+    """Ctrl-C in the analysis before its first probability: what the exploration found, and that
+    no value was computed."""
+    console.print(Text.assemble(("exact analysis of ", "bold"), program))
+    console.print(f"states: {states}, transitions: {transitions}")
+    console.print(
+        Text.assemble(
+            ("partial result (interrupted during the analysis):", "bold yellow"),
+            " the chain was explored in full, but no probability was computed",
+        )
+    )
