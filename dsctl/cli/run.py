@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import click
 
@@ -21,6 +23,129 @@ from .app import (
     output_file_option,
 )
 from .online import _run_online
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """The command line of ``dsctl run``, one field per click parameter (its destination name)."""
+
+    program: Path
+    mapping: Path | None
+    seed: int | None
+    world: str | None
+    samples: int | None
+    choice: str
+    enum: bool
+    jobs: int | None
+    precision: float | None
+    cluster: str | None
+    solver: str
+    exact: bool
+    representation: str
+    max_actions: int | None
+    max_states: int | None
+    epsilon: float
+    queries: tuple[str, ...]
+    top: int
+    no_refine: bool
+    as_json: bool
+    html_out: Path | None
+    csv_out: Path | None
+    online: bool
+    executor: str | None
+    timeout: float
+    trace_out: Path | None
+    force: bool = False
+
+    @property
+    def sharded(self) -> bool:
+        """Runs seeded one by one (so they can be spread): --jobs, --precision or --cluster."""
+        return self.jobs is not None or self.precision is not None or self.cluster is not None
+
+
+class Exclusion(NamedTuple):
+    """A combination of options ``dsctl run`` refuses (exit 2): when ``when`` holds, the error ``code``
+    with ``message``. ``example`` is a command line (after the program) that breaks this rule and no
+    rule before it; tests/cli/test_run_options.py runs each one."""
+
+    example: tuple[str, ...]
+    when: Callable[[RunOptions], bool]
+    message: str
+    code: str
+
+
+# Checked in order, the first that holds is the error. From the fourth on they are about sampling and
+# exploring: an --online run (with its --executor, the second and third rows) does not read them.
+EXCLUSIONS: tuple[Exclusion, ...] = (
+    Exclusion(
+        ("--enumerate", "--seed", "1"),
+        lambda o: o.enum and (o.samples is not None or o.world is not None or o.seed is not None),
+        "--enumerate analyses every run: it takes no --samples, --world or --seed",
+        "E010",
+    ),
+    Exclusion(
+        ("--online",),
+        lambda o: (o.online or o.executor is not None) and not (o.online and o.executor is not None),
+        "--online and --executor go together: --online --executor CMD",
+        "E010",
+    ),
+    Exclusion(
+        ("--online", "--executor", "true", "--samples", "2"),
+        lambda o: o.online and (o.enum or o.samples is not None or o.world is not None or o.sharded),
+        "--online runs against the executor: it takes no --enumerate, --samples, --world, --jobs, --precision "
+        "or --cluster",
+        "E010",
+    ),
+    Exclusion(
+        ("--trace-out", "trace.trace"),
+        lambda o: not o.online and o.trace_out is not None,
+        "--trace-out writes the trace of an --online run",
+        "E010",
+    ),
+    Exclusion(
+        ("--enumerate", "--jobs", "2"),
+        lambda o: not o.online and o.sharded and o.enum,
+        "--jobs, --precision and --cluster are for sampling, not for --enumerate",
+        "E010",
+    ),
+    Exclusion(
+        ("--jobs", "2"),
+        lambda o: not o.online and o.sharded and o.samples is None and o.precision is None,
+        "--jobs and --cluster spread many runs: give --samples N (or --precision)",
+        "E010",
+    ),
+    Exclusion(
+        ("--samples", "2", "--jobs", "2", "--cluster", "tcp://localhost:8786"),
+        lambda o: not o.online and o.jobs is not None and o.cluster is not None,
+        "--jobs and --cluster exclude each other: the cluster has its own workers",
+        "E010",
+    ),
+    Exclusion(
+        ("--solver", "storm"),
+        lambda o: not o.online and o.solver != "dsctl" and not o.enum,
+        "--solver storm solves the chain of --enumerate",
+        "E010",
+    ),
+    Exclusion(
+        ("--samples", "2", "--csv", "beliefs.csv"),
+        lambda o: not o.online and o.csv_out is not None and (o.enum or o.samples is not None or o.sharded),
+        "--csv writes the beliefs of one run: it takes no --enumerate or --samples",
+        "E010",
+    ),
+    Exclusion(
+        ("--query", "Holding"),
+        lambda o: not o.online and bool(o.queries) and not o.enum,
+        "--query asks about every run: it needs --enumerate",
+        "E012",
+    ),
+)
+
+
+def check_options(opts: RunOptions) -> None:
+    """Refuse the first combination of options in EXCLUSIONS that ``opts`` has (before any file is read)."""
+    for rule in EXCLUSIONS:
+        if rule.when(opts):
+            raise InputError(error(rule.code, rule.message))
 
 
 @main.command(context_settings=CONTEXT)
@@ -220,42 +345,18 @@ def run(
     from ..output.render import runs as render_runs
     from ..semantics.engine import Engine
 
-    if enum and (samples is not None or world is not None or seed is not None):
-        raise InputError(error("E010", "--enumerate analyses every run: it takes no --samples, --world or --seed"))
-    if online or executor is not None:
-        if not online or executor is None:
-            raise InputError(error("E010", "--online and --executor go together: --online --executor CMD"))
-        if (
-            enum
-            or samples is not None
-            or world is not None
-            or jobs is not None
-            or precision is not None
-            or cluster is not None
-        ):
-            raise InputError(
-                error(
-                    "E010",
-                    "--online runs against the executor: it takes no --enumerate, --samples, --world, --jobs, --precision or --cluster",
-                )
-            )
+    opts = RunOptions(program=program, mapping=mapping, seed=seed, world=world, samples=samples, choice=choice,
+                      enum=enum, jobs=jobs, precision=precision, cluster=cluster, solver=solver, exact=exact,
+                      representation=representation, max_actions=max_actions, max_states=max_states,
+                      epsilon=epsilon, queries=queries, top=top, no_refine=no_refine, as_json=as_json,
+                      html_out=html_out, csv_out=csv_out, online=online, executor=executor, timeout=timeout,
+                      trace_out=trace_out, force=force)  # fmt: skip
+    check_options(opts)
+    if online:
+        assert executor is not None
         return _run_online(state, program, mapping, executor, timeout, trace_out, choice, seed, max_actions,
                            as_json, no_refine, exact, force=force)  # fmt: skip
-    if trace_out is not None:
-        raise InputError(error("E010", "--trace-out writes the trace of an --online run"))
-    sharded = jobs is not None or precision is not None or cluster is not None
-    if sharded and enum:
-        raise InputError(error("E010", "--jobs, --precision and --cluster are for sampling, not for --enumerate"))
-    if sharded and samples is None and precision is None:
-        raise InputError(error("E010", "--jobs and --cluster spread many runs: give --samples N (or --precision)"))
-    if jobs is not None and cluster is not None:
-        raise InputError(error("E010", "--jobs and --cluster exclude each other: the cluster has its own workers"))
-    if solver != "dsctl" and not enum:
-        raise InputError(error("E010", "--solver storm solves the chain of --enumerate"))
-    if csv_out is not None and (enum or samples is not None or sharded):
-        raise InputError(error("E010", "--csv writes the beliefs of one run: it takes no --enumerate or --samples"))
-    if queries and not enum:
-        raise InputError(error("E012", "--query asks about every run: it needs --enumerate"))
+    sharded = opts.sharded
     prog, _ = _load_program(state, program, mapping)
     check_outputs(state, force, {"--html": html_out, "--csv": csv_out}, (program, mapping))
     qs = []
