@@ -15,14 +15,18 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import click
 
 from .. import __version__
 from ..diagnostics import DsctlError, InputError, ModelError, error
 from ..sources import SourceMap
+
+if TYPE_CHECKING:
+    from ..output.views import View
 
 # --epsilon: small enough that every number shown (four significant digits) is the exact one
 DEFAULT_EPSILON = 1e-10
@@ -223,3 +227,30 @@ def _write(state: State, path: Path, text: str, what: str) -> None:
     except OSError as exc:
         raise InputError(error("E007", f"cannot write {path}: {exc.strerror or exc}")) from None
     state.err().print(f"wrote {what} to {path}", markup=False, highlight=False)
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """What a command was asked to show: JSON or text on standard output, and the files it writes
+    (checked by ``check_outputs`` before any work)."""
+
+    as_json: bool = False
+    html: Path | None = None
+    csv: Path | None = None
+
+
+def emit(state: State, result: View, outputs: Outputs) -> None:
+    """The one way a command shows its result: the HTML and CSV files first (each written whole,
+    ``_write``), then the JSON or the text on standard output."""
+    from ..output import jsonout
+
+    for path, make, what in ((outputs.html, result.html, "HTML report"), (outputs.csv, result.csv, "beliefs")):
+        if path is not None:
+            if make is None:  # a command offers only the files its result has
+                raise ValueError(f"this result has no {what}")
+            _write(state, path, make(), what)
+    if outputs.as_json:
+        obj = result.json()
+        click.echo(jsonout.line(obj) if result.json_line else jsonout.dumps(obj))
+    else:
+        result.text(state.out())

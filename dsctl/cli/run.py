@@ -5,24 +5,35 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import click
 
 from ..diagnostics import InputError, error
+from ..output.views import View, analysis_view, run_view, samples_view
 from .app import (
     CONTEXT,
     DEFAULT_EPSILON,
+    Outputs,
     State,
     _load_program,
-    _write,
     check_outputs,
+    emit,
     force_option,
     guarded,
     main,
     output_file_option,
 )
 from .online import _run_online
+
+if TYPE_CHECKING:
+    from ..analysis.chain import Chain
+    from ..analysis.queries import Query
+    from ..analysis.sampling import Run, SampleSummary
+    from ..analysis.statistics import Analysis
+    from ..core import ProgramDef as Program
+    from ..semantics.engine import Engine
+    from ..semantics.world import World
 
 
 @dataclass(frozen=True)
@@ -282,36 +293,7 @@ def check_options(opts: RunOptions) -> None:
 @force_option
 @click.pass_obj
 @guarded
-def run(
-    state: State,
-    program: Path,
-    mapping: Path | None,
-    seed: int | None,
-    world: str | None,
-    samples: int | None,
-    choice: str,
-    enum: bool,
-    jobs: int | None,
-    precision: float | None,
-    cluster: str | None,
-    solver: str,
-    exact: bool,
-    representation: str,
-    max_actions: int | None,
-    max_states: int | None,
-    epsilon: float,
-    queries: tuple[str, ...],
-    top: int,
-    no_refine: bool,
-    as_json: bool,
-    html_out: Path | None,
-    csv_out: Path | None,
-    online: bool,
-    executor: str | None,
-    timeout: float,
-    trace_out: Path | None,
-    force: bool = False,
-) -> None:
+def run(state: State, **params: Any) -> None:
     """Run PROGRAM: one sampled run by default, many with --samples, or all of them exactly with
     --enumerate.
 
@@ -335,172 +317,180 @@ def run(
     unexplored probability, the expected number of actions at least the explored part's). Ctrl-C
     stops it and prints the partial result (exit status 130).
     """
-    import random
-
-    from ..output import jsonout
-    from ..output.jsonout.analysis import analysis_json
-    from ..output.jsonout.runs import samples_json, single_run_json
-    from ..output.progress import exploring, sampling_progress
-    from ..output.render import analysis as render_analysis
-    from ..output.render import runs as render_runs
-    from ..semantics.engine import Engine
-
-    opts = RunOptions(program=program, mapping=mapping, seed=seed, world=world, samples=samples, choice=choice,
-                      enum=enum, jobs=jobs, precision=precision, cluster=cluster, solver=solver, exact=exact,
-                      representation=representation, max_actions=max_actions, max_states=max_states,
-                      epsilon=epsilon, queries=queries, top=top, no_refine=no_refine, as_json=as_json,
-                      html_out=html_out, csv_out=csv_out, online=online, executor=executor, timeout=timeout,
-                      trace_out=trace_out, force=force)  # fmt: skip
+    opts = RunOptions(**params)
     check_options(opts)
-    if online:
-        assert executor is not None
-        return _run_online(state, program, mapping, executor, timeout, trace_out, choice, seed, max_actions,
-                           as_json, no_refine, exact, force=force)  # fmt: skip
-    sharded = opts.sharded
-    prog, _ = _load_program(state, program, mapping)
-    check_outputs(state, force, {"--html": html_out, "--csv": csv_out}, (program, mapping))
-    qs = []
-    if queries:
-        from ..analysis.queries import parse_query
-
-        low = prog.mapping.low if prog.mapping is not None and not no_refine else prog.theory
-        qs = [parse_query(q, low) for q in queries]
-        if representation == "auto" and any(q.needs_weights for q in qs):
-            representation = "beliefs"  # a degree of belief needs the weights
-    engine = Engine(prog, refine=not no_refine, exact=exact, representation=representation if enum else "auto")
-    from ..semantics.initial import MAX_INITIAL
-
-    engine.model.bound_initial(max_states or MAX_INITIAL, "--max-states")  # (--enumerate: its bound below)
-    out = state.out()
-    if enum:
-        from ..analysis.chain import explore
-        from ..analysis.frontier import BestFirst
-        from ..analysis.statistics import analyse
-
-        if solver == "storm":  # before exploring: say at once when stormpy is missing
-            from ..analysis.storm import import_stormpy
-
-            import_stormpy()
-        bound = max_states or (200_000 if engine.rep.support_only else 20_000)
-        from ..output.progress import build_initial
-
-        engine.model.bound_initial(bound, "--max-states")  # (every initial world is a state)
-        build_initial(state.err, as_json, engine.model)
-        with exploring(state.err, as_json) as tick:
-            chain = explore(
-                engine,
-                max_states=bound,
-                max_actions=max_actions,
-                progress=tick,
-                order=BestFirst(epsilon),
-                keep_weights=any(q.needs_weights for q in qs),  # the queries read the final beliefs
-            )
-        an = analyse(chain, top=top, queries=tuple(qs))
-        if solver == "storm":
-            from ..analysis.storm import solve_with_storm
-
-            an = solve_with_storm(chain, an)
-        if html_out is not None:
-            from ..output.html.analysis import analysis_report
-
-            _write(state, html_out, analysis_report(an, str(program)), "HTML report")
-        if as_json:
-            click.echo(jsonout.dumps(analysis_json(an)))
-        else:
-            render_analysis.analysis(out, an, str(program))
+    if opts.online:
+        assert opts.executor is not None
+        return _run_online(state, opts.program, opts.mapping, opts.executor, opts.timeout, opts.trace_out,
+                           opts.choice, opts.seed, opts.max_actions, opts.as_json, opts.no_refine, opts.exact,
+                           force=opts.force)  # fmt: skip
+    prog = _load(state, opts)
+    queries = _queries(prog, opts)
+    engine = _engine(prog, opts, queries)
+    outputs = Outputs(as_json=opts.as_json, html=opts.html_out, csv=opts.csv_out)
+    if opts.enum:
+        an = _analyse(opts, _explore(state, opts, engine, queries), queries)
+        emit(state, analysis_view(an, str(opts.program)), outputs)
         if an.partial:
             raise SystemExit(130)
         return
+    emit(state, _sample(state, opts, engine), outputs)
+
+
+# ---------------------------------------------------------------- the stages, in the order run calls them
+
+
+def _load(state: State, opts: RunOptions) -> Program:
+    """The program (with its theory and mapping), and the output files checked before any work."""
+    prog, _ = _load_program(state, opts.program, opts.mapping)
+    check_outputs(state, opts.force, {"--html": opts.html_out, "--csv": opts.csv_out}, (opts.program, opts.mapping))
+    return prog
+
+
+def _queries(prog: Program, opts: RunOptions) -> list[Query]:
+    """The --query formulas, parsed and checked against the theory the runs are in."""
+    if not opts.queries:
+        return []
+    from ..analysis.queries import parse_query
+
+    low = prog.mapping.low if prog.mapping is not None and not opts.no_refine else prog.theory
+    return [parse_query(q, low) for q in opts.queries]
+
+
+def _engine(prog: Program, opts: RunOptions, queries: list[Query]) -> Engine:
+    from ..semantics.engine import Engine
+    from ..semantics.initial import MAX_INITIAL
+
+    representation = opts.representation
+    if representation == "auto" and any(q.needs_weights for q in queries):
+        representation = "beliefs"  # a degree of belief needs the weights
+    engine = Engine(
+        prog, refine=not opts.no_refine, exact=opts.exact, representation=representation if opts.enum else "auto"
+    )
+    engine.model.bound_initial(opts.max_states or MAX_INITIAL, "--max-states")  # (--enumerate: its bound below)
+    return engine
+
+
+def _explore(state: State, opts: RunOptions, engine: Engine, queries: list[Query]) -> Chain:
+    """--enumerate: the chain of every run, most probable states first down to --epsilon."""
+    from ..analysis.chain import explore
+    from ..analysis.frontier import BestFirst
+    from ..output.progress import build_initial, exploring
+
+    if opts.solver == "storm":  # before exploring: say at once when stormpy is missing
+        from ..analysis.storm import import_stormpy
+
+        import_stormpy()
+    bound = opts.max_states or (200_000 if engine.rep.support_only else 20_000)
+    engine.model.bound_initial(bound, "--max-states")  # (every initial world is a state)
+    build_initial(state.err, opts.as_json, engine.model)
+    with exploring(state.err, opts.as_json) as tick:
+        return explore(
+            engine,
+            max_states=bound,
+            max_actions=opts.max_actions,
+            progress=tick,
+            order=BestFirst(opts.epsilon),
+            keep_weights=any(q.needs_weights for q in queries),  # the queries read the final beliefs
+        )
+
+
+def _analyse(opts: RunOptions, chain: Chain, queries: list[Query]) -> Analysis:
+    from ..analysis.statistics import analyse
+
+    an = analyse(chain, top=opts.top, queries=tuple(queries))
+    if opts.solver == "storm":
+        from ..analysis.storm import solve_with_storm
+
+        an = solve_with_storm(chain, an)
+    return an
+
+
+def _sample(state: State, opts: RunOptions, engine: Engine) -> View:
+    """One sampled run, or many (seeded one by one when sharded, from one generator otherwise)."""
     from ..output.progress import build_initial
 
-    build_initial(state.err, as_json, engine.model)
-    w = engine.parse_world(world, state.sources) if world is not None else None
-    limit = max_actions if max_actions is not None else 1000
-    if samples is None and not sharded:
-        from ..analysis.sampling import sample_run
+    build_initial(state.err, opts.as_json, engine.model)
+    world = engine.parse_world(opts.world, state.sources) if opts.world is not None else None
+    if opts.sharded:
+        return samples_view(_sharded(state, opts, engine, world), str(opts.program), opts.top)
+    if opts.samples is not None:
+        return samples_view(_many(state, opts, engine, world), str(opts.program), opts.top)
+    return _one_run(state, opts, engine, world)
 
-        rng = random.Random(seed)
-        with exploring(state.err, as_json, "running", "actions") as tick:
-            r = sample_run(engine, rng, world=w, strategy=choice, max_actions=limit, progress=tick)
-        if html_out is not None or csv_out is not None:
-            from ..output import timeline
 
-            tl = timeline.from_run(r, noise=_run_noise(engine, r))
-            if html_out is not None:
-                from ..output.html.runs import run_report
+def _limit(opts: RunOptions) -> int:
+    return opts.max_actions if opts.max_actions is not None else 1000
 
-                _write(state, html_out, run_report(r, tl, str(program), seed, given_world=w is not None), "HTML report")
-            if csv_out is not None:
-                from ..output.csvout import beliefs_csv
 
-                _write(state, csv_out, beliefs_csv(tl), "beliefs")
-        if as_json:
-            click.echo(jsonout.dumps(single_run_json(r, seed)))
-        else:
-            render_runs.run(out, r, intents=_intents(engine), seed=seed, given_world=w is not None)
-        return
-    if sharded:
-        from ..analysis.shards import DEFAULT_CAP, SamplingJob, sample_sharded
+def _one_run(state: State, opts: RunOptions, engine: Engine, world: World | None) -> View:
+    import random
 
-        job = SamplingJob(
-            str(program.resolve()),
-            str(mapping.resolve()) if mapping is not None else None,
-            not no_refine,
-            exact,
-            world,
-            choice,
-            limit,
-        )
-        # with --precision the number of runs is not known in advance: a bar without an end
-        total = samples if samples is not None and precision is None else None
-        with sampling_progress(state.err, total if total is not None else DEFAULT_CAP, as_json) as bar:
-            task = bar.add_task("sampling", total=total) if bar is not None else None
-            summary = sample_sharded(
-                engine,
-                job,
-                samples,
-                seed,
-                jobs=jobs or 1,
-                cluster=cluster,
-                precision=precision,
-                world=w,
-                progress=(lambda i, t: bar.update(task, completed=i)) if bar is not None else None,
-            )
-        if html_out is not None:
-            from ..output.html.runs import samples_report
+    from ..analysis.sampling import sample_run
+    from ..output.progress import exploring
 
-            _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
-        if as_json:
-            click.echo(jsonout.dumps(samples_json(summary, top)))
-        else:
-            render_runs.samples(out, summary, top)
-        return
-    assert samples is not None
-    from ..analysis.sampling import sample_many
+    rng = random.Random(opts.seed)
+    with exploring(state.err, opts.as_json, "running", "actions") as tick:
+        r = sample_run(engine, rng, world=world, strategy=opts.choice, max_actions=_limit(opts), progress=tick)
+    return run_view(
+        r,
+        str(opts.program),
+        opts.seed,
+        given_world=world is not None,
+        intents=lambda: _intents(engine),
+        noise=lambda: _run_noise(engine, r),
+    )
 
-    progress = sampling_progress(state.err, samples, as_json)
-    with progress as bar:
-        task = bar.add_task("sampling", total=samples) if bar is not None else None
-        summary = sample_many(
+
+def _sharded(state: State, opts: RunOptions, engine: Engine, world: World | None) -> SampleSummary:
+    from ..analysis.shards import DEFAULT_CAP, SamplingJob, sample_sharded
+    from ..output.progress import sampling_progress
+
+    job = SamplingJob(
+        program=str(opts.program.resolve()),
+        mapping=str(opts.mapping.resolve()) if opts.mapping is not None else None,
+        refine=not opts.no_refine,
+        exact=opts.exact,
+        world=opts.world,
+        strategy=opts.choice,
+        max_actions=_limit(opts),
+    )
+    # with --precision the number of runs is not known in advance: a bar without an end
+    total = opts.samples if opts.samples is not None and opts.precision is None else None
+    with sampling_progress(state.err, total if total is not None else DEFAULT_CAP, opts.as_json) as bar:
+        task = bar.add_task("sampling", total=total) if bar is not None else None
+        return sample_sharded(
             engine,
-            samples,
-            seed,
-            world=w,
-            strategy=choice,
-            max_actions=limit,
+            job,
+            opts.samples,
+            opts.seed,
+            jobs=opts.jobs or 1,
+            cluster=opts.cluster,
+            precision=opts.precision,
+            world=world,
+            progress=(lambda i, t: bar.update(task, completed=i)) if bar is not None else None,
+        )
+
+
+def _many(state: State, opts: RunOptions, engine: Engine, world: World | None) -> SampleSummary:
+    from ..analysis.sampling import sample_many
+    from ..output.progress import sampling_progress
+
+    assert opts.samples is not None
+    with sampling_progress(state.err, opts.samples, opts.as_json) as bar:
+        task = bar.add_task("sampling", total=opts.samples) if bar is not None else None
+        return sample_many(
+            engine,
+            opts.samples,
+            opts.seed,
+            world=world,
+            strategy=opts.choice,
+            max_actions=_limit(opts),
             progress=(lambda i: bar.update(task, completed=i)) if bar is not None else None,
         )
-    if html_out is not None:
-        from ..output.html.runs import samples_report
-
-        _write(state, html_out, samples_report(summary, str(program), top), "HTML report")
-    if as_json:
-        click.echo(jsonout.dumps(samples_json(summary, top)))
-    else:
-        render_runs.samples(out, summary, top)
 
 
-def _run_noise(engine: Any, r: Any) -> dict[int, str]:
+def _run_noise(engine: Engine, r: Run) -> dict[int, str]:
     """The noisy steps of a sampled run, judged as explain judges them: against the actual world,
     which a sampled run knows at every step."""
     from ..analysis.explain import noise_of
@@ -516,7 +506,7 @@ def _run_noise(engine: Any, r: Any) -> dict[int, str]:
     return out
 
 
-def _intents(engine: Any) -> dict[str, list[str]]:
+def _intents(engine: Engine) -> dict[str, list[str]]:
     if engine.mapping is None:
         return {}  # nothing is refined (and the explanation machinery need not be imported)
     from ..analysis.explain import refinement_intents

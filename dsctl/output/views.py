@@ -1,0 +1,92 @@
+"""Each result of a command in every format dsctl shows it in (text, JSON, and the HTML and CSV files),
+as one :class:`View` that ``cli.app.emit`` writes: the commands say what they computed, this module how
+it looks. Each format is built only when it is asked for."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ..analysis.sampling import Run, SampleSummary
+    from ..analysis.statistics import Analysis
+    from .timeline import Timeline
+
+
+@dataclass(frozen=True)
+class View:
+    """One result: ``text`` prints it on a console, ``json`` gives its JSON object (``json_line``: on
+    one line, the last object of a JSON-lines stream), ``html`` and ``csv`` the text of those files
+    (None: the command does not write that file)."""
+
+    text: Callable[[Any], None]
+    json: Callable[[], object]
+    html: Callable[[], str] | None = None
+    csv: Callable[[], str] | None = None
+    json_line: bool = False
+
+
+def analysis_view(an: Analysis, program: str) -> View:
+    """``run --enumerate``: the analysis of every run."""
+    from .html.analysis import analysis_report
+    from .jsonout.analysis import analysis_json
+    from .render import analysis as render_analysis
+
+    return View(
+        text=lambda out: render_analysis.analysis(out, an, program),
+        json=lambda: analysis_json(an),
+        html=lambda: analysis_report(an, program),
+    )
+
+
+def run_view(
+    r: Run,
+    program: str,
+    seed: int | None,
+    *,
+    given_world: bool,
+    intents: Callable[[], dict[str, list[str]]],
+    noise: Callable[[], dict[int, str]],
+) -> View:
+    """One sampled run; ``intents`` and ``noise`` (what the text and the timeline add) asked only when
+    a format needs them."""
+    from .jsonout.runs import single_run_json
+    from .render import runs as render_runs
+
+    @cache
+    def tl() -> Timeline:  # the HTML report and the CSV share it
+        from . import timeline
+
+        return timeline.from_run(r, noise=noise())
+
+    def html() -> str:
+        from .html.runs import run_report
+
+        return run_report(r, tl(), program, seed, given_world=given_world)
+
+    def csv() -> str:
+        from .csvout import beliefs_csv
+
+        return beliefs_csv(tl())
+
+    return View(
+        text=lambda out: render_runs.run(out, r, intents=intents(), seed=seed, given_world=given_world),
+        json=lambda: single_run_json(r, seed),
+        html=html,
+        csv=csv,
+    )
+
+
+def samples_view(summary: SampleSummary, program: str, top: int) -> View:
+    """Many sampled runs (``--samples``, sharded or not)."""
+    from .html.runs import samples_report
+    from .jsonout.runs import samples_json
+    from .render import runs as render_runs
+
+    return View(
+        text=lambda out: render_runs.samples(out, summary, top),
+        json=lambda: samples_json(summary, top),
+        html=lambda: samples_report(summary, program, top),
+    )
