@@ -239,9 +239,10 @@ class Outputs:
     csv: Path | None = None
 
 
-def emit(state: State, result: View, outputs: Outputs) -> None:
+def emit(state: State, result: View, outputs: Outputs, out: Any = None) -> None:
     """The one way a command shows its result: the HTML and CSV files first (each written whole,
-    ``_write``), then the JSON or the text on standard output."""
+    ``_write``), then the JSON or the text on standard output (on the console ``out``, which a
+    command that shows its results as they come keeps; a new one otherwise)."""
     from ..output import jsonout
 
     for path, make, what in ((outputs.html, result.html, "HTML report"), (outputs.csv, result.csv, "beliefs")):
@@ -250,7 +251,8 @@ def emit(state: State, result: View, outputs: Outputs) -> None:
                 raise ValueError(f"this result has no {what}")
             _write(state, path, make(), what)
     if outputs.as_json:
-        obj = result.json()
-        click.echo(jsonout.line(obj) if result.json_line else jsonout.dumps(obj))
+        if result.json is not None:
+            obj = result.json()
+            click.echo(jsonout.line(obj) if result.json_line else jsonout.dumps(obj))
     else:
-        result.text(state.out())
+        result.text(out if out is not None else state.out())

@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from ..diagnostics import InputError, error
-from .app import CONTEXT, EXIT_NO, State, _write, check_outputs, force_option, guarded, main, output_file_option
+from ..output.views import explanation_view
+from .app import CONTEXT, EXIT_NO, Outputs, State, check_outputs, emit, force_option, guarded, main, output_file_option
+
+if TYPE_CHECKING:
+    from .. import core as C
+    from ..analysis.explain import Explanation
 
 
 def _explain_engines(
@@ -125,41 +130,30 @@ def explain_trace_cmd(
     Exit status 0 for complete and incomplete, 1 for impossible (or errors in the trace), 2 for
     usage errors.
     """
-    from ..analysis.explain import explain_trace
     from ..lang.loader import load_trace
-    from ..output import jsonout
-    from ..output.jsonout.explanation import explanation_json
-    from ..output.render.explanation import explanation
 
     if program is None and mapping is None:
         raise InputError(error("E011", "explain trace needs --program, --map, or both"))
     engine, segmenter, model, low = _explain_engines(state, program, mapping, exact, free_vars)
     steps = load_trace(trace, low, state.sources)
     check_outputs(state, force, {"--html": html_out, "--csv": csv_out}, (program, mapping))
-    ground = [model.ground(act, args) for act, args in steps]
+    ex = _explain(state, [model.ground(act, args) for act, args in steps], engine, segmenter, model)
+    emit(state, explanation_view(ex, _trace_name(trace)), Outputs(as_json=as_json, html=html_out, csv=csv_out))
+    if ex.status == "impossible":
+        raise SystemExit(EXIT_NO)
+
+
+def _explain(state: State, ground: list[C.GroundAction], engine: Any, segmenter: Any, model: Any) -> Explanation:
+    from ..analysis.explain import explain_trace
     from ..output.progress import exploring
 
     with exploring(state.err, False, "explaining", "actions") as tick:
-        ex = explain_trace(ground, engine=engine, segmenter=segmenter, model=model, progress=tick)
+        return explain_trace(ground, engine=engine, segmenter=segmenter, model=model, progress=tick)
+
+
+def _trace_name(trace: str) -> str:
+    """How the verdict names the trace: its file, or "the trace" for actions given inline."""
     try:
-        name = trace if Path(trace).is_file() else "the trace"
+        return trace if Path(trace).is_file() else "the trace"
     except OSError:
-        name = "the trace"
-    if html_out is not None or csv_out is not None:
-        from ..output import timeline
-
-        tl = timeline.from_explanation(ex)
-        if html_out is not None:
-            from ..output.html.explanation import explanation_report
-
-            _write(state, html_out, explanation_report(ex, tl, name), "HTML report")
-        if csv_out is not None:
-            from ..output.csvout import beliefs_csv
-
-            _write(state, csv_out, beliefs_csv(tl), "beliefs")
-    if as_json:
-        click.echo(jsonout.dumps(explanation_json(ex)))
-    else:
-        explanation(state.out(), ex, name)
-    if ex.status == "impossible":
-        raise SystemExit(EXIT_NO)
+        return "the trace"

@@ -3,12 +3,27 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import click
 
 from ..diagnostics import DsctlError, InputError
-from .app import CONTEXT, DEFAULT_EPSILON, State, _write, check_outputs, force_option, guarded, main, output_file_option
+from ..output.views import verification_view
+from .app import (
+    CONTEXT,
+    DEFAULT_EPSILON,
+    Outputs,
+    State,
+    check_outputs,
+    emit,
+    force_option,
+    guarded,
+    main,
+    output_file_option,
+)
+
+if TYPE_CHECKING:
+    from ..analysis.verify import Verification
 
 
 def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
@@ -145,17 +160,9 @@ def verify_mapping_cmd(
     proved).
     """
     from ..analysis.verify import verify_mapping
-    from ..lang.loader import Loader
-    from ..output import jsonout
-    from ..output.jsonout.verification import verification_json
     from ..output.progress import verifying
-    from ..output.render.verification import verification
 
-    try:
-        m = Loader(free_vars=free_vars, sources=state.sources).mapping(mapping)
-        check_outputs(state, force, {"--html": html_out}, (mapping,))
-    except DsctlError as exc:
-        _input_error(mapping, exc, as_json)
+    m = _load(state, mapping, free_vars, force, html_out, as_json)
     try:
         with verifying(state.err, as_json) as tick:
             v = verify_mapping(
@@ -172,26 +179,32 @@ def verify_mapping_cmd(
             )
     except DsctlError as exc:
         _input_error(mapping, exc, as_json)
-    if html_out is not None:
-        from ..output.html.verification import TIMELINES, listed_violations, verification_report
-        from ..output.timeline import witness_timeline
+    emit(state, verification_view(v, m), Outputs(as_json=as_json, html=html_out))
+    code = _exit_status(v)
+    if code:
+        raise SystemExit(code)
 
-        _write(
-            state,
-            html_out,
-            verification_report(v, [witness_timeline(m, x.ll_trace) for x in listed_violations(v)[:TIMELINES]]),
-            "HTML report",
-        )
-    if as_json:
-        click.echo(jsonout.dumps(verification_json(v)))
-    else:
-        verification(state.out(), v)
+
+def _load(state: State, mapping: Path, free_vars: str, force: bool, html_out: Path | None, as_json: bool) -> Any:
+    """The mapping (with both its theories), and the output file checked before any work."""
+    from ..lang.loader import Loader
+
+    try:
+        m = Loader(free_vars=free_vars, sources=state.sources).mapping(mapping)
+        check_outputs(state, force, {"--html": html_out}, (mapping,))
+    except DsctlError as exc:
+        _input_error(mapping, exc, as_json)
+    return m
+
+
+def _exit_status(v: Verification) -> int:
     if v.sound is False or v.complete is False:
-        raise SystemExit(1)  # a violation is a finding, even when the exploration stopped at an error
+        return 1  # a violation is a finding, even when the exploration stopped at an error
     if v.errors:
-        raise SystemExit(2)
+        return 2
     if not v.ok:
-        raise SystemExit(3)  # verify-mapping's own code: no violation within a bound (not proved)
+        return 3  # verify-mapping's own code: no violation within a bound (not proved)
+    return 0
 
 
 def _input_error(mapping: Path, exc: DsctlError, as_json: bool) -> NoReturn:

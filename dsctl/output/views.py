@@ -10,19 +10,22 @@ from functools import cache
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from .. import core as C
+    from ..analysis.explain import Explanation
     from ..analysis.sampling import Run, SampleSummary
     from ..analysis.statistics import Analysis
+    from ..analysis.verify import Verification
     from .timeline import Timeline
 
 
 @dataclass(frozen=True)
 class View:
     """One result: ``text`` prints it on a console, ``json`` gives its JSON object (``json_line``: on
-    one line, the last object of a JSON-lines stream), ``html`` and ``csv`` the text of those files
-    (None: the command does not write that file)."""
+    one line, an object of a JSON-lines stream; None: nothing in JSON, as a text-only heading),
+    ``html`` and ``csv`` the text of those files (None: the command does not write that file)."""
 
     text: Callable[[Any], None]
-    json: Callable[[], object]
+    json: Callable[[], object] | None
     html: Callable[[], str] | None = None
     csv: Callable[[], str] | None = None
     json_line: bool = False
@@ -90,3 +93,42 @@ def samples_view(summary: SampleSummary, program: str, top: int) -> View:
         json=lambda: samples_json(summary, top),
         html=lambda: samples_report(summary, program, top),
     )
+
+
+def explanation_view(ex: Explanation, name: str) -> View:
+    """``explain trace``: the verdict on a trace, step by step."""
+    from .jsonout.explanation import explanation_json
+    from .render.explanation import explanation
+
+    @cache
+    def tl() -> Timeline:  # the HTML report and the CSV share it
+        from . import timeline
+
+        return timeline.from_explanation(ex)
+
+    def html() -> str:
+        from .html.explanation import explanation_report
+
+        return explanation_report(ex, tl(), name)
+
+    def csv() -> str:
+        from .csvout import beliefs_csv
+
+        return beliefs_csv(tl())
+
+    return View(text=lambda out: explanation(out, ex, name), json=lambda: explanation_json(ex), html=html, csv=csv)
+
+
+def verification_view(v: Verification, mapping: C.MappingDef) -> View:
+    """``verify-mapping``: the verdict, the violations and the abstraction errors; the HTML report
+    shows the first violations' witnesses as timelines."""
+    from .jsonout.verification import verification_json
+    from .render.verification import verification
+
+    def html() -> str:
+        from .html.verification import TIMELINES, listed_violations, verification_report
+        from .timeline import witness_timeline
+
+        return verification_report(v, [witness_timeline(mapping, x.ll_trace) for x in listed_violations(v)[:TIMELINES]])
+
+    return View(text=lambda out: verification(out, v), json=lambda: verification_json(v), html=html)
