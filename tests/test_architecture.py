@@ -38,7 +38,7 @@ KNOWN: dict[tuple[str, str], str] = {
 }
 # Third-party packages that only some stages may import.
 ONLY_IN = {"rich": {"output"}, "numpy": {"analysis"}, "scipy": {"analysis"}}
-KNOWN_THIRD_PARTY = {("dsctl.cli.monitor", "rich"): "monitor builds its text lines in cli/"}
+KNOWN_THIRD_PARTY: dict[tuple[str, str], str] = {}
 
 
 def module_name(path: Path) -> str:

@@ -9,8 +9,8 @@ from typing import Any
 import click
 
 from ..diagnostics import DsctlError, InputError, error
-from ..output import explain_text as say
-from .app import CONTEXT, EXIT_NO, State, guarded, main
+from ..output.views import monitor_end_view, monitor_step_view
+from .app import CONTEXT, EXIT_NO, Outputs, State, emit, guarded, main
 from .explain import _explain_engines
 
 
@@ -56,24 +56,19 @@ def monitor(
     impossible (or a line is not an action of the theory), 2 for usage errors.
     """
     from ..analysis.monitor import Monitor
-    from ..output import jsonout
-    from ..output.render import worlds
 
     engine, segmenter, model, low = _explain_engines(state, program, mapping, exact, free_vars)
     mon = Monitor(engine, model, segmenter)
     out = state.out()
+    outputs = Outputs(as_json=as_json)
     stream = _open_actions(actions)
-    end = None
     try:
         for lineno, line in _lines(stream, follow and actions != "-"):
             act = _action_of(line, lineno, low, model, state.sources)
             if act is None:
                 continue
             st = mon.step(act)
-            if as_json:
-                click.echo(jsonout.line(_monitor_json(st, exact)))
-            else:
-                _monitor_print(out, st, worlds)
+            emit(state, monitor_step_view(st, exact), outputs, out)
             if st.failure is not None:
                 break
     except KeyboardInterrupt:
@@ -82,26 +77,7 @@ def monitor(
         if stream is not sys.stdin:
             stream.close()
     end = mon.end()
-    if as_json:
-        click.echo(
-            jsonout.line(
-                {
-                    "status": end.status,
-                    "steps": end.steps,
-                    "hl_events": end.hl_events,
-                    "next": say.alternatives(end.next_steps),
-                    **({"misread": _misread_json(end.misreads)} if end.misreads else {}),
-                }
-            )
-        )
-    else:
-        for ev in end.hl_events:
-            out.print(f"      z_h: {ev}", markup=False)
-        _misread_print(out, end.misreads)
-        style = {"complete": "bold green", "incomplete": "bold yellow", "impossible": "bold red"}[end.status]
-        out.print(f"{end.status} after {end.steps} action{'s' if end.steps != 1 else ''}", style=style, markup=False)
-        if end.next_steps:
-            out.print(f"  next it would: {', '.join(say.alternatives(end.next_steps))}", markup=False)
+    emit(state, monitor_end_view(end), outputs, out)
     if end.status == "impossible":
         raise SystemExit(EXIT_NO)
 
@@ -157,58 +133,3 @@ def _action_of(line: str, lineno: int, low: Any, model: Any, sources: Any) -> An
         raise DsctlError(error("E603", f"line {lineno}: one action per line, got {len(steps)}: {text[:60]}"))
     act, args = steps[0]
     return model.ground(act, args)
-
-
-def _monitor_json(st: Any, exact: bool) -> dict[str, object]:
-    from ..output import jsonout
-    from ..output.jsonout.explanation import failure_json
-
-    obj: dict[str, object] = {"step": st.index, "action": jsonout.ground(st.action)}
-    if st.failure is not None:
-        obj["failure"] = failure_json(st.failure, exact)
-        return obj
-    obj.update(
-        {
-            "belief": jsonout.belief_json(st.belief),
-            "hl_events": st.hl_events,
-            "hl_action": st.hl_action,
-            "next": say.alternatives(st.next_steps),
-            "because": [say.decision(d) for d in st.why],
-        }
-    )
-    if st.unexplained is not None:
-        obj["unexplained"] = say.unexplained(st.unexplained)
-    if st.misreads:
-        obj["misread"] = _misread_json(st.misreads)
-    return obj
-
-
-def _misread_json(ms: Any) -> list[dict[str, object]]:
-    return [{"hl_action": str(m.hl_action), "after": m.after, "atom": m.atom, "z_h": m.z_h} for m in ms]
-
-
-def _misread_print(out: Any, ms: Any) -> None:
-    for m in ms:
-        out.print(f"      misread: {m.describe()}", markup=False, style="bold red")
-
-
-def _monitor_print(out: Any, st: Any, worlds: Any) -> None:
-    from rich.text import Text
-
-    for ev in st.hl_events:
-        out.print(f"      z_h: {ev}", markup=False, style="bold")
-    _misread_print(out, st.misreads)
-    if st.failure is not None:
-        f = st.failure
-        out.print(Text.assemble((f"{st.index:4}  {st.action.pretty()}  impossible: ", "bold red"), say.reason(f)))
-        for d in say.details(f):
-            out.print(f"        because {d}" if say.because(f) else f"        {d}", markup=False)
-        return
-    hl = f"[{st.hl_action}]" if st.hl_action else ""
-    out.print(
-        f"{st.index:4}  {st.action.pretty():14} {hl:14} {worlds.belief_inline(st.belief, 4)}"
-        f"   next: {', '.join(say.alternatives(st.next_steps)) or 'nothing'}",
-        markup=False,
-    )
-    if st.unexplained is not None:
-        out.print(f"        unexplained: {say.unexplained(st.unexplained)}", markup=False, style="yellow")

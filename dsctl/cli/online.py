@@ -12,14 +12,19 @@ SIGHUP).
 from __future__ import annotations
 
 import signal
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from types import FrameType
+from typing import TYPE_CHECKING
 
-import click
+from ..output.views import online_end_view, online_head_view, online_step_view
+from .app import EXIT_NO, Outputs, State, _load_program, check_outputs, emit
 
-from .app import EXIT_NO, State, _load_program, check_outputs
+if TYPE_CHECKING:
+    from ..core import ProgramDef
+    from ..online import OnlineRun, OnlineStep, TraceKeeper
+    from ..semantics.engine import Engine
+    from .run import RunOptions
 
 _SIGNALS: dict[int, str] = {signal.SIGINT: "Ctrl-C (SIGINT)", signal.SIGTERM: "SIGTERM", signal.SIGHUP: "SIGHUP"}
 
@@ -71,92 +76,73 @@ def _signals_held() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
-def _run_online(
-    state: State,
-    program: Path,
-    mapping: Path | None,
-    executor: str,
-    timeout: float,
-    trace_out: Path | None,
-    choice: str,
-    seed: int | None,
-    max_actions: int | None,
-    as_json: bool,
-    no_refine: bool,
-    exact: bool,
-    force: bool = False,
-) -> None:
+def _run_online(state: State, opts: RunOptions) -> None:
     from ..online import split_command
 
-    argv = split_command(executor, state.sources)  # a usage error before any work
-    prog, _ = _load_program(state, program, mapping)
-    check_outputs(state, force, {"--trace-out": trace_out}, (program, mapping))  # before the executor starts
+    assert opts.executor is not None  # (the exclusions make --online and --executor go together)
+    argv = split_command(opts.executor, state.sources)  # a usage error before any work
+    prog, _ = _load_program(state, opts.program, opts.mapping)
+    check_outputs(
+        state, opts.force, {"--trace-out": opts.trace_out}, (opts.program, opts.mapping)
+    )  # before the executor starts
     with _stopping_signals():
         try:
-            _online_loop(state, program, prog, argv, executor, timeout, trace_out, choice, seed, max_actions,
-                         as_json, no_refine, exact)  # fmt: skip
+            _online_loop(state, opts, prog, argv)
         except Stopped as exc:  # a second signal while the run was being closed: the trace is final
             state.err().print(f"stopped by {_SIGNALS[exc.signum]}", markup=False)
             raise SystemExit(128 + exc.signum) from None
 
 
-def _online_loop(
-    state: State,
-    program: Path,
-    prog: object,
-    argv: list[str],
-    executor: str,
-    timeout: float,
-    trace_out: Path | None,
-    choice: str,
-    seed: int | None,
-    max_actions: int | None,
-    as_json: bool,
-    no_refine: bool,
-    exact: bool,
-) -> None:
-    from ..diagnostics import DsctlError
-    from ..online import Executor, OnlineRun, OnlineStep, TraceKeeper, printable, run_online
-    from ..output import jsonout
-    from ..output.render.worlds import belief_inline
+def _online_loop(state: State, opts: RunOptions, prog: ProgramDef, argv: list[str]) -> None:
+    """The run, shown as it goes (each step, then how it ended) and kept in --trace-out."""
+    from ..online import TraceKeeper, printable
     from ..semantics.engine import Engine
 
-    engine = Engine(prog, refine=not no_refine, exact=exact, representation="beliefs")  # type: ignore[arg-type]
+    assert opts.executor is not None
+    engine = Engine(prog, refine=not opts.no_refine, exact=opts.exact, representation="beliefs")
     out = state.out()
-    keeper = TraceKeeper(trace_out, str(program))
+    outputs = Outputs(as_json=opts.as_json)
+    keeper = TraceKeeper(opts.trace_out, str(opts.program))
     keeper.write()  # the empty trace: from now on the file always holds the actions so far
-    if not as_json:
-        out.print(f"online run of {program}, actions performed by: {printable(executor)}", markup=False)
+    emit(state, online_head_view(str(opts.program), opts.executor, printable), outputs, out)
 
     done: list[OnlineStep] = []
 
     def step(st: OnlineStep) -> None:
         done.append(st)
         keeper.add(st.action)
-        if as_json:
-            click.echo(
-                jsonout.line(
-                    {
-                        "step": st.index,
-                        "action": jsonout.ground(st.action),
-                        "hl_action": st.tag.pretty() if st.tag is not None else None,
-                        "events": list(st.events),
-                        "belief": jsonout.belief_json(st.belief),
-                    }
-                )
-            )
-            return
-        for ev in st.events:
-            out.print(f"   z_h: {ev}", markup=False, style="bold")
-        out.print(f"{st.index:4}  {st.action.pretty():16}  {belief_inline(st.belief, 4)}", markup=False)
+        emit(state, online_step_view(st), outputs, out)
+
+    r, code = _perform(engine, opts, argv, keeper, done, step)
+    if opts.trace_out is not None:
+        state.err().print(f"wrote the trace to {opts.trace_out}", markup=False, highlight=False)
+    emit(state, online_end_view(r, engine.mapping is not None, printable), outputs, out)
+    if code is not None:
+        raise SystemExit(code)
+    if r.status != "terminated":
+        raise SystemExit(EXIT_NO)
+
+
+def _perform(
+    engine: Engine,
+    opts: RunOptions,
+    argv: list[str],
+    keeper: TraceKeeper,
+    done: list[OnlineStep],
+    step: Callable[[OnlineStep], None],
+) -> tuple[OnlineRun, int | None]:
+    """The run with the executor, and the exit status it forces (a signal's; None: by its status).
+    However it ends, the trace is made final and the executor closed; an exception that is not a
+    signal goes on, after that, to the command's error handling."""
+    from ..diagnostics import DsctlError
+    from ..online import Executor, OnlineRun, run_online
 
     ex: Executor | None = None
-    code: int | None = None
     try:
-        ex = Executor(argv, timeout)
-        r = run_online(engine, ex, strategy=choice,
-                       max_actions=max_actions if max_actions is not None else 1000, seed=seed, on_step=step)  # fmt: skip
-    except BaseException as exc:  # however the run ends, the trace is made final and the executor closed
+        ex = Executor(argv, opts.timeout)
+        max_actions = opts.max_actions if opts.max_actions is not None else 1000
+        r = run_online(engine, ex, strategy=opts.choice, max_actions=max_actions, seed=opts.seed, on_step=step)
+    except BaseException as exc:
         status, reason, code = _cause(exc, ex.pending if ex is not None else None, len(done))
         r = OnlineRun(done, status, None, reason, [h for st in done for h in st.ended])
         try:
@@ -169,38 +155,13 @@ def _online_loop(
                 ex.close({"end": status, "steps": len(done)})
         if code is None:
             raise
-    else:
-        try:
-            with _signals_held():
-                keeper.finish(r.status, r.reason)
-        finally:
-            ex.close({"end": r.status, "steps": len(r.steps)})
-    if trace_out is not None:
-        state.err().print(f"wrote the trace to {trace_out}", markup=False, highlight=False)
-    if as_json:
-        click.echo(
-            jsonout.line(
-                {
-                    "status": r.status,
-                    "reason": r.reason,
-                    "steps": len(r.steps),
-                    "trace": [jsonout.ground(a) for a in r.trace],
-                    "hl_trace": [a.pretty() for a in r.hl_trace],
-                }
-            )
-        )
-    else:
-        n = len(r.steps)
-        style = "bold green" if r.status == "terminated" else "bold red"
-        out.print(f"{r.status} after {n} action{'s' if n != 1 else ''}", style=style, markup=False)
-        if r.reason:
-            out.print(f"  {printable(r.reason)}", markup=False)
-        if engine.mapping is not None:
-            out.print("z_h = ⟨" + ", ".join(a.pretty() for a in r.hl_trace) + "⟩", markup=False)
-    if code is not None:
-        raise SystemExit(code)
-    if r.status != "terminated":
-        raise SystemExit(EXIT_NO)
+        return r, code
+    try:
+        with _signals_held():
+            keeper.finish(r.status, r.reason)
+    finally:
+        ex.close({"end": r.status, "steps": len(r.steps)})
+    return r, None
 
 
 def _cause(exc: BaseException, pending: dict[str, object] | None, n: int) -> tuple[str, str, int | None]:

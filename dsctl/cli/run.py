@@ -320,10 +320,7 @@ def run(state: State, **params: Any) -> None:
     opts = RunOptions(**params)
     check_options(opts)
     if opts.online:
-        assert opts.executor is not None
-        return _run_online(state, opts.program, opts.mapping, opts.executor, opts.timeout, opts.trace_out,
-                           opts.choice, opts.seed, opts.max_actions, opts.as_json, opts.no_refine, opts.exact,
-                           force=opts.force)  # fmt: skip
+        return _run_online(state, opts)
     prog = _load(state, opts)
     queries = _queries(prog, opts)
     engine = _engine(prog, opts, queries)

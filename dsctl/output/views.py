@@ -12,9 +12,11 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from .. import core as C
     from ..analysis.explain import Explanation
+    from ..analysis.monitor import MonitorEnd, MonitorStep
     from ..analysis.sampling import Run, SampleSummary
     from ..analysis.statistics import Analysis
     from ..analysis.verify import Verification
+    from .jsonout.online import OnlineRun, OnlineStep
     from .timeline import Timeline
 
 
@@ -132,3 +134,42 @@ def verification_view(v: Verification, mapping: C.MappingDef) -> View:
         return verification_report(v, [witness_timeline(mapping, x.ll_trace) for x in listed_violations(v)[:TIMELINES]])
 
     return View(text=lambda out: verification(out, v), json=lambda: verification_json(v), html=html)
+
+
+def monitor_step_view(st: MonitorStep, exact: bool) -> View:
+    """``monitor``: one action as it is checked (a line of a JSON-lines stream)."""
+    from .jsonout.monitor import monitor_step_json
+    from .render.monitor import monitor_step
+
+    return View(text=lambda out: monitor_step(out, st), json=lambda: monitor_step_json(st, exact), json_line=True)
+
+
+def monitor_end_view(end: MonitorEnd) -> View:
+    """``monitor``: the verdict once the actions end (or one is impossible)."""
+    from .jsonout.monitor import monitor_end_json
+    from .render.monitor import monitor_end
+
+    return View(text=lambda out: monitor_end(out, end), json=lambda: monitor_end_json(end), json_line=True)
+
+
+def online_head_view(program: str, executor: str, shown: Callable[[str], str]) -> View:
+    """``run --online``: what performs the actions (text only); ``shown`` escapes what the user typed."""
+    from .render.online import online_head
+
+    return View(text=lambda out: online_head(out, program, executor, shown), json=None)
+
+
+def online_step_view(st: OnlineStep) -> View:
+    """``run --online``: one action the executor performed (a line of a JSON-lines stream)."""
+    from .jsonout.online import online_step_json
+    from .render.online import online_step
+
+    return View(text=lambda out: online_step(out, st), json=lambda: online_step_json(st), json_line=True)
+
+
+def online_end_view(r: OnlineRun, refined: bool, shown: Callable[[str], str]) -> View:
+    """``run --online``: how the run ended; ``shown`` escapes what the executor said."""
+    from .jsonout.online import online_end_json
+    from .render.online import online_end
+
+    return View(text=lambda out: online_end(out, r, refined, shown), json=lambda: online_end_json(r), json_line=True)

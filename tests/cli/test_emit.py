@@ -68,7 +68,7 @@ def test_a_file_the_result_does_not_have_is_refused(tmp_path: Path) -> None:
     assert not (tmp_path / "b.csv").exists()
 
 
-SHOWN_BY_EMIT = ["run.py", "explain.py", "verify.py"]
+SHOWN_BY_EMIT = ["run.py", "explain.py", "verify.py", "monitor.py", "online.py"]
 
 
 @pytest.mark.parametrize("name", SHOWN_BY_EMIT)
