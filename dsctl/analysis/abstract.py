@@ -24,6 +24,7 @@ result says so: the probabilities are then lower bounds, with the unexplored pro
 from __future__ import annotations
 
 import heapq
+import os
 import itertools
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -1046,7 +1047,7 @@ def compare(written: C.TheoryDef, derived: C.TheoryDef) -> Comparison:
             )
         )
     return Comparison(
-        written.path,
+        os.path.normpath(written.path),
         not diffs,
         diffs,
         len(wb),
@@ -1141,7 +1142,11 @@ def abstract(
 def summary_lines(ab: Abstraction) -> list[str]:
     """What the derived theory rests on, for the file's header comment."""
     th = "Know (θ = 1)" if ab.threshold == 1 else f"θ = {ab.threshold}"
-    rep = "the support abstraction (exact)" if ab.representation == "support" else "beliefs with weights"
+    rep = (
+        "beliefs kept as their possible worlds (the support abstraction, exact for Know-based refinements)"
+        if ab.representation == "support"
+        else "beliefs with weights"
+    )
     out = [f"Read through the mapping with {th}; {len(ab.states)} high-level states, {ab.pairs} pairs, {rep}."]
     if ab.bounds:
         out.append("Bounded (" + ", ".join(ab.bounds) + "): correct on the pairs explored, not proved for all.")

@@ -69,10 +69,10 @@ def report_lines(ab: Abstraction, *, transitions: bool = True) -> list[str]:
         if ab.representation == "support"
         else "beliefs with weights"
     )
+    out.append(f"read through the mapping with {th}; {rep}")
     out.append(
-        f"read through the mapping with {th}; {len(ab.states)} high-level states, {ab.pairs} pairs of high-level "
-        f"state and low-level belief, {len(ab.actions)} ground high-level actions, {ab.ll_states} low-level states "
-        f"in their refinements; {rep}"
+        f"explored {ab.pairs} pairs of high-level state and low-level belief, {len(ab.actions)} ground high-level "
+        f"actions, {ab.ll_states} low-level states in their refinements; {len(ab.states)} high-level states found"
     )
     out.append(f"initial state  {state_text(ab.states[0])}")
     if transitions:
