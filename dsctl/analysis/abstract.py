@@ -299,6 +299,7 @@ class Abstractor:
         self.epsilon = epsilon
         self.states: list[HLState] = []
         self._index: dict[tuple[StateKey, tuple[str, ...]], int] = {}
+        self._recorded: set[tuple[str, int | None]] = set()  # the outcomes of the belief being run
         self.ll_states = 0
 
     def read_state(self, b: Belief) -> tuple[StateKey, tuple[str, ...]]:
@@ -466,6 +467,7 @@ class Abstractor:
         if chain.frontier:
             targets[("unexplored", None)] = set(chain.frontier)
         zero = zero_of(self.exact)
+        self._recorded = set()
         total_per_start = [zero for _ in starts]
         for k, ts in targets.items():
             r = reach(mdp, ts, mode, self.exact)
@@ -474,8 +476,10 @@ class Abstractor:
                 total_per_start[n] += v
             self._record(cell, k, vals, pair.b, worlds)
         rest = [max(zero, one - t) for t in total_per_start]
-        if any(v > 0 for v in rest):
-            self._record(cell, ("diverges", None), rest, pair.b, worlds)
+        self._record(cell, ("diverges", None), rest, pair.b, worlds)
+        for k in list(cell.outcomes):
+            if k not in self._recorded:
+                cell.outcomes[k][0] = zero  # not an outcome from this belief
         cell.complete = _and(cell.complete, self._complete(chain))
         return out
 
@@ -484,6 +488,7 @@ class Abstractor:
         the belief has weights, else each true world's."""
         if all(v == 0 for v in vals):
             return
+        self._recorded.add(k)
         if b.weights is not None:
             zero = zero_of(self.exact)
             p = sum((b.weights[w] * v for w, v in zip(worlds, vals)), zero)

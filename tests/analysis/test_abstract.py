@@ -147,10 +147,15 @@ def test_undetermined_and_not_deterministic_are_reported_with_probabilities(tmp_
     chain = api.explore(api.Engine(prog, exact=True))
     known = api.analyse(chain, queries=(api.parse_query("Know(∃x (Loc(x) ∧ x < 2))", prog.mapping.low),))  # type: ignore[union-attr]
     p_near = known.queries[0].probability
+    # the state {} is reached again with the robot known at 2, from where goto(near) only senses and
+    # ends in {} (At(near) known false): each outcome's interval over the two beliefs starts at 0
+    assert c.beliefs == 2
     near = next(o for o in c.outcome_list() if o.state is not None and ab.states[o.state].atom_list() == ["At(near)"])
-    assert near.low == near.high == p_near == rational(22521, 80360)
+    assert (near.low, near.high) == (0, p_near) and p_near == rational(22521, 80360)
     undet = next(o for o in c.outcome_list() if o.state is not None and ab.states[o.state].undetermined)
-    assert undet.low == undet.high == 1 - p_near
+    assert (undet.low, undet.high) == (0, 1 - p_near)
+    known_far = next(o for o in c.outcome_list() if o.state == 0)
+    assert (known_far.low, known_far.high) == (0, 1)
     v = ab.verification
     assert v is not None and v.sound is False  # no deterministic theory fits: the mapping is defective
 
