@@ -130,9 +130,10 @@ class HLState:
     atoms: StateKey
     undetermined: tuple[str, ...] = ()
     explored: bool = False  # the actions were tried from a belief of this state
+    functional: frozenset[str] = frozenset()  # the functional fluents, written  level = 0
 
     def atom_list(self) -> list[str]:
-        return [atom_str(a, compact=False) for a in sorted(self.atoms, key=atom_key)]
+        return [atom_str(a, compact=False, functional=self.functional) for a in sorted(self.atoms, key=atom_key)]
 
 
 @dataclass
@@ -300,6 +301,7 @@ class Abstractor:
         self.states: list[HLState] = []
         self._index: dict[tuple[StateKey, tuple[str, ...]], int] = {}
         self._recorded: set[tuple[str, int | None]] = set()  # the outcomes of the belief being run
+        self._functional = frozenset(f.name for f in mapping.high.fluents.values() if f.functional)
         self.ll_states = 0
 
     def read_state(self, b: Belief) -> tuple[StateKey, tuple[str, ...]]:
@@ -318,7 +320,7 @@ class Abstractor:
             if yes:
                 true.append((f.name, args))
             elif not no:
-                undetermined.append(atom_str((f.name, args), compact=False))
+                undetermined.append(atom_str((f.name, args), compact=False, functional=self._functional))
         return frozenset(true), tuple(undetermined)
 
     def _state(self, key: StateKey, undetermined: tuple[str, ...]) -> int:
@@ -326,7 +328,7 @@ class Abstractor:
         if i is None:
             i = len(self.states)
             self._index[(key, undetermined)] = i
-            self.states.append(HLState(i, key, undetermined))
+            self.states.append(HLState(i, key, undetermined, functional=self._functional))
         return i
 
     def run(self) -> Abstraction:
@@ -1013,10 +1015,10 @@ def behaviour(model: Model, limit: int = 100_000) -> tuple[StateKey, dict[StateK
     return w0.atoms, out
 
 
-def _key_text(k: StateKey | None) -> str | None:
+def _key_text(k: StateKey | None, fun: frozenset[str] = frozenset()) -> str | None:
     if k is None:
         return None
-    atoms = [atom_str(a, compact=False) for a in sorted(k, key=atom_key)]
+    atoms = [atom_str(a, compact=False, functional=fun) for a in sorted(k, key=atom_key)]
     return "{" + ", ".join(atoms) + "}"
 
 
@@ -1025,9 +1027,10 @@ def compare(written: C.TheoryDef, derived: C.TheoryDef) -> Comparison:
     states and transitions, or the differences."""
     w0, wb = behaviour(Model(written))
     d0, db = behaviour(Model(derived))
+    fun = frozenset(f.name for f in written.fluents.values() if f.functional)
     diffs: list[Difference] = []
     if w0 != d0:
-        diffs.append(Difference("initial state", (), None, _key_text(w0), _key_text(d0)))
+        diffs.append(Difference("initial state", (), None, _key_text(w0, fun), _key_text(d0, fun)))
     for s in sorted(set(wb) & set(db), key=lambda k: sorted(map(atom_key, k))):
         for a in wb[s]:
             x, y = wb[s][a], db[s].get(a)
@@ -1035,17 +1038,17 @@ def compare(written: C.TheoryDef, derived: C.TheoryDef) -> Comparison:
                 diffs.append(
                     Difference(
                         "transition",
-                        tuple(atom_str(t, compact=False) for t in sorted(s, key=atom_key)),
+                        tuple(atom_str(t, compact=False, functional=fun) for t in sorted(s, key=atom_key)),
                         a,
-                        _key_text(x) if x is not None else "impossible",
-                        _key_text(y) if y is not None else "impossible",
+                        _key_text(x, fun) if x is not None else "impossible",
+                        _key_text(y, fun) if y is not None else "impossible",
                     )
                 )
     for s in sorted(set(wb) ^ set(db), key=lambda k: sorted(map(atom_key, k))):
         diffs.append(
             Difference(
                 "state",
-                tuple(atom_str(t, compact=False) for t in sorted(s, key=atom_key)),
+                tuple(atom_str(t, compact=False, functional=fun) for t in sorted(s, key=atom_key)),
                 None,
                 "reachable" if s in wb else "not reachable",
                 "reachable" if s in db else "not reachable",

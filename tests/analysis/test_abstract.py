@@ -251,3 +251,31 @@ def test_cli_json() -> None:
     data = json.loads(out)
     assert code == 1 and not data["exact"]
     assert {i["kind"] for i in data["issues"]} >= {"undetermined", "not deterministic"}
+
+
+def test_functional_fluents_numbers_and_an_impossible_instance(tmp_path: Path) -> None:
+    # a high-level functional fluent over an integer sort; set(2) is never possible at the low level
+    write(
+        tmp_path,
+        {
+            "hl.bat": "sort Level = 0..2;\nfluent level: Level;\nfluent Lit;\naction press(k: Level);\naction toggle;\n",
+            "low.bat": (
+                "sort Level = 0..2;\nfluent L(Level);\nfluent On;\naction set(k: Level);\naction flip;\n"
+                "□[a] L(x) ≡ a = set(x) ∨ ¬∃y (a = set(y)) ∧ L(x);\n"
+                "□[a] On ≡ a = flip ∧ ¬On ∨ a ≠ flip ∧ On;\n"
+                "□Poss(a) ≡ ∃k (a = set(k) ∧ k ≠ 2) ∨ a = flip;\n"
+                "initially L(0) ∧ ¬On;\n"
+            ),
+            "m.map": (
+                'high "hl.bat";\nlow "low.bat";\nfluent level(v) ↦ L(v);\nfluent Lit ↦ On;\n'
+                "action press(k) ↦ set(k)\naction toggle ↦ flip\n"
+            ),
+        },
+    )
+    ab = abstract(tmp_path / "m.map")
+    assert not ab.check_errors and not ab.issues and not ab.bounds
+    assert ab.states[0].atom_list() == ["level = 0"]
+    assert "initially level = 0 ∧ ¬Lit;" in ab.text
+    assert "□Poss(a) ≡ a = press(0) ∨ a = press(1) ∨ a = toggle();" in ab.text
+    assert len(ab.states) == 4 and all(not c.poss for c in ab.cells if c.action.pretty() == "press(2)")
+    assert ab.verification is not None and ab.verification.sound and ab.verification.complete
