@@ -24,8 +24,9 @@ result says so: the probabilities are then lower bounds, with the unexplored pro
 from __future__ import annotations
 
 import heapq
-import os
 import itertools
+import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -476,7 +477,13 @@ class Abstractor:
             vals = [r[t] for t in starts]
             for n, v in enumerate(vals):
                 total_per_start[n] += v
-            self._record(cell, k, vals, pair.b, worlds)
+            sure = False
+            if not self.exact and any(v >= 1 for v in vals):
+                # a float that reads 1 is 1 only where the graph says so: else it is below 1 by rounding
+                certain = almost_surely(mdp, ts, mode)
+                sure = all(t in certain for t in starts)
+                vals = [v if v < 1 or t in certain else _BELOW_ONE for v, t in zip(vals, starts)]
+            self._record(cell, k, vals, pair.b, worlds, sure)
         rest = [max(zero, one - t) for t in total_per_start]
         self._record(cell, ("diverges", None), rest, pair.b, worlds)
         for k in list(cell.outcomes):
@@ -485,15 +492,19 @@ class Abstractor:
         cell.complete = _and(cell.complete, self._complete(chain))
         return out
 
-    def _record(self, cell: Cell, k: tuple[str, int | None], vals: list[Num], b: Belief, worlds: list[World]) -> None:
+    def _record(
+        self, cell: Cell, k: tuple[str, int | None], vals: list[Num], b: Belief, worlds: list[World], sure: bool = False
+    ) -> None:
         """Widen the outcome's interval by what it is from ``b``: its probability under the belief when
-        the belief has weights, else each true world's."""
+        the belief has weights, else each true world's (``sure``: it is 1 from every world, exactly)."""
         if all(v == 0 for v in vals):
             return
         self._recorded.add(k)
         if b.weights is not None:
             zero = zero_of(self.exact)
             p = sum((b.weights[w] * v for w, v in zip(worlds, vals)), zero)
+            if not self.exact and p >= 1:
+                p = 1.0 if sure else _BELOW_ONE
             lo = hi = p
         else:
             lo, hi = min(vals), max(vals)
@@ -517,6 +528,9 @@ class Abstractor:
         q, group, _ = quotient(chain)
         qsure = almost_surely(q, {chain.term}, "max")
         return all(group[t] in qsure for t in starts)
+
+
+_BELOW_ONE = math.nextafter(1.0, 0.0)  # a float probability below 1 that rounds to 1
 
 
 def _and(a: bool | None, b: bool | None) -> bool | None:
@@ -977,10 +991,19 @@ def state_text(s: HLState) -> str:
     return text
 
 
-def outcome_text(ab: Abstraction, o: Outcome) -> str:
-    from ..numbers import short
+def probability_text(x: Num) -> str:
+    """A probability for people: 1 and 0 only when exactly 1 and 0 (a float just below 1 reads >.9999)."""
+    from ..numbers import prob, short
 
-    p = short(o.low) if o.low == o.high else f"{short(o.low)} to {short(o.high)}"
+    text = short(x)
+    if text in ("1", "0") and x != int(text):
+        return prob(x, 4)
+    return text
+
+
+def outcome_text(ab: Abstraction, o: Outcome) -> str:
+    lo, hi = probability_text(o.low), probability_text(o.high)
+    p = lo if o.low == o.high else f"{lo} to {hi}"
     what = state_text(ab.states[o.state]) if o.kind == "state" and o.state is not None else o.kind
     return f"{what} with probability {p}"
 

@@ -279,3 +279,21 @@ def test_functional_fluents_numbers_and_an_impossible_instance(tmp_path: Path) -
     assert "□Poss(a) ≡ a = press(0) ∨ a = press(1) ∨ a = toggle();" in ab.text
     assert len(ab.states) == 4 and all(not c.poss for c in ab.cells if c.action.pretty() == "press(2)")
     assert ab.verification is not None and ab.verification.sound and ab.verification.complete
+
+
+def test_a_probability_below_one_never_reads_as_one() -> None:
+    from dsctl.analysis.abstract import probability_text
+
+    assert probability_text(1 - 1.127e-16) == ">.9999"
+    assert probability_text(1e-300) not in ("0", "1") and probability_text(0.0) == "0"
+    assert probability_text(1.0) == "1" and probability_text(rational(7, 10)) == "7/10"
+    # the hold mapping under θ = 0.9: pick ends in {Holding} on every run explored, the rest unexplored
+    ab = derived(GRIPPER / "hold.map", "0.9")
+    assert ab.bounded and ab.comparison is not None and ab.comparison.equivalent
+    pick = next(c for c in ab.cells if c.state == 0 and c.action.pretty() == "pick()")
+    held = next(o for o in pick.outcome_list() if o.kind == "state")
+    unexplored = next(o for o in pick.outcome_list() if o.kind == "unexplored")
+    assert 0 < unexplored.high < 1e-10 and held.high < 1
+    from dsctl.analysis.abstract import outcome_text
+
+    assert "with probability >.9999" in outcome_text(ab, held)
