@@ -297,3 +297,20 @@ def test_a_probability_below_one_never_reads_as_one() -> None:
     from dsctl.analysis.abstract import outcome_text
 
     assert "with probability >.9999" in outcome_text(ab, held)
+
+
+@pytest.mark.parametrize("path", sorted(BROKEN.glob("*.map")), ids=lambda p: p.name)
+def test_every_broken_mapping_shows_its_defect(path: Path) -> None:
+    # each broken mapping differs from its written theory, or its refinements do what no
+    # deterministic theory says (reported); where nothing is reported, the mapping is a sound and
+    # complete abstraction of the derived theory, proved
+    ab = derived(path)
+    assert not ab.check_errors and not ab.bounds
+    assert ab.comparison is not None
+    assert not ab.comparison.equivalent or ab.issues
+    v = ab.verification
+    assert v is not None and not v.bounded
+    if not ab.issues:
+        assert v.sound is True and v.complete is True, [x.kind for x in v.violations]
+    else:
+        assert v.sound is False or v.complete is False
