@@ -95,13 +95,11 @@ def load(path: str | Path, free_vars: str = "forall", sources: SourceMap | None 
     if "high" not in dirs or "low" not in dirs:
         raise DsctlError(loader.diagnostics())
     base = Path(path).parent
-    low = loader.load(base / dirs["low"].target, "bat")
+    # the files the mapping names, as the loader found them (a missing one is its located E004)
+    low = loader.files.get(loader._key(base / dirs["low"].target))
     high_path = base / dirs["high"].target
-    try:
-        high_ok = high_path.is_file()
-    except OSError:
-        high_ok = False
-    if low.theory is None or not high_ok:
+    high = loader.files.get(loader._key(high_path))
+    if low is None or low.theory is None or high is None:
         raise DsctlError(loader.diagnostics())
     res = parse_file(high_path, "bat", sources)
     if res.tree is None or not isinstance(res.tree, S.TheoryFile):

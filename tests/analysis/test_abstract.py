@@ -314,3 +314,13 @@ def test_every_broken_mapping_shows_its_defect(path: Path) -> None:
         assert v.sound is True and v.complete is True, [x.kind for x in v.violations]
     else:
         assert v.sound is False or v.complete is False
+
+
+def test_cli_input_errors_are_located(tmp_path: Path) -> None:
+    write(tmp_path, {"m.map": 'high "nothere.bat";\nlow "nothere-either.bat";\n'})
+    code, text = dsctl("abstract", tmp_path / "m.map")
+    assert code == 2
+    assert "m.map:1:1: error[E004]: cannot find 'nothere.bat'" in text
+    assert "m.map:2:1: error[E004]: cannot find 'nothere-either.bat'" in text
+    code, text = dsctl("abstract", ROBOT / "goto.bat")
+    assert code == 2 and "E006" in text and "not a mapping" in text
