@@ -481,6 +481,9 @@ class Abstractor:
                 certain = almost_surely(mdp, ts, mode)
                 sure = all(t in certain for t in starts)
                 vals = [v if v < 1 or t in certain else _BELOW_ONE for v, t in zip(vals, starts)]
+            if k[0] == "state" and not self.exact and all(v == 0 for v in vals):
+                # some run ends there, but its probability underflowed: positive, below any float
+                vals = [math.ulp(0.0) for _ in vals]
             self._record(cell, k, vals, pair.b, worlds, sure)
         rest = [max(zero, one - t) for t in total_per_start]
         self._record(cell, ("diverges", None), rest, pair.b, worlds)
