@@ -552,12 +552,13 @@ def _note(bounds: list[str], why: str) -> None:
 Literal = tuple[Atom, bool]
 
 
-def learn(pos: list[StateKey], neg: list[StateKey], atoms: list[Atom]) -> list[list[Literal]]:
+def learn(pos: list[StateKey], neg: list[StateKey], atoms: list[Atom], keep_first: bool = False) -> list[list[Literal]]:
     """A disjunction of conjunctions of literals over ``atoms`` that holds in every state of ``pos`` and
     in none of ``neg`` (the two must not share a state): each conjunction is grown from a state of
     ``pos`` by adding, one at a time, the literal true there that rules out most of the states of
     ``neg`` still left (on a tie, the one that keeps most states of ``pos`` not yet covered, then a
-    positive one), until none is left. [] is false, [[]] true."""
+    positive one), until none is left; with ``keep_first``, the literal that keeps most of ``pos``
+    among those that rule out some of ``neg`` (then most of ``neg``). [] is false, [[]] true."""
     if not pos:
         return []
     if not neg:
@@ -571,14 +572,15 @@ def learn(pos: list[StateKey], neg: list[StateKey], atoms: list[Atom]) -> list[l
         lits = [(a, a in s) for a in atoms]
         kept = list(left)
         while against:
-            best = max(
-                (lit for lit in lits if lit not in term),
-                key=lambda lit: (
-                    sum(1 for t in against if (lit[0] in t) != lit[1]),
-                    sum(1 for t in kept if (lit[0] in t) == lit[1]),
-                    lit[1],
-                ),
-            )
+            scored = []
+            for lit in lits:
+                if lit in term:
+                    continue
+                out = sum(1 for t in against if (lit[0] in t) != lit[1])
+                if out:
+                    keep = sum(1 for t in kept if (lit[0] in t) == lit[1])
+                    scored.append(((keep, out, lit[1]) if keep_first else (out, keep, lit[1]), lit))
+            best = max(scored, key=lambda x: x[0])[1]
             term.append(best)
             against = [t for t in against if (best[0] in t) == best[1]]
             kept = [t for t in kept if (best[0] in t) == best[1]]
@@ -586,6 +588,11 @@ def learn(pos: list[StateKey], neg: list[StateKey], atoms: list[Atom]) -> list[l
         terms.append(term)
         left = [t for t in left if not all((a in t) == v for a, v in term)]
     return terms
+
+
+def best_learned(pos: list[StateKey], neg: list[StateKey], atoms: list[Atom]) -> list[list[Literal]]:
+    """The shorter of the two conditions :func:`learn` grows (fewer literals, then fewer terms)."""
+    return min((learn(pos, neg, atoms, k) for k in (False, True)), key=lambda t: (sum(len(x) for x in t), len(t)))
 
 
 def satisfies(s: StateKey, dnf: list[list[Literal]]) -> bool:
@@ -664,7 +671,7 @@ class _Writer:
                 pos = [self.ab.states[c.state].atoms for c in cs if c.poss]
                 neg = [self.ab.states[c.state].atoms for c in cs if not c.poss]
                 if pos or not cs:
-                    ground[g] = self.dnf(learn(pos, neg, self.atoms)) if cs else S.Bool(True)
+                    ground[g] = self.dnf(best_learned(pos, neg, self.atoms)) if cs else S.Bool(True)
             used: set[str] = set()
             ys = [self.fresh(p.sort, used) for p in act.params]
             lifted = self.lift(act, ys, ground, len(inst))
@@ -673,9 +680,11 @@ class _Writer:
                 body = head if isinstance(lifted, S.Bool) and lifted.value else S.And((head, lifted))
                 parts.append(_exists(ys, act, body))
             else:
+                by_instance: list[S.Expr] = []
                 for g, cond in ground.items():
                     head = S.Compare("=", S.Name("a"), S.App(act.name, tuple(self.value(v) for v in g.args)))
-                    parts.append(head if isinstance(cond, S.Bool) and cond.value else _and_of([head, cond]))
+                    by_instance.append(head if isinstance(cond, S.Bool) and cond.value else _and_of([head, cond]))
+                parts.append(_or_of(by_instance))
         return _or_of(parts) if parts else S.Bool(False)
 
     def lift(self, act: C.ActionSig, ys: list[str], ground: dict[C.GroundAction, S.Expr], n: int) -> S.Expr | None:
@@ -773,7 +782,7 @@ class _Writer:
                         elif "F" not in lab:
                             pos = [b for b, v in cell_obs if v]
                             neg = [b for b, v in cell_obs if not v]
-                            terms.append(_and_of(eqs + [self.dnf(learn(pos, neg, self.atoms))]))
+                            terms.append(_and_of(eqs + [self.dnf(best_learned(pos, neg, self.atoms))]))
                     if terms:
                         parts.append(_and_of([ga, _or_of(terms)]))
         if changing:
@@ -805,7 +814,7 @@ class _Writer:
             obs = data[(g, a)]
             pos = [b for b, v in obs if v]
             neg = [b for b, v in obs if not v]
-            cond = self.dnf(learn(pos, neg, self.atoms))
+            cond = self.dnf(best_learned(pos, neg, self.atoms))
             subst: dict[object, str] = {}
             for v, x in zip(a[1], xs):
                 subst.setdefault(v, x)

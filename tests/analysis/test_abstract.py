@@ -189,11 +189,12 @@ def test_learn_separates_every_sample() -> None:
         rng.shuffle(states)
         k = rng.randint(0, len(states))
         pos, neg = states[:k], states[k:]
-        dnf = learn(pos, neg, atoms)
-        for s in pos:
-            assert any(all((a in s) == v for a, v in t) for t in dnf)
-        for s in neg:
-            assert not any(all((a in s) == v for a, v in t) for t in dnf)
+        for keep_first in (False, True):
+            dnf = learn(pos, neg, atoms, keep_first)
+            for s in pos:
+                assert any(all((a in s) == v for a, v in t) for t in dnf)
+            for s in neg:
+                assert not any(all((a in s) == v for a, v in t) for t in dnf)
 
 
 def test_declarations_only_are_enough(tmp_path: Path) -> None:
