@@ -18,8 +18,9 @@ import pytest
 
 from dsctl import api
 from dsctl.analysis.abstract import Abstraction, abstract, behaviour, learn
-from dsctl.numbers import rational, rational_of_text
+from dsctl.numbers import Rational, rational, rational_of_text
 from dsctl.semantics.model import Model
+from dsctl.semantics.world import Atom
 from tests.conftest import BROKEN, DELIVERY, DOMAINS, ROBOT, dsctl, write
 
 GRIPPER = DOMAINS / "gripper"
@@ -75,7 +76,8 @@ def test_goto_derived_text_checks_and_reads_as_the_paper(tmp_path: Path) -> None
 def test_delivery_regenerates_the_written_theory() -> None:
     ab = derived(DELIVERY / "deliver.map")
     assert not ab.check_errors and not ab.issues and not ab.bounds
-    assert ab.comparison is not None and ab.comparison.equivalent, ab.comparison.differences[:3]
+    assert ab.comparison is not None
+    assert ab.comparison.equivalent, ab.comparison.differences[:3]
     assert ab.comparison.derived_states == 45
     v = ab.verification
     assert v is not None and v.sound is True and v.complete is True and not v.bounded
@@ -153,6 +155,7 @@ def test_undetermined_and_not_deterministic_are_reported_with_probabilities(tmp_
     near = next(o for o in c.outcome_list() if o.state is not None and ab.states[o.state].atom_list() == ["At(near)"])
     assert (near.low, near.high) == (0, p_near) and p_near == rational(22521, 80360)
     undet = next(o for o in c.outcome_list() if o.state is not None and ab.states[o.state].undetermined)
+    assert isinstance(p_near, Rational)
     assert (undet.low, undet.high) == (0, 1 - p_near)
     known_far = next(o for o in c.outcome_list() if o.state == 0)
     assert (known_far.low, known_far.high) == (0, 1)
@@ -183,7 +186,7 @@ def test_outcome_probabilities_by_hand() -> None:
 
 def test_learn_separates_every_sample() -> None:
     rng = random.Random(7)
-    atoms = [("F", (i,)) for i in range(6)]
+    atoms: list[Atom] = [("F", (i,)) for i in range(6)]
     for _ in range(200):
         states = list({frozenset(a for a in atoms if rng.random() < 0.5) for _ in range(rng.randint(1, 20))})
         rng.shuffle(states)
