@@ -14,7 +14,7 @@ from .verify import _threshold
 
 @main.command("abstract", context_settings=CONTEXT)
 @click.argument("mapping", type=click.Path(dir_okay=False, path_type=Path))
-@output_file_option("-o", "out", "Write the derived theory to FILE (without it, the theory goes to stdout).")
+@output_file_option("-o", "out", "Write the derived theory to FILE (without it, or with -o -, the theory goes to stdout).")
 @click.option(
     "--threshold",
     "-t",
@@ -116,6 +116,8 @@ def abstract_cmd(
     from ..output import jsonout
     from ..output.abstraction import abstraction_json, report_lines
 
+    if out is not None and str(out) == "-":
+        out = None  # standard output, as without -o
     try:
         src = load(mapping, free_vars, state.sources)
         check_outputs(state, force, {"-o": out}, (mapping, src.high_path))

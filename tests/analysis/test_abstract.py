@@ -328,3 +328,9 @@ def test_cli_input_errors_are_located(tmp_path: Path) -> None:
     assert "m.map:2:1: error[E004]: cannot find 'nothere-either.bat'" in text
     code, text = dsctl("abstract", ROBOT / "goto.bat")
     assert code == 2 and "E006" in text and "not a mapping" in text
+
+
+def test_cli_dash_is_standard_output() -> None:
+    code, out = dsctl("abstract", ROBOT / "goto.map", "-o", "-", "--no-verify")
+    assert code == 0 and out.startswith("// The high-level theory derived by dsctl abstract from goto.map")
+    assert "□Poss(a) ≡ ∃p (a = goto(p));" in out
