@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .. import core as C
-from ..diagnostics import Diagnostic, DsctlError, ModelError, error
+from ..diagnostics import Diagnostic, DsctlError, ModelError, error, printable
 from ..lang import syntax as S
 from ..lang.check import check_mapping, check_theory
 from ..lang.loader import Loader
@@ -1139,8 +1139,9 @@ def abstract(
     writer = _Writer(ab, src)
     tree, notes = writer.tree()
     header = [
-        f"The high-level theory derived by dsctl abstract from {Path(str(path)).name}: its low-level theory, "
-        f"its mapping and the declarations of {Path(src.high_path).name}.",
+        # (file names are input: no character of theirs may act on a terminal the file is shown on)
+        f"The high-level theory derived by dsctl abstract from {printable(Path(str(path)).name)}: its low-level "
+        f"theory, its mapping and the declarations of {printable(Path(src.high_path).name)}.",
     ]
     header += summary_lines(ab)
     ab.text = format_derived(tree, header, notes)

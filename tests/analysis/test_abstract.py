@@ -334,3 +334,22 @@ def test_cli_dash_is_standard_output() -> None:
     code, out = dsctl("abstract", ROBOT / "goto.map", "-o", "-", "--no-verify")
     assert code == 0 and out.startswith("// The high-level theory derived by dsctl abstract from goto.map")
     assert "□Poss(a) ≡ ∃p (a = goto(p));" in out
+
+
+def test_a_file_name_cannot_reach_the_terminal_as_control_codes(tmp_path: Path) -> None:
+    name = "goto\x1b]0;pwned\x07\nx.map"
+    text = (ROBOT / "goto.map").read_text(encoding="utf-8").replace('"', "'")
+    text = text.replace("'goto.bat'", json.dumps(str(ROBOT / "goto.bat"))).replace(
+        "'robot.bat'", json.dumps(str(ROBOT / "robot.bat"))
+    )
+    (tmp_path / name).write_text(text, encoding="utf-8")
+    ab = abstract(tmp_path / name, verify=False)
+    assert "\x1b" not in ab.text and "\x07" not in ab.text
+    assert all(line.startswith("//") or not line.startswith("x.map") for line in ab.text.splitlines())
+    assert [d for d in api.check(_saved(tmp_path, ab.text)) if d.is_error] == []
+
+
+def _saved(folder: Path, text: str) -> Path:
+    f = folder / "derived.bat"
+    f.write_text(text, encoding="utf-8")
+    return f
