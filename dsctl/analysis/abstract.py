@@ -179,11 +179,10 @@ class Cell:
 class Issue:
     """Something the derived theory cannot say exactly (data, phrased by the renderers)."""
 
-    kind: str  # "undetermined" | "not deterministic" | "not almost surely" | "bounded"
+    kind: str  # "undetermined" | "not deterministic" | "not almost surely"
     state: int
     action: C.GroundAction | None
     atoms: tuple[str, ...] = ()
-    message: str = ""
 
 
 @dataclass
@@ -206,7 +205,6 @@ class Comparison:
     derived_states: int
     written_transitions: int
     derived_transitions: int
-    note: str | None = None
 
 
 @dataclass
@@ -593,10 +591,6 @@ def learn(pos: list[StateKey], neg: list[StateKey], atoms: list[Atom], keep_firs
 def best_learned(pos: list[StateKey], neg: list[StateKey], atoms: list[Atom]) -> list[list[Literal]]:
     """The shorter of the two conditions :func:`learn` grows (fewer literals, then fewer terms)."""
     return min((learn(pos, neg, atoms, k) for k in (False, True)), key=lambda t: (sum(len(x) for x in t), len(t)))
-
-
-def satisfies(s: StateKey, dnf: list[list[Literal]]) -> bool:
-    return any(all((a in s) == v for a, v in term) for term in dnf)
 
 
 # ---------------------------------------------------------------- the theory, as syntax
