@@ -95,6 +95,26 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     "html_out",
     "Also write a self-contained HTML report with each violation's witness as a timeline.",
 )
+@click.option(
+    "--repair",
+    is_flag=True,
+    help="Search the smallest edit of the mapping's refinements (fewest edited nodes) that verifies sound and "
+    "complete at --threshold, guided by the violations; print it as a diff with its verdict, or what remains "
+    "and why (docs/cli.md). The theories are never edited.",
+)
+@output_file_option("-o", "repaired_out", "With --repair: write the repaired mapping to FILE.")
+@click.option(
+    "--allow-fluent-edits",
+    is_flag=True,
+    help="With --repair: also edit the formulas the fluents are mapped to (this changes what the high level means).",
+)
+@click.option(
+    "--max-seconds",
+    type=click.FloatRange(min=0, min_open=True),
+    default=120.0,
+    show_default=True,
+    help="With --repair: the time the search may take (exit 3 when it runs out before a repair is found).",
+)
 @force_option
 @click.pass_obj
 @guarded
@@ -112,6 +132,10 @@ def verify_mapping_cmd(
     list_all: bool,
     as_json: bool,
     html_out: Path | None,
+    repair: bool = False,
+    repaired_out: Path | None = None,
+    allow_fluent_edits: bool = False,
+    max_seconds: float = 120.0,
     force: bool = False,
 ) -> None:
     """Prove or refute that MAPPING is a sound and complete abstraction of its low-level theory.
@@ -144,6 +168,23 @@ def verify_mapping_cmd(
     semantics, and no violation was found before), 3 when no violation was found within a bound (not
     proved).
     """
+    if repair or repaired_out is not None or allow_fluent_edits:
+        if not repair or html_out is not None:
+            raise click.UsageError("-o and --allow-fluent-edits go with --repair, and --html does not")
+        _repair(
+            state,
+            mapping,
+            threshold,
+            exact,
+            epsilon,
+            free_vars,
+            as_json,
+            repaired_out,
+            allow_fluent_edits,
+            max_seconds,
+            force,
+        )
+        return
     from ..analysis.verify import verify_mapping
     from ..lang.loader import Loader
     from ..output import jsonout
@@ -192,6 +233,63 @@ def verify_mapping_cmd(
         raise SystemExit(2)
     if not v.ok:
         raise SystemExit(3)  # verify-mapping's own code: no violation within a bound (not proved)
+
+
+def _repair(
+    state: State,
+    mapping: Path,
+    threshold: Any,
+    exact: bool,
+    epsilon: float,
+    free_vars: str,
+    as_json: bool,
+    out: Path | None,
+    fluent_edits: bool,
+    max_seconds: float,
+    force: bool,
+) -> None:
+    """``--repair``: search a repaired mapping (dsctl/analysis/repair.py), show it, write it with -o.
+    Exit 0 with a sound and complete repair (or nothing to repair), 1 without, 3 when the time ran out."""
+    from ..analysis.repair import output_text, repair_mapping
+    from ..lang.loader import Loader
+    from ..output import jsonout
+    from ..output.jsonout.repair import repair_json
+    from ..output.progress import exploring
+    from ..output.render.repair import repair as render
+
+    loader = Loader(free_vars=free_vars, sources=state.sources)
+    try:
+        loader.mapping(mapping)
+        check_outputs(state, force, {"-o": out}, (mapping,))
+    except DsctlError as exc:
+        _input_error(mapping, exc, as_json)
+    try:
+        with exploring(state.err, as_json, "repairing", "candidates tried") as tick:
+            r = repair_mapping(
+                mapping,
+                threshold=threshold,
+                fluent_edits=fluent_edits,
+                max_seconds=max_seconds,
+                exact=exact,
+                epsilon=epsilon,
+                progress=tick,
+                loader=loader,
+            )
+    except DsctlError as exc:
+        _input_error(mapping, exc, as_json)
+    if r.original.errors:
+        _input_error(mapping, DsctlError(r.original.errors), as_json)
+    written = None
+    if out is not None and r.complete and r.tree is not None:
+        _write(state, out, output_text(r, out), "repaired mapping")
+        written = str(out)
+    if as_json:
+        click.echo(jsonout.dumps(repair_json(r, str(mapping), written)))
+    else:
+        render(state.out(), r, str(mapping))
+    if r.complete:
+        return
+    raise SystemExit(3 if r.out_of_time else 1)
 
 
 def _input_error(mapping: Path, exc: DsctlError, as_json: bool) -> NoReturn:

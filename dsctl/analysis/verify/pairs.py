@@ -105,6 +105,9 @@ class Verifier:
         self.checked: set[C.GroundAction] = set()  # actions checked from a pair where Poss holds
         self._last = 0.0  # when progress was last reported: at once, then at most every 0.2 s
         self._status = (1, 0, 0, 1)  # pairs found, pairs explored, depth, pairs queued
+        # called with the verifier after each violation is recorded (it may raise to stop the run:
+        # a search over candidate mappings, verify-mapping --repair, stops one that is already lost)
+        self.on_violation: Callable[[Verifier], None] | None = None
 
     def _program_for(self, g: C.GroundAction) -> C.ProgramDef:
         act = self.mapping.high.actions[g.name]
@@ -136,6 +139,11 @@ class Verifier:
         """Group violations by kind and high-level action: the group shows the shortest witness and how
         many violations it stands for. With ``list_all`` every violation is kept as well."""
         self.found += 1
+        self._group(v)
+        if self.on_violation is not None:
+            self.on_violation(self)
+
+    def _group(self, v: Violation) -> None:
         if self.list_all:
             self.every.append(v)
         key = (v.kind, v.hl_action)

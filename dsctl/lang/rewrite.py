@@ -1,0 +1,313 @@
+"""Small edits of a mapping's syntax tree, for ``verify-mapping --repair`` (issue 22, item 1).
+
+An edit changes one node of an action refinement (insert a primitive action before or after a
+statement, delete one, replace one by another, turn a comparison strict or not, move a number by one,
+drop one part of a conjunction or disjunction in a condition) or, when fluent edits are allowed, of a
+fluent's formula (the same expression edits). A uniform edit inserts the same action beside every
+occurrence of another in one refinement and counts one edited node per place. Edits come out in a
+fixed order (the tree's order, the vocabulary sorted by its text), so that a search over them is
+deterministic. The theories are never touched: only a :class:`~dsctl.lang.syntax.MappingFile`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from itertools import product
+
+from . import syntax as S
+from .printer import format_expr, format_program
+
+# the comparisons an edit may turn strict or not strict (what a threshold "at most" / "less than" is)
+_FLIP = {"<": "<=", "<=": "<", ">": ">=", ">=": ">"}
+
+
+@dataclass(frozen=True)
+class Edit:
+    """One candidate: the edited mapping, how many nodes it edits, its family and what it does."""
+
+    size: int
+    family: str  # "insert", "delete", "replace", "condition", "fluent"
+    where: str  # the action or fluent mapping edited, as "pick(o)" or "fluent In(o, r)"
+    what: str  # a sentence: "insert feel(o) after grasp(o)"
+    tree: S.MappingFile
+    in_loop: bool = False  # the edit lies inside a loop's body
+
+
+# ---------------------------------------------------------------- expressions
+
+
+def expr_variants(e: S.Expr) -> Iterator[tuple[str, S.Expr]]:
+    """Every expression one node away from ``e``: a comparison turned strict or not strict, a whole
+    number moved by one, one part of a conjunction or disjunction dropped (in the tree's order)."""
+    match e:
+        case S.Compare(op, left, right):
+            if op in _FLIP:
+                yield f"{_op(op)} → {_op(_FLIP[op])} in {format_expr(e)}", S.Compare(_FLIP[op], left, right)
+            for d, x in expr_variants(left):
+                yield d, S.Compare(op, x, right)
+            for d, x in expr_variants(right):
+                yield d, S.Compare(op, left, x)
+        case S.Num(value) if isinstance(value, int):
+            for v in (value - 1, value + 1):
+                yield f"{format_expr(e)} → {v}", S.Num(v, str(v))
+        case S.Neg(arg):
+            for d, x in expr_variants(arg):
+                yield d, _negate(x)
+        case S.And(parts) | S.Or(parts):
+            cls = type(e)
+            for i in range(len(parts)):
+                rest = parts[:i] + parts[i + 1 :]
+                yield f"drop {format_expr(parts[i])} from {format_expr(e)}", rest[0] if len(rest) == 1 else cls(rest)
+            for i, p in enumerate(parts):
+                for d, x in expr_variants(p):
+                    yield d, cls(parts[:i] + (x,) + parts[i + 1 :])
+        case S.Not(arg):
+            for d, x in expr_variants(arg):
+                yield d, S.Not(x)
+        case S.App(name, args):
+            for i, a in enumerate(args):
+                for d, x in expr_variants(a):
+                    yield d, S.App(name, args[:i] + (x,) + args[i + 1 :])
+        case S.Quant(kind, vs, body):
+            for d, x in expr_variants(body):
+                yield d, S.Quant(kind, vs, x)
+        case S.Implies(left, right) | S.Iff(left, right):
+            two = type(e)
+            for d, x in expr_variants(left):
+                yield d, two(x, right)
+            for d, x in expr_variants(right):
+                yield d, two(left, x)
+        case _:
+            return
+
+
+def _negate(x: S.Expr) -> S.Expr:
+    """``-x`` for an edited argument of a unary minus (-(-1) is written 1)."""
+    if isinstance(x, S.Neg):
+        return x.arg
+    if isinstance(x, S.Num) and isinstance(x.value, int) and x.value <= 0:
+        return S.Num(-x.value, str(-x.value))
+    return S.Neg(x)
+
+
+def _op(op: str) -> str:
+    return {"<=": "≤", ">=": "≥", "!=": "≠"}.get(op, op)
+
+
+# ---------------------------------------------------------------- programs
+
+Vocabulary = tuple[S.Call, ...]
+# each low-level action: its name, and for each of the agent's arguments the values of its sort that
+# an inserted action may give it besides the refinement's parameters (those of a small sort)
+LowActions = list[tuple[str, list[list[S.Expr]]]]
+
+
+def _text(p: S.Program) -> str:
+    return " ".join(format_program(p).split())
+
+
+def program_variants(
+    p: S.Program, vocab: Vocabulary, in_seq: bool = False, loop: bool = False
+) -> Iterator[tuple[str, str, S.Program, bool]]:
+    """Every program one node away from ``p``, as (family, sentence, program), in the tree's order:
+    statements inserted, deleted or replaced, and conditions edited (see :func:`expr_variants`); the
+    last element says whether the edit lies inside a loop's body."""
+    if isinstance(p, S.Seq):
+        parts = p.parts
+        for i in range(len(parts) + 1):
+            for c in vocab:
+                where = f"before {_text(parts[i])}" if i < len(parts) else f"after {_text(parts[-1])}"
+                yield "insert", f"insert {_text(c)} {where}", S.Seq(parts[:i] + (c,) + parts[i:]), loop
+        for i, part in enumerate(parts):
+            if isinstance(part, S.Call) and len(parts) > 1:
+                rest = parts[:i] + parts[i + 1 :]
+                yield "delete", f"delete {_text(part)}", rest[0] if len(rest) == 1 else S.Seq(rest), loop
+            for fam, d, x, lp in program_variants(part, vocab, True, loop):
+                yield fam, d, S.Seq(parts[:i] + (x,) + parts[i + 1 :]), lp
+        return
+    if not in_seq:
+        for c in vocab:
+            yield "insert", f"insert {_text(c)} before {_text(p)}", S.Seq((c, p)), loop
+            yield "insert", f"insert {_text(c)} after {_text(p)}", S.Seq((p, c)), loop
+    match p:
+        case S.Call():
+            for c in vocab:
+                if c != p:
+                    yield "replace", f"replace {_text(p)} by {_text(c)}", c, loop
+            for i, a in enumerate(p.args):
+                for d, x in expr_variants(a):
+                    yield "condition", f"{d} in {_text(p)}", S.Call(p.name, p.args[:i] + (x,) + p.args[i + 1 :]), loop
+        case S.Test(cond):
+            for d, x in expr_variants(cond):
+                yield "condition", f"{d} in the test", S.Test(x), loop
+        case S.While(cond, body):
+            for d, x in expr_variants(cond):
+                yield "condition", f"{d} in the loop guard", S.While(x, body), loop
+            for fam, d, y, lp in program_variants(body, vocab, loop=True):
+                yield fam, d, S.While(cond, y), lp
+        case S.If(branches, otherwise):
+            for i, (c, b) in enumerate(branches):
+                for d, x in expr_variants(c):
+                    yield "condition", f"{d} in the test", S.If(_put(branches, i, (x, b)), otherwise), loop
+                for fam, d, y, lp in program_variants(b, vocab, loop=loop):
+                    yield fam, d, S.If(_put(branches, i, (c, y)), otherwise), lp
+            if otherwise is not None:
+                for fam, d, y, lp in program_variants(otherwise, vocab, loop=loop):
+                    yield fam, d, S.If(branches, y), lp
+        case S.Star(body):
+            for fam, d, y, lp in program_variants(body, vocab, loop=loop):
+                yield fam, d, S.Star(y), lp
+        case S.Choice(parts):
+            for i, part in enumerate(parts):
+                for fam, d, y, lp in program_variants(part, vocab, loop=loop):
+                    yield fam, d, S.Choice(_put(parts, i, y)), lp
+        case S.Pi(vs, body):
+            for fam, d, y, lp in program_variants(body, vocab, loop=loop):
+                yield fam, d, S.Pi(vs, y), lp
+        case _:
+            return
+
+
+def _put(xs: tuple, i: int, x: object) -> tuple:  # type: ignore[type-arg]
+    return xs[:i] + (x,) + xs[i + 1 :]
+
+
+def calls_in(p: S.Program) -> list[S.Call]:
+    """The primitive actions and procedure calls of ``p``, in the tree's order."""
+    out: list[S.Call] = []
+
+    def walk(q: S.Program) -> None:
+        match q:
+            case S.Call():
+                out.append(q)
+            case S.Seq(parts) | S.Choice(parts):
+                for x in parts:
+                    walk(x)
+            case S.While(_, body) | S.Star(body) | S.Pi(_, body):
+                walk(body)
+            case S.If(branches, otherwise):
+                for _, b in branches:
+                    walk(b)
+                if otherwise is not None:
+                    walk(otherwise)
+
+    walk(p)
+    return out
+
+
+def insert_beside_all(p: S.Program, after: S.Call, new: S.Call, before: bool) -> tuple[S.Program, int]:
+    """``p`` with ``new`` inserted beside (after, or before) every occurrence of ``after``; how many."""
+    count = 0
+
+    def go(q: S.Program) -> S.Program:
+        nonlocal count
+        match q:
+            case S.Call() if q == after:
+                count += 1
+                return S.Seq((new, q) if before else (q, new))
+            case S.Seq(parts):
+                flat: list[S.Program] = []
+                for x in parts:
+                    y = go(x)
+                    flat.extend(y.parts if isinstance(y, S.Seq) and not isinstance(x, S.Seq) else (y,))
+                return S.Seq(tuple(flat))
+            case S.While(cond, body):
+                return S.While(cond, go(body))
+            case S.If(branches, otherwise):
+                return S.If(tuple((c, go(b)) for c, b in branches), go(otherwise) if otherwise is not None else None)
+            case S.Star(body):
+                return S.Star(go(body))
+            case S.Choice(parts):
+                return S.Choice(tuple(go(x) for x in parts))
+            case S.Pi(vs, body):
+                return S.Pi(vs, go(body))
+        return q
+
+    return go(p), count
+
+
+# ---------------------------------------------------------------- whole mappings
+
+
+def vocabulary(tree: S.MappingFile, low_actions: LowActions, am: S.ActionMapping) -> Vocabulary:
+    """The primitive actions an edit of ``am`` may insert: those the mapping's refinements use, and
+    every low-level action (``low_actions``: name and number of agent's arguments) applied to the
+    refinement's own parameters or to the values of a small sort; each once, sorted by its text (the checker rejects the ill-sorted)."""
+    found: dict[str, S.Call] = {}
+    for a in tree.actions:
+        for c in calls_in(a.program):
+            found.setdefault(_text(c), S.Call(c.name, c.args))
+    names = [S.Name(v.name) for v in am.params]
+    for name, values in low_actions:
+        for args in product(*[names + list(vs) for vs in values]):
+            c = S.Call(name, tuple(args))
+            found.setdefault(_text(c), c)
+    return tuple(found[k] for k in sorted(found))
+
+
+def signature(name: str, params: tuple[S.VarDecl, ...]) -> str:
+    return f"{name}({', '.join(v.name for v in params)})" if params else name
+
+
+def single_edits(
+    tree: S.MappingFile,
+    actions: set[str],
+    fluents: set[str],
+    low_actions: LowActions,
+) -> Iterator[Edit]:
+    """Every mapping one node away from ``tree``: edits of the refinements of ``actions`` and of the
+    formulas of ``fluents`` (empty: none), in the mapping's order."""
+    for i, am in enumerate(tree.actions):
+        if am.name not in actions:
+            continue
+        vocab = vocabulary(tree, low_actions, am)
+        for fam, d, prog, loop in program_variants(am.program, vocab):
+            new = S.ActionMapping(am.name, am.params, prog)
+            yield Edit(1, fam, signature(am.name, am.params), d, _with_action(tree, i, new), loop)
+    for i, fm in enumerate(tree.fluents):
+        if fm.name not in fluents:
+            continue
+        for d, f in expr_variants(fm.formula):
+            new_f = S.FluentMapping(fm.name, fm.params, f)
+            yield Edit(1, "fluent", f"fluent {signature(fm.name, fm.params)}", d, _with_fluent(tree, i, new_f))
+
+
+def uniform_edits(tree: S.MappingFile, actions: set[str], low_actions: LowActions) -> Iterator[Edit]:
+    """The same action inserted beside every occurrence of another, where it occurs more than once in
+    a refinement: one edited node per place (a sensing action after every attempt, say)."""
+    for i, am in enumerate(tree.actions):
+        if am.name not in actions:
+            continue
+        vocab = vocabulary(tree, low_actions, am)
+        seen: dict[str, S.Call] = {}
+        for c in calls_in(am.program):
+            seen.setdefault(_text(c), c)
+        for key in sorted(seen):
+            for new in vocab:
+                for before in (False, True):
+                    prog, n = insert_beside_all(am.program, seen[key], new, before)
+                    if n < 2:
+                        continue
+                    side = "before" if before else "after"
+                    yield Edit(
+                        n,
+                        "insert",
+                        signature(am.name, am.params),
+                        f"insert {_text(new)} {side} every {key}",
+                        _with_action(tree, i, S.ActionMapping(am.name, am.params, prog)),
+                    )
+
+
+def _with_action(tree: S.MappingFile, i: int, am: S.ActionMapping) -> S.MappingFile:
+    return S.MappingFile(tree.path, tree.directives, tree.fluents, _put(tree.actions, i, am))
+
+
+def _with_fluent(tree: S.MappingFile, i: int, fm: S.FluentMapping) -> S.MappingFile:
+    return S.MappingFile(tree.path, tree.directives, _put(tree.fluents, i, fm), tree.actions)
+
+
+def with_directives(tree: S.MappingFile, target: Callable[[S.Directive], str]) -> S.MappingFile:
+    """``tree`` with each directive naming ``target(d)`` instead (the theories read from elsewhere)."""
+    ds = tuple(S.Directive(d.kind, target(d)) for d in tree.directives)
+    return S.MappingFile(tree.path, ds, tree.fluents, tree.actions)
