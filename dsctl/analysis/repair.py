@@ -30,7 +30,7 @@ from ..lang.check import check_mapping
 from ..lang.loader import Loader
 from ..lang.parse import parse_text
 from ..lang.printer import format_file
-from ..numbers import ONE
+from ..numbers import ONE, rational
 from ..sources import SourceMap
 from .verify import Stuck, Verification, Verifier, Violation, verify_mapping
 from .verify.results import Num
@@ -89,6 +89,12 @@ class Repair:
     def complete(self) -> bool:
         """A sound and complete repair was found (or there was nothing to repair)."""
         return self.original.ok or (self.verification is not None and self.verification.ok)
+
+    @property
+    def bounded(self) -> bool:
+        """A repair with no violation within the bounds, but not proved (the pairs never repeat)."""
+        v = self.verification
+        return v is not None and not v.ok and not v.violations and v.sound is None and v.complete is None
 
     @property
     def size(self) -> int:
@@ -168,7 +174,8 @@ def repair_mapping(
     actions, fluents = _targets(original, fluent_edits)
     out.targets = [f"m({a})" for a in sorted(actions)] + [f"fluent {f}" for f in sorted(fluents)]
     low = [(a.name, [_small(p.sort) for p in a.agent_params]) for a in m.low.actions.values()]
-    cands = _candidates(tree, original, actions, fluents, low, out)
+    numbers = (rational(threshold),) if threshold != 1 else ()  # a belief threshold may be set to θ
+    cands = _candidates(tree, original, actions, fluents, low, numbers, out)
     old = groups(original)
     best: tuple[tuple[int, int, int], R.Edit, Verification] | None = None
     deadline = began + max_seconds
@@ -200,7 +207,9 @@ def repair_mapping(
             out.ill_formed += 1
             continue
         out.verified += 1
-        if v.ok:
+        if v.ok or (not v.violations and not v.errors and v.sound is None and v.complete is None):
+            # proved; or no violation within the bounds (beliefs that never repeat, explored up to
+            # --epsilon and --max-pairs): the smallest such candidate, said to be bounded, not proved
             _found(out, cand, v)
             return out
         now = groups(v)
@@ -256,6 +265,7 @@ def _candidates(
     actions: set[str],
     fluents: set[str],
     low: R.LowActions,
+    numbers: R.Numbers,
     out: Repair,
 ) -> list[R.Edit]:
     """Every candidate once (by its text), by size, then by family (as the violation kinds suggest),
@@ -269,7 +279,7 @@ def _candidates(
         rank.setdefault(f, len(rank))
 
     def all_edits() -> Iterator[R.Edit]:
-        yield from R.single_edits(tree, actions, fluents, low)
+        yield from R.single_edits(tree, actions, fluents, low, numbers)
         yield from R.uniform_edits(tree, actions, low)
 
     seen = {format_file(tree)}

@@ -166,7 +166,9 @@ def verify_mapping_cmd(
     Exit status: 0 sound and complete (proved for all pairs), 1 not (a violation was found), 2 for
     usage and input errors (a file cannot be read or has errors, or the theories break a rule of the
     semantics, and no violation was found before), 3 when no violation was found within a bound (not
-    proved).
+    proved). With --repair: 0 when a sound and complete repair was found (and written with -o) or
+    nothing needs one, 1 when none was found, 3 when --max-seconds ran out first or the repair has no
+    violation only within a bound (not proved).
     """
     if repair or repaired_out is not None or allow_fluent_edits:
         if not repair or html_out is not None:
@@ -249,7 +251,8 @@ def _repair(
     force: bool,
 ) -> None:
     """``--repair``: search a repaired mapping (dsctl/analysis/repair.py), show it, write it with -o.
-    Exit 0 with a sound and complete repair (or nothing to repair), 1 without, 3 when the time ran out."""
+    Exit 0 with a sound and complete repair (or nothing to repair), 1 without, 3 when the time ran out
+    or the repair is not proved (no violation within a bound)."""
     from ..analysis.repair import output_text, repair_mapping
     from ..lang.loader import Loader
     from ..output import jsonout
@@ -280,7 +283,7 @@ def _repair(
     if r.original.errors:
         _input_error(mapping, DsctlError(r.original.errors), as_json)
     written = None
-    if out is not None and r.complete and r.tree is not None:
+    if out is not None and (r.complete or r.bounded) and r.tree is not None:
         _write(state, out, output_text(r, out), "repaired mapping")
         written = str(out)
     if as_json:
@@ -289,7 +292,7 @@ def _repair(
         render(state.out(), r, str(mapping))
     if r.complete:
         return
-    raise SystemExit(3 if r.out_of_time else 1)
+    raise SystemExit(3 if r.out_of_time or r.bounded else 1)
 
 
 def _input_error(mapping: Path, exc: DsctlError, as_json: bool) -> NoReturn:

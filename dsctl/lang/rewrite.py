@@ -15,8 +15,12 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from itertools import product
 
+from ..numbers import Rational
 from . import syntax as S
 from .printer import format_expr, format_program
+from .printer.expr import decimal_text
+
+Numbers = tuple[Rational, ...]
 
 # the comparisons an edit may turn strict or not strict (what a threshold "at most" / "less than" is)
 _FLIP = {"<": "<=", "<=": "<", ">": ">=", ">=": ">"}
@@ -37,22 +41,28 @@ class Edit:
 # ---------------------------------------------------------------- expressions
 
 
-def expr_variants(e: S.Expr) -> Iterator[tuple[str, S.Expr]]:
+def expr_variants(e: S.Expr, numbers: Numbers = ()) -> Iterator[tuple[str, S.Expr]]:
     """Every expression one node away from ``e``: a comparison turned strict or not strict, a whole
-    number moved by one, one part of a conjunction or disjunction dropped (in the tree's order)."""
+    number moved by one, another number set to one of ``numbers`` (a belief threshold set to θ), one
+    part of a conjunction or disjunction dropped (in the tree's order)."""
     match e:
         case S.Compare(op, left, right):
             if op in _FLIP:
                 yield f"{_op(op)} → {_op(_FLIP[op])} in {format_expr(e)}", S.Compare(_FLIP[op], left, right)
-            for d, x in expr_variants(left):
+            for d, x in expr_variants(left, numbers):
                 yield d, S.Compare(op, x, right)
-            for d, x in expr_variants(right):
+            for d, x in expr_variants(right, numbers):
                 yield d, S.Compare(op, left, x)
         case S.Num(value) if isinstance(value, int):
             for v in (value - 1, value + 1):
                 yield f"{format_expr(e)} → {v}", S.Num(v, str(v))
+        case S.Num(value):
+            for t in numbers:
+                text = decimal_text(t)
+                if t != value and "/" not in text:
+                    yield f"{format_expr(e)} → {text}", S.Num(t, text)
         case S.Neg(arg):
-            for d, x in expr_variants(arg):
+            for d, x in expr_variants(arg, numbers):
                 yield d, _negate(x)
         case S.And(parts) | S.Or(parts):
             cls = type(e)
@@ -60,23 +70,23 @@ def expr_variants(e: S.Expr) -> Iterator[tuple[str, S.Expr]]:
                 rest = parts[:i] + parts[i + 1 :]
                 yield f"drop {format_expr(parts[i])} from {format_expr(e)}", rest[0] if len(rest) == 1 else cls(rest)
             for i, p in enumerate(parts):
-                for d, x in expr_variants(p):
+                for d, x in expr_variants(p, numbers):
                     yield d, cls(parts[:i] + (x,) + parts[i + 1 :])
         case S.Not(arg):
-            for d, x in expr_variants(arg):
+            for d, x in expr_variants(arg, numbers):
                 yield d, S.Not(x)
         case S.App(name, args):
             for i, a in enumerate(args):
-                for d, x in expr_variants(a):
+                for d, x in expr_variants(a, numbers):
                     yield d, S.App(name, args[:i] + (x,) + args[i + 1 :])
         case S.Quant(kind, vs, body):
-            for d, x in expr_variants(body):
+            for d, x in expr_variants(body, numbers):
                 yield d, S.Quant(kind, vs, x)
         case S.Implies(left, right) | S.Iff(left, right):
             two = type(e)
-            for d, x in expr_variants(left):
+            for d, x in expr_variants(left, numbers):
                 yield d, two(x, right)
-            for d, x in expr_variants(right):
+            for d, x in expr_variants(right, numbers):
                 yield d, two(left, x)
         case _:
             return
@@ -108,7 +118,7 @@ def _text(p: S.Program) -> str:
 
 
 def program_variants(
-    p: S.Program, vocab: Vocabulary, in_seq: bool = False, loop: bool = False
+    p: S.Program, vocab: Vocabulary, in_seq: bool = False, loop: bool = False, numbers: Numbers = ()
 ) -> Iterator[tuple[str, str, S.Program, bool]]:
     """Every program one node away from ``p``, as (family, sentence, program), in the tree's order:
     statements inserted, deleted or replaced, and conditions edited (see :func:`expr_variants`); the
@@ -123,7 +133,7 @@ def program_variants(
             if isinstance(part, S.Call) and len(parts) > 1:
                 rest = parts[:i] + parts[i + 1 :]
                 yield "delete", f"delete {_text(part)}", rest[0] if len(rest) == 1 else S.Seq(rest), loop
-            for fam, d, x, lp in program_variants(part, vocab, True, loop):
+            for fam, d, x, lp in program_variants(part, vocab, True, loop, numbers):
                 yield fam, d, S.Seq(parts[:i] + (x,) + parts[i + 1 :]), lp
         return
     if not in_seq:
@@ -136,34 +146,34 @@ def program_variants(
                 if c != p:
                     yield "replace", f"replace {_text(p)} by {_text(c)}", c, loop
             for i, a in enumerate(p.args):
-                for d, x in expr_variants(a):
+                for d, x in expr_variants(a, numbers):
                     yield "condition", f"{d} in {_text(p)}", S.Call(p.name, p.args[:i] + (x,) + p.args[i + 1 :]), loop
         case S.Test(cond):
-            for d, x in expr_variants(cond):
+            for d, x in expr_variants(cond, numbers):
                 yield "condition", f"{d} in the test", S.Test(x), loop
         case S.While(cond, body):
-            for d, x in expr_variants(cond):
+            for d, x in expr_variants(cond, numbers):
                 yield "condition", f"{d} in the loop guard", S.While(x, body), loop
-            for fam, d, y, lp in program_variants(body, vocab, loop=True):
+            for fam, d, y, lp in program_variants(body, vocab, loop=True, numbers=numbers):
                 yield fam, d, S.While(cond, y), lp
         case S.If(branches, otherwise):
             for i, (c, b) in enumerate(branches):
-                for d, x in expr_variants(c):
+                for d, x in expr_variants(c, numbers):
                     yield "condition", f"{d} in the test", S.If(_put(branches, i, (x, b)), otherwise), loop
-                for fam, d, y, lp in program_variants(b, vocab, loop=loop):
+                for fam, d, y, lp in program_variants(b, vocab, loop=loop, numbers=numbers):
                     yield fam, d, S.If(_put(branches, i, (c, y)), otherwise), lp
             if otherwise is not None:
-                for fam, d, y, lp in program_variants(otherwise, vocab, loop=loop):
+                for fam, d, y, lp in program_variants(otherwise, vocab, loop=loop, numbers=numbers):
                     yield fam, d, S.If(branches, y), lp
         case S.Star(body):
-            for fam, d, y, lp in program_variants(body, vocab, loop=loop):
+            for fam, d, y, lp in program_variants(body, vocab, loop=loop, numbers=numbers):
                 yield fam, d, S.Star(y), lp
         case S.Choice(parts):
             for i, part in enumerate(parts):
-                for fam, d, y, lp in program_variants(part, vocab, loop=loop):
+                for fam, d, y, lp in program_variants(part, vocab, loop=loop, numbers=numbers):
                     yield fam, d, S.Choice(_put(parts, i, y)), lp
         case S.Pi(vs, body):
-            for fam, d, y, lp in program_variants(body, vocab, loop=loop):
+            for fam, d, y, lp in program_variants(body, vocab, loop=loop, numbers=numbers):
                 yield fam, d, S.Pi(vs, y), lp
         case _:
             return
@@ -255,6 +265,7 @@ def single_edits(
     actions: set[str],
     fluents: set[str],
     low_actions: LowActions,
+    numbers: Numbers = (),
 ) -> Iterator[Edit]:
     """Every mapping one node away from ``tree``: edits of the refinements of ``actions`` and of the
     formulas of ``fluents`` (empty: none), in the mapping's order."""
@@ -262,13 +273,13 @@ def single_edits(
         if am.name not in actions:
             continue
         vocab = vocabulary(tree, low_actions, am)
-        for fam, d, prog, loop in program_variants(am.program, vocab):
+        for fam, d, prog, loop in program_variants(am.program, vocab, numbers=numbers):
             new = S.ActionMapping(am.name, am.params, prog)
             yield Edit(1, fam, signature(am.name, am.params), d, _with_action(tree, i, new), loop)
     for i, fm in enumerate(tree.fluents):
         if fm.name not in fluents:
             continue
-        for d, f in expr_variants(fm.formula):
+        for d, f in expr_variants(fm.formula, numbers):
             new_f = S.FluentMapping(fm.name, fm.params, f)
             yield Edit(1, "fluent", f"fluent {signature(fm.name, fm.params)}", d, _with_fluent(tree, i, new_f))
 

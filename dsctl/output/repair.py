@@ -13,6 +13,8 @@ def outcome(r: Repair) -> str:
         return "not needed"
     if r.complete:
         return "repaired"
+    if r.bounded:
+        return "bounded"
     return "partial" if r.edits else "none"
 
 
@@ -24,6 +26,13 @@ def headline(r: Repair) -> str:
     nodes = "node" if r.size == 1 else "nodes"
     if r.complete:
         return f"repaired with {r.size} edited {nodes}: the repaired mapping is sound and complete"
+    if r.bounded:
+        assert r.verification is not None
+        cut = ", ".join(r.verification.bounds)
+        return (
+            f"repaired with {r.size} edited {nodes}, not proved: the repaired mapping has no violation within "
+            f"the bounds ({cut})"
+        )
     if r.edits:
         before, after = len(_groups(r.original)), len(_groups(r.remaining()))
         return (
@@ -39,7 +48,7 @@ def edit_lines(r: Repair) -> list[str]:
 
 def work_line(r: Repair) -> str:
     """What the search did (candidates are distinct mappings, by their printed text)."""
-    if r.nothing_to_repair or r.original.errors:
+    if r.nothing_to_repair or r.original.errors or not r.targets:
         return "no candidates tried"
     where = ", ".join(r.targets) if r.targets else "nothing"
     stop = (

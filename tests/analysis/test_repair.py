@@ -167,3 +167,26 @@ def test_no_partial_repair_hides_violations_by_reaching_fewer_pairs() -> None:
     r = repair_mapping(BROKEN / "delivery-goto-right-only.map")
     assert not r.complete and not r.edits and r.verified > 0
     assert r.reasons() == [("stuck", "goto(hall)"), ("stuck", "goto(office)"), ("stuck", "goto(mailroom)")]
+
+
+def test_a_belief_threshold_is_raised_to_theta_and_the_repair_is_bounded(tmp_path: Path) -> None:
+    """The gripper's pick loops until B(Holding) ≥ .9 where verification asks θ = .95: the repair sets
+    the loop's threshold to θ. Beliefs with weights never repeat, so the repaired mapping has no
+    violation only within the bounds: it is said to be bounded, not proved, and the exit status is 3."""
+    gripper = DOMAINS / "gripper"
+    text = (gripper / "pick.map").read_text(encoding="utf-8")
+    assert "B(Holding) < 0.95" in text
+    text = text.replace("B(Holding) < 0.95", "B(Holding) < 0.9")
+    text = text.replace('"gripper-hl.bat"', f'"{(gripper / "gripper-hl.bat").as_posix()}"')
+    text = text.replace('"gripper.bat"', f'"{(gripper / "gripper.bat").as_posix()}"')
+    broken = tmp_path / "pick.map"
+    broken.write_text(text, encoding="utf-8")
+    from dsctl.numbers import rational
+
+    r = repair_mapping(broken, threshold=rational(19, 20))
+    assert not r.original.ok and r.bounded and not r.complete
+    assert [e.what for e in r.edits] == ["0.9 → 0.95 in the loop guard"]
+    code, out = dsctl("verify-mapping", broken, "--threshold", "0.95", "--repair", "--json")
+    d = json.loads(out)
+    assert code == 3 and d["repair"] == "bounded" and d["complete"] is False
+    assert d["repaired"]["sound"] is None and d["repaired"]["bounded"] is True

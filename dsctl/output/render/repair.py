@@ -17,7 +17,7 @@ from .lines import text
 def repair(console: Console, r: Repair, name: str) -> None:
     console.print(Text.assemble(("verify-mapping --repair ", "bold"), r.mapping))
     console.print(_verdict("original: ", r.original))
-    style = "bold green" if r.complete else "bold red"
+    style = "bold green" if r.complete else "bold yellow" if r.bounded else "bold red"
     console.print(Text(words.headline(r), style=style))
     for e in words.edit_lines(r):
         console.print(Text("  " + e))
@@ -29,7 +29,7 @@ def repair(console: Console, r: Repair, name: str) -> None:
     if r.verification is not None:
         console.print(_verdict("repaired: ", r.verification))
     console.print(Text(words.work_line(r), style="dim"))
-    if r.complete:
+    if r.complete or r.bounded:
         return
     remaining = r.remaining()
     if remaining.violations:
