@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from itertools import product
+from typing import TypeVar
 
 from ..numbers import Rational
 from . import syntax as S
@@ -142,26 +143,26 @@ def program_variants(
             yield "insert", f"insert {_text(c)} after {_text(p)}", S.Seq((p, c)), loop
     match p:
         case S.Call():
-            for c in vocab:
-                if c != p:
-                    yield "replace", f"replace {_text(p)} by {_text(c)}", c, loop
+            for other in vocab:
+                if other != p:
+                    yield "replace", f"replace {_text(p)} by {_text(other)}", other, loop
             for i, a in enumerate(p.args):
-                for d, x in expr_variants(a, numbers):
-                    yield "condition", f"{d} in {_text(p)}", S.Call(p.name, p.args[:i] + (x,) + p.args[i + 1 :]), loop
+                for d, ex in expr_variants(a, numbers):
+                    yield "condition", f"{d} in {_text(p)}", S.Call(p.name, p.args[:i] + (ex,) + p.args[i + 1 :]), loop
         case S.Test(cond):
-            for d, x in expr_variants(cond, numbers):
-                yield "condition", f"{d} in the test", S.Test(x), loop
+            for d, ex in expr_variants(cond, numbers):
+                yield "condition", f"{d} in the test", S.Test(ex), loop
         case S.While(cond, body):
-            for d, x in expr_variants(cond, numbers):
-                yield "condition", f"{d} in the loop guard", S.While(x, body), loop
+            for d, ex in expr_variants(cond, numbers):
+                yield "condition", f"{d} in the loop guard", S.While(ex, body), loop
             for fam, d, y, lp in program_variants(body, vocab, loop=True, numbers=numbers):
                 yield fam, d, S.While(cond, y), lp
         case S.If(branches, otherwise):
-            for i, (c, b) in enumerate(branches):
-                for d, x in expr_variants(c, numbers):
-                    yield "condition", f"{d} in the test", S.If(_put(branches, i, (x, b)), otherwise), loop
+            for i, (cond_i, b) in enumerate(branches):
+                for d, ex in expr_variants(cond_i, numbers):
+                    yield "condition", f"{d} in the test", S.If(_put(branches, i, (ex, b)), otherwise), loop
                 for fam, d, y, lp in program_variants(b, vocab, loop=loop, numbers=numbers):
-                    yield fam, d, S.If(_put(branches, i, (c, y)), otherwise), lp
+                    yield fam, d, S.If(_put(branches, i, (cond_i, y)), otherwise), lp
             if otherwise is not None:
                 for fam, d, y, lp in program_variants(otherwise, vocab, loop=loop, numbers=numbers):
                     yield fam, d, S.If(branches, y), lp
@@ -179,7 +180,10 @@ def program_variants(
             return
 
 
-def _put(xs: tuple, i: int, x: object) -> tuple:  # type: ignore[type-arg]
+_T = TypeVar("_T")
+
+
+def _put(xs: tuple[_T, ...], i: int, x: _T) -> tuple[_T, ...]:
     return xs[:i] + (x,) + xs[i + 1 :]
 
 

@@ -5,6 +5,7 @@ repaired."""
 from __future__ import annotations
 
 from ..analysis.repair import Repair
+from ..analysis.verify import Verification
 
 
 def outcome(r: Repair) -> str:
@@ -99,7 +100,7 @@ def reasons(r: Repair) -> list[str]:
     return [why(r, k, a) for k, a in r.reasons()]
 
 
-def _groups(v: object) -> set[tuple[str, str]]:
+def _groups(v: Verification) -> set[tuple[str, str, str]]:
     from ..analysis.repair import groups
 
-    return groups(v)  # type: ignore[arg-type]
+    return groups(v)

@@ -190,3 +190,14 @@ def test_a_belief_threshold_is_raised_to_theta_and_the_repair_is_bounded(tmp_pat
     d = json.loads(out)
     assert code == 3 and d["repair"] == "bounded" and d["complete"] is False
     assert d["repaired"]["sound"] is None and d["repaired"]["bounded"] is True
+
+
+def test_the_verifier_reports_each_violation_to_its_hook() -> None:
+    """The hook the search stops a lost candidate by sees every violation, as it is recorded."""
+    from dsctl.analysis.verify import Verifier
+
+    seen: list[int] = []
+    ver = Verifier(Loader().mapping(BROKEN / "robot-goto-stays.map"))
+    ver.on_violation = lambda vf: seen.append(vf.found)
+    v = ver.run()
+    assert v.found > 1 and seen == list(range(1, v.found + 1))
