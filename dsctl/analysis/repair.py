@@ -152,9 +152,11 @@ def repair_mapping(
     progress: Callable[[int], None] | None = None,
     clock: Callable[[], float] = time.monotonic,
     loader: Loader | None = None,
+    bounds: dict[str, int | None] | None = None,
 ) -> Repair:
     """Search the smallest edit of the mapping at ``path`` that verifies sound and complete at
-    ``threshold``; raises :class:`DsctlError` when the mapping has errors."""
+    ``threshold`` (the mapping and each candidate verified with ``exact``, ``epsilon`` and
+    ``bounds``, as verify_mapping's); raises :class:`DsctlError` when the mapping has errors."""
     began = clock()
     loader = loader if loader is not None else Loader(free_vars=free_vars, sources=sources)
     m = loader.mapping(path)
@@ -164,6 +166,8 @@ def repair_mapping(
     kw: dict[str, object] = {"exact": exact, "threshold": threshold}
     if epsilon is not None:
         kw["epsilon"] = epsilon
+    # verify_mapping's bounds (max_pairs, max_depth, max_states, max_total_states), as given
+    kw.update({k: b for k, b in (bounds or {}).items() if b is not None})
     original = verify_mapping(m, **kw)  # type: ignore[arg-type]
     out = Repair(str(path), threshold, original, before=format_file(tree), max_seconds=max_seconds)
     out.fluent_edits = fluent_edits

@@ -171,8 +171,14 @@ def verify_mapping_cmd(
     violation only within a bound (not proved).
     """
     if repair or repaired_out is not None or allow_fluent_edits:
-        if not repair or html_out is not None:
-            raise click.UsageError("-o and --allow-fluent-edits go with --repair, and --html does not")
+        if not repair or html_out is not None or list_all:
+            raise click.UsageError("-o and --allow-fluent-edits go with --repair, and --html and --all do not")
+        bounds = {
+            "max_pairs": max_pairs,
+            "max_depth": max_depth,
+            "max_states": max_states,
+            "max_total_states": max_total_states,
+        }
         _repair(
             state,
             mapping,
@@ -185,6 +191,7 @@ def verify_mapping_cmd(
             allow_fluent_edits,
             max_seconds,
             force,
+            bounds,
         )
         return
     from ..analysis.verify import verify_mapping
@@ -249,6 +256,7 @@ def _repair(
     fluent_edits: bool,
     max_seconds: float,
     force: bool,
+    bounds: dict[str, int | None],
 ) -> None:
     """``--repair``: search a repaired mapping (dsctl/analysis/repair.py), show it, write it with -o.
     Exit 0 with a sound and complete repair (or nothing to repair), 1 without, 3 when the time ran out
@@ -277,6 +285,7 @@ def _repair(
                 epsilon=epsilon,
                 progress=tick,
                 loader=loader,
+                bounds=bounds,
             )
     except DsctlError as exc:
         _input_error(mapping, exc, as_json)

@@ -82,14 +82,6 @@ def test_a_theory_defect_is_explained_not_repaired() -> None:
     assert why.startswith("initial state") and "high-level theory's initial state" in why
 
 
-def test_a_precondition_defect_is_explained() -> None:
-    r = repair_mapping(BROKEN / "robot-goto-once.map")
-    assert not r.complete and r.tried > 0 and r.verified > 0
-    from dsctl.output.repair import reasons
-
-    assert all("precondition" in w and "may be stated wrongly" in w for w in reasons(r))
-
-
 def test_the_budget_is_counted_by_the_clock_given() -> None:
     """A clock that jumps past the budget after the original's verification stops the search before
     any candidate: the answer says the budget ran out."""
@@ -132,7 +124,13 @@ def test_cli_exit_codes_and_json() -> None:
     code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "--repair", "--max-seconds", "0.000001")
     assert code == 3 and "--max-seconds" in text
     code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "-o", "x.map")
-    assert code == 2
+    assert code == 2 and "go with --repair" in text
+    code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "--repair", "--all")
+    assert code == 2 and "--all do not" in text
+    # the bounds go to every verification: one pair is too few to prove the repair
+    code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "--repair", "--max-pairs", "1", "--json")
+    d = json.loads(text)
+    assert code == 3 and d["repair"] == "bounded" and d["repaired"]["bound"] == "--max-pairs 1"
 
 
 # ---------------------------------------------------------------- the rewrites
@@ -201,3 +199,25 @@ def test_the_verifier_reports_each_violation_to_its_hook() -> None:
     ver.on_violation = lambda vf: seen.append(vf.found)
     v = ver.run()
     assert v.found > 1 and seen == list(range(1, v.found + 1))
+
+
+THEORY_DEFECTS = [
+    "robot-initially-near.map",
+    "robot-goto-once.map",
+    "robot-goto-stays.map",
+    "delivery-initial-parcel.map",
+    "delivery-drop-office-only.map",
+    "delivery-drop-to-office.map",
+]
+
+
+@pytest.mark.parametrize("name", THEORY_DEFECTS)
+def test_a_defect_in_the_high_level_theory_is_explained(name: str) -> None:
+    """The mappings paired with a broken .bat (domains/broken/README.md): no repair, and each
+    violation that remains is explained by what the high-level theory may state wrongly."""
+    assert (BROKEN / name.replace(".map", ".bat")).is_file()
+    from dsctl.output.repair import reasons
+
+    r = repair_mapping(BROKEN / name)
+    assert not r.complete and not r.out_of_time and r.reasons()
+    assert all("high-level" in w and "may be stated wrongly" in w for w in reasons(r)), reasons(r)
