@@ -162,6 +162,7 @@ def verify_mapping_cmd(
     Examples:
       dsctl verify-mapping domains/robot/goto.map
       dsctl verify-mapping domains/gripper/pick.map --threshold 0.95
+      dsctl verify-mapping domains/broken/robot-sonar-only.map --repair -o fixed.map
 
     Exit status: 0 sound and complete (proved for all pairs), 1 not (a violation was found), 2 for
     usage and input errors (a file cannot be read or has errors, or the theories break a rule of the

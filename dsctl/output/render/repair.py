@@ -20,7 +20,7 @@ def repair(console: Console, r: Repair, name: str) -> None:
     style = "bold green" if r.complete else "bold yellow" if r.bounded else "bold red"
     console.print(Text(words.headline(r), style=style))
     for e in words.edit_lines(r):
-        console.print(Text("  " + e))
+        console.print(Text("  " + _plain(e)))
     diff = r.diff(name)
     if diff:
         for ln in diff.splitlines():
