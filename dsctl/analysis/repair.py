@@ -37,14 +37,14 @@ from .verify.results import Num
 
 # edit families tried first for each kind of violation (at equal size): a kind's own remedy first
 _FAMILY_ORDER: dict[str, tuple[str, ...]] = {
-    "stuck": ("insert", "replace", "condition", "delete", "fluent"),
-    "non-termination": ("insert", "replace", "condition", "delete", "fluent"),
-    "precondition": ("condition", "insert", "replace", "delete", "fluent"),
-    "effect": ("condition", "fluent", "insert", "replace", "delete"),
-    "isomorphism": ("condition", "fluent", "insert", "replace", "delete"),
-    "initial state": ("fluent", "condition", "insert", "replace", "delete"),
+    "stuck": ("insert", "replace", "condition", "guard", "delete", "fluent"),
+    "non-termination": ("insert", "replace", "condition", "delete", "guard", "fluent"),
+    "precondition": ("guard", "condition", "insert", "replace", "delete", "fluent"),
+    "effect": ("condition", "fluent", "insert", "replace", "guard", "delete"),
+    "isomorphism": ("condition", "fluent", "insert", "replace", "guard", "delete"),
+    "initial state": ("fluent", "condition", "insert", "replace", "delete", "guard"),
 }
-_FAMILIES = ("insert", "replace", "condition", "delete", "fluent")
+_FAMILIES = ("insert", "replace", "condition", "guard", "delete", "fluent")
 
 # a violation's kind, its high-level action (as printed; "" for the initial pair) and, for "stuck", the
 # primitive action it is stuck on
@@ -179,7 +179,13 @@ def repair_mapping(
     out.targets = [f"m({a})" for a in sorted(actions)] + [f"fluent {f}" for f in sorted(fluents)]
     low = [(a.name, [_small(p.sort) for p in a.agent_params]) for a in m.low.actions.values()]
     numbers = (rational(threshold),) if threshold != 1 else ()  # a belief threshold may be set to θ
-    cands = _candidates(tree, original, actions, fluents, low, numbers, out)
+    high = loader.load(m.high.path, "bat").syntax
+    poss = (
+        next((i for i in high.items if isinstance(i, S.PreconditionAxiom)), None)
+        if isinstance(high, S.TheoryFile)
+        else None
+    )
+    cands = _candidates(tree, original, actions, fluents, low, numbers, poss, out)
     old = groups(original)
     best: tuple[tuple[int, int, int], R.Edit, Verification] | None = None
     deadline = began + max_seconds
@@ -270,6 +276,7 @@ def _candidates(
     fluents: set[str],
     low: R.LowActions,
     numbers: R.Numbers,
+    poss: S.PreconditionAxiom | None,
     out: Repair,
 ) -> list[R.Edit]:
     """Every candidate once (by its text), by size, then by family (as the violation kinds suggest),
@@ -284,6 +291,7 @@ def _candidates(
 
     def all_edits() -> Iterator[R.Edit]:
         yield from R.single_edits(tree, actions, fluents, low, numbers)
+        yield from R.guard_edits(tree, actions, poss)
         yield from R.uniform_edits(tree, actions, low)
 
     seen = {format_file(tree)}

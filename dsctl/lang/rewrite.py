@@ -3,7 +3,8 @@
 An edit changes one node of an action refinement (insert a primitive action before or after a
 statement, delete one, replace one by another, turn a comparison strict or not, move a number by one,
 drop one part of a conjunction or disjunction in a condition) or, when fluent edits are allowed, of a
-fluent's formula (the same expression edits). A uniform edit inserts the same action beside every
+fluent's formula (the same expression edits). A guard prefixes a refinement with a test that the
+agent knows the high-level precondition read through the mapping. A uniform edit inserts the same action beside every
 occurrence of another in one refinement and counts one edited node per place. Edits come out in a
 fixed order (the tree's order, the vocabulary sorted by its text), so that a search over them is
 deterministic. The theories are never touched: only a :class:`~dsctl.lang.syntax.MappingFile`.
@@ -32,7 +33,7 @@ class Edit:
     """One candidate: the edited mapping, how many nodes it edits, its family and what it does."""
 
     size: int
-    family: str  # "insert", "delete", "replace", "condition", "fluent"
+    family: str  # "insert", "delete", "replace", "condition", "guard", "fluent"
     where: str  # the action or fluent mapping edited, as "pick(o)" or "fluent In(o, r)"
     what: str  # a sentence: "insert feel(o) after grasp(o)"
     tree: S.MappingFile
@@ -326,3 +327,202 @@ def with_directives(tree: S.MappingFile, target: Callable[[S.Directive], str]) -
     """``tree`` with each directive naming ``target(d)`` instead (the theories read from elsewhere)."""
     ds = tuple(S.Directive(d.kind, target(d)) for d in tree.directives)
     return S.MappingFile(tree.path, ds, tree.fluents, tree.actions)
+
+
+# ---------------------------------------------------------------- the high-level precondition, through m
+
+
+class _Unreadable(Exception):
+    """The precondition cannot be read through the mapping as a formula (a name it cannot place)."""
+
+
+def precondition_through(
+    poss: S.PreconditionAxiom, am: S.ActionMapping, fluents: tuple[S.FluentMapping, ...]
+) -> S.Expr | None:
+    """m(Poss(A(x̄))) for the action ``am`` maps: the high-level precondition axiom with ``a`` set to
+    A(x̄) (an equation ``a = B(t̄)`` is x̄ = t̄ for B = A and false otherwise), each high-level fluent
+    replaced by the formula it is mapped to; None when that is not a formula over the mapping's terms
+    (``a`` used otherwise, a definition, a capture of a variable)."""
+    used = _names(poss.body) | {v.name for v in am.params}
+    for fm in fluents:
+        used |= _names(fm.formula) | {v.name for v in fm.params}
+    try:
+        body = _fresh(poss.body, {}, used)
+        body = _action_set(body, poss.action_var, am)
+        body = _fluents_read(body, {fm.name: fm for fm in fluents})
+    except _Unreadable:
+        return None
+    return _simplified(body)
+
+
+def guard_edits(tree: S.MappingFile, actions: set[str], poss: S.PreconditionAxiom | None) -> Iterator[Edit]:
+    """Each refinement of ``actions`` guarded by a test that the agent knows m(Poss(A)): where the
+    high level forbids A the refinement then has no run at all."""
+    if poss is None:
+        return
+    for i, am in enumerate(tree.actions):
+        if am.name not in actions:
+            continue
+        phi = precondition_through(poss, am, tree.fluents)
+        if phi is None or isinstance(phi, S.Bool):
+            continue
+        guard = S.Test(S.App("Know", (phi,)))
+        prog = am.program
+        new = S.Seq((guard, *prog.parts)) if isinstance(prog, S.Seq) else S.Seq((guard, prog))
+        yield Edit(
+            1,
+            "guard",
+            signature(am.name, am.params),
+            f"guard with ?(Know({format_expr(phi)}))",
+            _with_action(tree, i, S.ActionMapping(am.name, am.params, new)),
+        )
+
+
+def _names(e: S.Expr) -> set[str]:
+    out: set[str] = set()
+
+    def walk(x: object) -> None:
+        if isinstance(x, S.Name):
+            out.add(x.id)
+        elif isinstance(x, S.VarDecl):
+            out.add(x.name)
+        elif isinstance(x, S.Node):
+            for f in x._fields:
+                walk(getattr(x, f.name))
+        elif isinstance(x, tuple):
+            for y in x:
+                walk(y)
+
+    walk(e)
+    return out
+
+
+def _map(e: S.Expr, fn: Callable[[S.Expr], S.Expr | None]) -> S.Expr:
+    """``e`` rebuilt bottom-up, each node replaced by ``fn(node)`` where that is not None."""
+    got = fn(e)
+    if got is not None:
+        return got
+    match e:
+        case S.Compare(op, left, right):
+            return S.Compare(op, _map(left, fn), _map(right, fn))
+        case S.BinOp(op, left, right):
+            return S.BinOp(op, _map(left, fn), _map(right, fn))
+        case S.Not(arg):
+            return S.Not(_map(arg, fn))
+        case S.Neg(arg):
+            return S.Neg(_map(arg, fn))
+        case S.And(parts):
+            return S.And(tuple(_map(p, fn) for p in parts))
+        case S.Or(parts):
+            return S.Or(tuple(_map(p, fn) for p in parts))
+        case S.Implies(left, right):
+            return S.Implies(_map(left, fn), _map(right, fn))
+        case S.Iff(left, right):
+            return S.Iff(_map(left, fn), _map(right, fn))
+        case S.App(name, args):
+            return S.App(name, tuple(_map(a, fn) for a in args))
+        case S.Quant(kind, vs, body):
+            return S.Quant(kind, vs, _map(body, fn))
+        case S.Cond():
+            raise _Unreadable
+    return e
+
+
+def _fresh(e: S.Expr, ren: dict[str, str], used: set[str]) -> S.Expr:
+    """``e`` with every bound variable renamed to a name used nowhere (no capture when substituting)."""
+
+    def fn(x: S.Expr) -> S.Expr | None:
+        if isinstance(x, S.Name) and x.id in ren:
+            return S.Name(ren[x.id])
+        if isinstance(x, S.Quant):
+            inner = dict(ren)
+            vs = []
+            for v in x.vars:
+                k = 1
+                while f"{v.name}{k}" in used:
+                    k += 1
+                used.add(f"{v.name}{k}")
+                inner[v.name] = f"{v.name}{k}"
+                vs.append(S.VarDecl(f"{v.name}{k}", v.sort))
+            return S.Quant(x.kind, tuple(vs), _fresh(x.body, inner, used))
+        return None
+
+    return _map(e, fn)
+
+
+def _action_set(e: S.Expr, var: str, am: S.ActionMapping) -> S.Expr:
+    params = tuple(S.Name(v.name) for v in am.params)
+
+    def fn(x: S.Expr) -> S.Expr | None:
+        if isinstance(x, S.Compare) and x.op in ("=", "!=") and S.Name(var) in (x.left, x.right):
+            other = x.right if x.left == S.Name(var) else x.left
+            if not isinstance(other, S.App):
+                raise _Unreadable
+            if other.name != am.name or len(other.args) != len(params):
+                same: S.Expr = S.Bool(False)
+            else:
+                eqs = tuple(S.Compare("=", p, a) for p, a in zip(params, other.args))
+                same = S.Bool(True) if not eqs else eqs[0] if len(eqs) == 1 else S.And(eqs)
+            return same if x.op == "=" else S.Not(same)
+        if isinstance(x, S.Name) and x.id == var:
+            raise _Unreadable
+        return None
+
+    return _map(e, fn)
+
+
+def _fluents_read(e: S.Expr, fluents: dict[str, S.FluentMapping]) -> S.Expr:
+    def fn(x: S.Expr) -> S.Expr | None:
+        if isinstance(x, S.App) and x.name in fluents:
+            fm = fluents[x.name]
+            if len(fm.params) != len(x.args):
+                raise _Unreadable
+            sub = {v.name: a for v, a in zip(fm.params, x.args)}
+            free = set().union(*(_names(a) for a in x.args)) if x.args else set()
+            return _substituted(fm.formula, sub, free)
+        if isinstance(x, S.App) and x.name in ("Know", "B", "E", "Poss"):
+            raise _Unreadable
+        return None
+
+    return _map(e, fn)
+
+
+def _substituted(e: S.Expr, sub: dict[str, S.Expr], free: set[str]) -> S.Expr:
+    def fn(x: S.Expr) -> S.Expr | None:
+        if isinstance(x, S.Name) and x.id in sub:
+            return sub[x.id]
+        if isinstance(x, S.Quant):
+            bound = {v.name for v in x.vars}
+            inner = {k: v for k, v in sub.items() if k not in bound}
+            if inner and bound & free and _names(x.body) & set(inner):
+                raise _Unreadable  # a variable of the arguments would be captured
+            return S.Quant(x.kind, x.vars, _substituted(x.body, inner, free))
+        return None
+
+    return _map(e, fn)
+
+
+def _simplified(e: S.Expr) -> S.Expr:
+    """``e`` with ⊤ and ⊥ worked out (in conjunctions, disjunctions, negations and quantifiers)."""
+    match e:
+        case S.Not(arg):
+            a = _simplified(arg)
+            return S.Bool(not a.value) if isinstance(a, S.Bool) else S.Not(a)
+        case S.And(parts) | S.Or(parts):
+            unit = isinstance(e, S.And)  # the value a part may be dropped for
+            kept: list[S.Expr] = []
+            for p in parts:
+                q = _simplified(p)
+                if isinstance(q, S.Bool):
+                    if q.value != unit:
+                        return S.Bool(not unit)
+                    continue
+                kept.append(q)
+            if not kept:
+                return S.Bool(unit)
+            return kept[0] if len(kept) == 1 else type(e)(tuple(kept))
+        case S.Quant(kind, vs, body):
+            b = _simplified(body)
+            return b if isinstance(b, S.Bool) else S.Quant(kind, vs, b)
+        case _:
+            return e

@@ -28,6 +28,12 @@ REPAIRED = {
     "delivery-feel-only.map": (False, "insert grasp(o) before feel(o)"),
     "delivery-grasp-blind.map": (False, "insert feel(o) after every grasp(o)"),
     "delivery-in-held.map": (True, "drop Holding(o) ∧ ∃p (Pos(p) ∧ room(p) = r) from ObjIn(o, r) ∨ Holding(o)"),
+    # a precondition the high level states (wrongly or not): the refinement guarded by it, read through m
+    "robot-goto-once.map": (False, "guard with ?(Know(∃x1 (x = x1 ∧ ¬(x1 = near ∧ ∃x (Loc(x) ∧ x ≤ 2)"),
+    "delivery-drop-office-only.map": (
+        False,
+        "guard with ?(Know(∃o3 (o = o3 ∧ Holding(o3) ∧ ∃p (Pos(p) ∧ room(p) = office))))",
+    ),
 }
 
 
@@ -201,23 +207,46 @@ def test_the_verifier_reports_each_violation_to_its_hook() -> None:
     assert v.found > 1 and seen == list(range(1, v.found + 1))
 
 
+# the mappings paired with a broken .bat whose violations no edit of the mapping removes (the two
+# with a wrong precondition are repaired above, by guarding the refinement with it)
 THEORY_DEFECTS = [
     "robot-initially-near.map",
-    "robot-goto-once.map",
     "robot-goto-stays.map",
     "delivery-initial-parcel.map",
-    "delivery-drop-office-only.map",
     "delivery-drop-to-office.map",
 ]
 
 
 @pytest.mark.parametrize("name", THEORY_DEFECTS)
 def test_a_defect_in_the_high_level_theory_is_explained(name: str) -> None:
-    """The mappings paired with a broken .bat (domains/broken/README.md): no repair, and each
-    violation that remains is explained by what the high-level theory may state wrongly."""
+    """The mappings paired with a broken .bat (domains/broken/README.md) with a wrong initial state or
+    effect: no repair, and each violation that remains is explained by what the high-level theory may
+    state wrongly."""
     assert (BROKEN / name.replace(".map", ".bat")).is_file()
     from dsctl.output.repair import reasons
 
     r = repair_mapping(BROKEN / name)
     assert not r.complete and not r.out_of_time and r.reasons()
     assert all("high-level" in w and "may be stated wrongly" in w for w in reasons(r)), reasons(r)
+
+
+def test_the_precondition_read_through_the_mapping() -> None:
+    """Poss(a) with a = A(x̄): an equation with another action is false, one with A equates the
+    arguments; fluents become their mapped formulas; bound variables are renamed, so the action's own
+    parameter o is not captured by the axiom's ∃o."""
+    robot = parse_file(DOMAINS / "robot" / "goto.map").tree
+    poss = parse_file(DOMAINS / "robot" / "goto.bat").tree
+    assert isinstance(robot, S.MappingFile) and isinstance(poss, S.TheoryFile)
+    (ax,) = [i for i in poss.items if isinstance(i, S.PreconditionAxiom)]
+    from dsctl.lang.printer import format_expr
+
+    got = R.precondition_through(ax, robot.actions[0], robot.fluents)
+    assert got is not None and format_expr(got) == "x = near ∨ x = far"
+    mp = parse_file(BROKEN / "delivery-drop-office-only.map").tree
+    bat = parse_file(BROKEN / "delivery-drop-office-only.bat").tree
+    assert isinstance(mp, S.MappingFile) and isinstance(bat, S.TheoryFile)
+    (ax,) = [i for i in bat.items if isinstance(i, S.PreconditionAxiom)]
+    by = {a.name: R.precondition_through(ax, a, mp.fluents) for a in mp.actions}
+    assert by["drop"] is not None and by["goto"] is not None
+    assert format_expr(by["drop"]) == "∃o3 (o = o3 ∧ Holding(o3) ∧ ∃p (Pos(p) ∧ room(p) = office))"
+    assert format_expr(by["goto"]) == "∃r1 (r = r1)"
