@@ -30,6 +30,13 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     return th
 
 
+def _seconds(value: float) -> float:
+    """A time budget: a number of seconds (inf: no budget), never NaN (no deadline would ever pass)."""
+    if value != value:
+        raise click.BadParameter("nan is not a number of seconds")
+    return value
+
+
 @main.command("verify-mapping", context_settings=CONTEXT)
 @click.argument("mapping", type=click.Path(dir_okay=False, path_type=Path))
 @click.option(
@@ -113,6 +120,7 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     type=click.FloatRange(min=0, min_open=True),
     default=120.0,
     show_default=True,
+    callback=lambda ctx, param, v: _seconds(v),
     help="With --repair: the time the search may take (exit 3 when it runs out before a repair is found).",
 )
 @force_option

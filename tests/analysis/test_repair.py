@@ -129,6 +129,8 @@ def test_cli_exit_codes_and_json() -> None:
     # the budget runs out before the first candidate (the original's verification alone takes longer)
     code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "--repair", "--max-seconds", "0.000001")
     assert code == 3 and "--max-seconds" in text
+    code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "--repair", "--max-seconds", "nan")
+    assert code == 2 and "nan is not a number of seconds" in text
     code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "-o", "x.map")
     assert code == 2 and "go with --repair" in text
     code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "--repair", "--all")
