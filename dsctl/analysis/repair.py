@@ -91,6 +91,11 @@ class Repair:
         return self.original.ok or (self.verification is not None and self.verification.ok)
 
     @property
+    def unproved(self) -> bool:
+        """The mapping has no violation within the bounds, but is not proved: nothing was searched."""
+        return not self.original.ok and not self.original.violations and not self.original.errors
+
+    @property
     def bounded(self) -> bool:
         """A repair with no violation within the bounds, but not proved (the pairs never repeat)."""
         v = self.verification
@@ -171,8 +176,8 @@ def repair_mapping(
     original = verify_mapping(m, **kw)  # type: ignore[arg-type]
     out = Repair(str(path), threshold, original, before=format_file(tree), max_seconds=max_seconds)
     out.fluent_edits = fluent_edits
-    if original.ok or original.errors:
-        return out
+    if original.ok or original.errors or not original.violations:
+        return out  # nothing to repair (or, within a bound, nothing found to repair)
     if not fluent_edits and any(x.kind == "initial state" for x in original.violations):
         return out  # the initial pair is the theories' and the fluent mapping's: no refinement edit helps
     actions, fluents = _targets(original, fluent_edits)

@@ -310,7 +310,7 @@ def _repair(
         render(state.out(), r, str(mapping))
     if r.complete:
         return
-    raise SystemExit(3 if r.out_of_time or r.bounded else 1)
+    raise SystemExit(3 if r.out_of_time or r.bounded or r.unproved else 1)
 
 
 def _input_error(mapping: Path, exc: DsctlError, as_json: bool) -> NoReturn:

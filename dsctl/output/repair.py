@@ -16,6 +16,8 @@ def outcome(r: Repair) -> str:
         return "repaired"
     if r.bounded:
         return "bounded"
+    if r.unproved:
+        return "unproved"
     return "partial" if r.edits else "none"
 
 
@@ -24,6 +26,8 @@ def headline(r: Repair) -> str:
         return "nothing to repair: the mapping is already sound and complete"
     if r.original.errors:
         return "no repair searched: the theories break a rule of the semantics (see verify-mapping)"
+    if r.unproved:
+        return "no repair searched: the mapping has no violation within the bounds (not proved)"
     nodes = "node" if r.size == 1 else "nodes"
     if r.complete:
         return f"repaired with {r.size} edited {nodes}: the repaired mapping is sound and complete"
@@ -49,7 +53,7 @@ def edit_lines(r: Repair) -> list[str]:
 
 def work_line(r: Repair) -> str:
     """What the search did (candidates are distinct mappings, by their printed text)."""
-    if r.nothing_to_repair or r.original.errors or not r.targets:
+    if r.nothing_to_repair or r.original.errors or r.unproved or not r.targets:
         return "no candidates tried"
     where = ", ".join(r.targets) if r.targets else "nothing"
     stop = (

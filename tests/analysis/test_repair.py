@@ -135,6 +135,9 @@ def test_cli_exit_codes_and_json() -> None:
     assert code == 2 and "go with --repair" in text
     code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "--repair", "--all")
     assert code == 2 and "--all do not" in text
+    # a mapping with no violation within the bounds is not searched, nor said to be fine
+    code, text = dsctl("verify-mapping", DOMAINS / "gripper" / "pick.map", "-t", "0.95", "--repair", "--json")
+    assert code == 3 and json.loads(text)["repair"] == "unproved"
     # the bounds go to every verification: one pair is too few to prove the repair
     code, text = dsctl("verify-mapping", BROKEN / "robot-sonar-only.map", "--repair", "--max-pairs", "1", "--json")
     d = json.loads(text)
