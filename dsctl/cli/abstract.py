@@ -14,7 +14,9 @@ from .verify import _threshold
 
 @main.command("abstract", context_settings=CONTEXT)
 @click.argument("mapping", type=click.Path(dir_okay=False, path_type=Path))
-@output_file_option("-o", "out", "Write the derived theory to FILE (without it, or with -o -, the theory goes to stdout).")
+@output_file_option(
+    "-o", "out", "Write the derived theory to FILE (without it, or with -o -, the theory goes to stdout)."
+)
 @click.option(
     "--threshold",
     "-t",

@@ -237,6 +237,8 @@ class Outputs:
     as_json: bool = False
     html: Path | None = None
     csv: Path | None = None
+    # any other file the result carries: (path, its text, what it is), such as a repaired mapping
+    files: tuple[tuple[Path, Callable[[], str], str], ...] = ()
 
 
 def emit(state: State, result: View, outputs: Outputs, out: Any = None) -> None:
@@ -250,6 +252,8 @@ def emit(state: State, result: View, outputs: Outputs, out: Any = None) -> None:
             if make is None:  # a command offers only the files its result has
                 raise ValueError(f"this result has no {what}")
             _write(state, path, make(), what)
+    for path, text, what in outputs.files:
+        _write(state, path, text(), what)
     if outputs.as_json:
         if result.json is not None:
             obj = result.json()

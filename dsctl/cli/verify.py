@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 import click
 
 from ..diagnostics import DsctlError, InputError
-from ..output.views import verification_view
+from ..output.views import View, verification_view
 from .app import (
     CONTEXT,
     DEFAULT_EPSILON,
@@ -43,6 +43,13 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     if not HALF < th <= 1:
         raise click.BadParameter(f"{value} is not in (1/2, 1]: below 1/2 a belief and its negation could both pass")
     return th
+
+
+def _seconds(value: float) -> float:
+    """A time budget: a number of seconds (inf: no budget), never NaN (no deadline would ever pass)."""
+    if value != value:
+        raise click.BadParameter("nan is not a number of seconds")
+    return value
 
 
 @main.command("verify-mapping", context_settings=CONTEXT)
@@ -110,6 +117,27 @@ def _threshold(ctx: click.Context, param: click.Parameter, value: str) -> Any:
     "html_out",
     "Also write a self-contained HTML report with each violation's witness as a timeline.",
 )
+@click.option(
+    "--repair",
+    is_flag=True,
+    help="Search the smallest edit of the mapping's refinements (fewest edited nodes) that verifies sound and "
+    "complete at --threshold, guided by the violations; print it as a diff with its verdict, or what remains "
+    "and why (docs/cli.md). The theories are never edited.",
+)
+@output_file_option("-o", "repaired_out", "With --repair: write the repaired mapping to FILE.")
+@click.option(
+    "--allow-fluent-edits",
+    is_flag=True,
+    help="With --repair: also edit the formulas the fluents are mapped to (this changes what the high level means).",
+)
+@click.option(
+    "--max-seconds",
+    type=click.FloatRange(min=0, min_open=True),
+    default=120.0,
+    show_default=True,
+    callback=lambda ctx, param, v: _seconds(v),
+    help="With --repair: the time the search may take (exit 3 when it runs out before a repair is found).",
+)
 @force_option
 @click.pass_obj
 @guarded
@@ -127,6 +155,10 @@ def verify_mapping_cmd(
     list_all: bool,
     as_json: bool,
     html_out: Path | None,
+    repair: bool = False,
+    repaired_out: Path | None = None,
+    allow_fluent_edits: bool = False,
+    max_seconds: float = 120.0,
     force: bool = False,
 ) -> None:
     """Prove or refute that MAPPING is a sound and complete abstraction of its low-level theory.
@@ -153,12 +185,22 @@ def verify_mapping_cmd(
     Examples:
       dsctl verify-mapping domains/robot/goto.map
       dsctl verify-mapping domains/gripper/pick.map --threshold 0.95
+      dsctl verify-mapping domains/broken/robot-sonar-only.map --repair -o fixed.map
 
     Exit status: 0 sound and complete (proved for all pairs), 1 not (a violation was found), 2 for
     usage and input errors (a file cannot be read or has errors, or the theories break a rule of the
     semantics, and no violation was found before), 3 when no violation was found within a bound (not
-    proved).
+    proved). With --repair: 0 when a sound and complete repair was found (and written with -o) or
+    nothing needs one, 1 when none was found, 3 when --max-seconds ran out first or the repair has no
+    violation only within a bound (not proved).
     """
+    if repair or repaired_out is not None or allow_fluent_edits:
+        if not repair or html_out is not None or list_all:
+            raise click.UsageError("-o and --allow-fluent-edits go with --repair, and --html and --all do not")
+        bounds = {"max_pairs": max_pairs, "max_depth": max_depth, "max_states": max_states}
+        bounds["max_total_states"] = max_total_states
+        return _repair(state, mapping, threshold, exact, epsilon, free_vars, as_json, repaired_out,
+                       allow_fluent_edits, max_seconds, force, bounds)  # fmt: skip
     from ..analysis.verify import verify_mapping
     from ..output.progress import verifying
 
@@ -205,6 +247,64 @@ def _exit_status(v: Verification) -> int:
     if not v.ok:
         return 3  # verify-mapping's own code: no violation within a bound (not proved)
     return 0
+
+
+def _repair(
+    state: State,
+    mapping: Path,
+    threshold: Any,
+    exact: bool,
+    epsilon: float,
+    free_vars: str,
+    as_json: bool,
+    out: Path | None,
+    fluent_edits: bool,
+    max_seconds: float,
+    force: bool,
+    bounds: dict[str, int | None],
+) -> None:
+    """``--repair``: search a repaired mapping (dsctl/analysis/repair.py), show it, write it with -o.
+    Exit 0 with a sound and complete repair (or nothing to repair), 1 without, 3 when the time ran out
+    or the repair is not proved (no violation within a bound)."""
+    from ..analysis.repair import output_text, repair_mapping
+    from ..lang.loader import Loader
+    from ..output.jsonout.repair import repair_json
+    from ..output.progress import exploring
+    from ..output.render.repair import repair as render
+
+    loader = Loader(free_vars=free_vars, sources=state.sources)
+    try:
+        loader.mapping(mapping)
+        check_outputs(state, force, {"-o": out}, (mapping,))
+    except DsctlError as exc:
+        _input_error(mapping, exc, as_json)
+    try:
+        with exploring(state.err, as_json, "repairing", "candidates tried") as tick:
+            r = repair_mapping(
+                mapping,
+                threshold=threshold,
+                fluent_edits=fluent_edits,
+                max_seconds=max_seconds,
+                exact=exact,
+                epsilon=epsilon,
+                progress=tick,
+                loader=loader,
+                bounds=bounds,
+            )
+    except DsctlError as exc:
+        _input_error(mapping, exc, as_json)
+    if r.original.errors:
+        _input_error(mapping, DsctlError(r.original.errors), as_json)
+    written = out if out is not None and (r.complete or r.bounded) and r.tree is not None else None
+    files = ((written, lambda: output_text(r, written), "repaired mapping"),) if written is not None else ()
+    view = View(
+        text=lambda console: render(console, r, str(mapping)),
+        json=lambda: repair_json(r, str(mapping), str(written) if written is not None else None),
+    )
+    emit(state, view, Outputs(as_json=as_json, files=files))
+    if r.complete:
+        return
+    raise SystemExit(3 if r.out_of_time or r.bounded or r.unproved else 1)
 
 
 def _input_error(mapping: Path, exc: DsctlError, as_json: bool) -> NoReturn:
