@@ -369,21 +369,21 @@ class Evaluator:
                 ppath.write_text(self.text(tree), encoding="utf-8")
             prog = loader.program(ppath)
         except DsctlError:
-            return None, "does not check"
+            return None, "did not check"
         try:
             chain = explore(Engine(prog), max_states=self.max_states)
         except DsctlError:
-            return None, "breaks a rule of the semantics"
+            return None, "broke a rule of the semantics"
         if chain.frontier or chain.bound_hit or chain.partial:
             return None, "chain not closed within the state bound"
         if not chain.deterministic:
-            return None, "has choices"
+            return None, "had choices"
         if not terminates_surely(chain):
             return None, "may not terminate"
         an = analyse(chain)
         cost = an.expected_actions
         if cost is None:
-            return None, "no expected length"
+            return None, "had no expected length"
         return float(cost), ""  # type: ignore[arg-type]
 
     def verifies(self, tree: S.Node) -> tuple[bool, str]:
@@ -399,7 +399,7 @@ class Evaluator:
             m = Loader().mapping(path)
             v = verify_mapping(m, threshold=self.threshold)
         except DsctlError:
-            return False, "does not verify"
+            return False, "did not verify"
         if v.bounded:
             return False, "verification cut by a bound"
         if not v.ok:
@@ -442,7 +442,7 @@ def _search(
     start = clock()
     cost, why = ev.evaluate(ev.tree)
     if cost is None:
-        raise NotOptimizable(f"the original {ev.kind} {why}")
+        raise NotOptimizable(f"the original {ev.kind} cannot be the start of a search: it {why}")
     ok, why = ev.verifies(ev.tree)
     if not ok:
         raise NotOptimizable(f"the original mapping {why} at θ = {ev.threshold}: there is no meaning to keep")

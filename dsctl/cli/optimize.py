@@ -1,0 +1,135 @@
+"""``dsctl optimize``: a cheaper program, or a cheaper refinement mapping, that still verifies."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+from ..diagnostics import InputError, error
+from .app import CONTEXT, EXIT_NO, EXIT_OK, State, _load_program, _write, check_outputs, force_option, guarded, main
+
+
+@main.command(context_settings=CONTEXT)
+@click.argument("program", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write the best program (for a high-level program: the best mapping) found to this file; never "
+    "one of the input files, and an existing file only with --force.",
+)
+@force_option
+@click.option(
+    "--max-seconds",
+    type=click.FloatRange(min=0),
+    default=600,
+    show_default=True,
+    help="Time budget of the search; when it is spent, the best found so far is the answer.",
+)
+@click.option(
+    "--max-candidates",
+    type=click.IntRange(1),
+    default=None,
+    help="Bound on the candidates evaluated (the search is deterministic: the same bound, the same answer).",
+)
+@click.option(
+    "--max-states",
+    type=click.IntRange(1),
+    default=20_000,
+    show_default=True,
+    help="Bound on the states of a candidate's chain; a candidate whose chain does not close within it is not kept.",
+)
+@click.option(
+    "--no-bound",
+    is_flag=True,
+    help="Do not ask Storm's POMDP module for a lower bound on any program's cost.",
+)
+@click.option(
+    "--resolution",
+    type=click.IntRange(1, 12),
+    default=4,
+    show_default=True,
+    help="Resolution of Storm's belief discretisation for the lower bound (higher: tighter and slower).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@click.pass_obj
+@guarded
+def optimize(
+    state: State,
+    program: Path,
+    output: Path | None,
+    max_seconds: float,
+    max_candidates: int | None,
+    max_states: int,
+    no_bound: bool,
+    resolution: int,
+    as_json: bool,
+    force: bool = False,
+) -> None:
+    """Search for a cheaper PROGRAM that means the same, or, for a high-level program, a cheaper
+    mapping that still verifies; cost: the expected number of low-level actions (run --enumerate).
+
+    Each candidate is a rewrite of the original, printed, loaded and checked as any file: it is kept
+    when its chain closes, has no choices and terminates with probability 1 (decided exactly on the
+    chain's graph), a mapping is sound and complete (verify-mapping, θ = 1, no bound cut), and it
+    costs less than the best so far. The rewrites, in a fixed order: drop a sensing action (one all of
+    whose arguments are nature's, as sonar()); move a sensing action just before an if into one
+    branch only; in a loop whose body ends with a sensing action, act without sensing while Know(ψ),
+    for ψ of the shape of the program's own atoms (∃x (F(x) ∧ x ≤ c), ≥ c, every c of F's sort, the
+    program's own constants' neighbours first). A local search applies the best rewrite of each round
+    and starts again from it; Ctrl-C stops it with the best so far.
+
+    Where Storm's POMDP module is installed (the optional GPL extra storm), a lower bound on the
+    cost of any program reaching the same goal (the low-level theory as a POMDP, the goal read off the
+    program; see docs/cli.md) says how far the best found can be from the best possible.
+
+    \b
+    Examples:
+      dsctl optimize domains/robot/goto.golog -o goto-cheaper.map
+      dsctl optimize domains/corridor/corridor.golog --max-seconds 60
+
+    Exit status: 0 a cheaper program or mapping was found, 1 not, 2 for usage and input errors (also
+    an original that does not terminate surely or does not verify).
+    """
+    import sys
+
+    from ..analysis.optimize import NotOptimizable
+    from ..analysis.optimize import optimize as search
+    from ..output import jsonout
+    from ..output.optimization import optimization_json, optimization_text
+
+    if output is not None and str(output) == "-":
+        raise InputError(error("E007", "cannot write -: name a file", hint="the result is printed anyway"))
+    prog, _ = _load_program(state, program, None)
+    check_outputs(state, force, {"-o": output}, (program,))
+    err = state.err()
+
+    def progress(line: str) -> None:
+        err.print(line, markup=False, highlight=False)
+
+    try:
+        res = search(prog, max_seconds=max_seconds, max_candidates=max_candidates, max_states=max_states,
+                     progress=progress)  # fmt: skip
+    except NotOptimizable as exc:
+        raise InputError(error("E019", f"{program}: {exc}")) from None
+    if not no_bound:
+        from ..analysis.pomdp import lower_bound
+
+        err.print("lower bound: asking Storm's POMDP module", markup=False, highlight=False)
+        res.lower_bound = lower_bound(prog, resolution)
+    if output is not None:
+        _write(state, output, res.best.text, f"the best {res.kind} found" if res.improved else f"the original {res.kind}")
+    if as_json:
+        click.echo(jsonout.dumps(optimization_json(res)))
+    else:
+        out = state.out()
+        for line in optimization_text(res):
+            out.print(line, markup=False, highlight=False, soft_wrap=True)
+    sys.stdout.flush()
+    raise SystemExit(EXIT_OK if res.improved else EXIT_NO)
+
+
+
