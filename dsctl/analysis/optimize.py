@@ -52,7 +52,13 @@ class Candidate:
 
     text: str  # the file, as written to -o
     rewrites: tuple[str, ...]  # what was done to the original, in order
-    cost: float  # expected low-level actions
+    cost: float  # expected low-level actions (floating point, as the search compares them)
+    exact: Num | None = None  # the same, in exact rationals (computed for the original and the answer)
+
+    @property
+    def value(self) -> float:
+        """The cost shown: the exact one where it is known."""
+        return float(self.exact) if self.exact is not None else self.cost
 
 
 @dataclass
@@ -81,6 +87,8 @@ class Optimization:
 
     @property
     def improved(self) -> bool:
+        if self.best.exact is not None and self.original.exact is not None:
+            return bool(self.best.exact < self.original.exact)
         return self.best.cost < self.original.cost
 
 
@@ -342,7 +350,11 @@ class Evaluator:
         orig = parse_file(self.source).tree
         return format_file(replace(tree, directives=orig.directives))  # type: ignore[arg-type, union-attr]
 
-    def evaluate(self, tree: S.Node) -> tuple[float | None, str]:
+    def exact_cost(self, tree: S.Node) -> Num | None:
+        """The expected actions in exact rationals (None: the exact chain did not close)."""
+        return self.evaluate(tree, exact=True)[2]
+
+    def evaluate(self, tree: S.Node, exact: bool = False) -> tuple[float | None, str, Num | None]:
         """The candidate's cost, or None and why it was not kept."""
         from ..analysis.chain import explore
         from ..analysis.statistics import analyse
@@ -369,22 +381,22 @@ class Evaluator:
                 ppath.write_text(self.text(tree), encoding="utf-8")
             prog = loader.program(ppath)
         except DsctlError:
-            return None, "did not check"
+            return None, "did not check", None
         try:
-            chain = explore(Engine(prog), max_states=self.max_states)
+            chain = explore(Engine(prog, exact=exact), max_states=self.max_states)
         except DsctlError:
-            return None, "broke a rule of the semantics"
+            return None, "broke a rule of the semantics", None
         if chain.frontier or chain.bound_hit or chain.partial:
-            return None, "chain not closed within the state bound"
+            return None, "chain not closed within the state bound", None
         if not chain.deterministic:
-            return None, "had choices"
+            return None, "had choices", None
         if not terminates_surely(chain):
-            return None, "may not terminate"
+            return None, "may not terminate", None
         an = analyse(chain)
         cost = an.expected_actions
         if cost is None:
-            return None, "had no expected length"
-        return float(cost), ""  # type: ignore[arg-type]
+            return None, "had no expected length", None
+        return float(cost), "", cost  # type: ignore[arg-type]
 
     def verifies(self, tree: S.Node) -> tuple[bool, str]:
         if self.kind != "mapping":
@@ -440,7 +452,7 @@ def _search(
     clock: Callable[[], float],
 ) -> Optimization:
     start = clock()
-    cost, why = ev.evaluate(ev.tree)
+    cost, why, _ = ev.evaluate(ev.tree)
     if cost is None:
         raise NotOptimizable(f"the original {ev.kind} cannot be the start of a search: it {why}")
     ok, why = ev.verifies(ev.tree)
@@ -468,7 +480,7 @@ def _search(
                     continue
                 seen.add(text)
                 res.tried += 1
-                c, why = ev.evaluate(tree)
+                c, why, _ = ev.evaluate(tree)
                 bar = round_best[0] if round_best is not None else res.best.cost
                 if c is not None and c >= bar - 1e-9:
                     c, why = None, "not cheaper"
@@ -489,6 +501,11 @@ def _search(
                 break
     except KeyboardInterrupt:
         res.stopped = "an interrupt (Ctrl-C)"
+    try:
+        res.original.exact = ev.exact_cost(ev.tree)
+        res.best.exact = res.original.exact if res.best is res.original else ev.exact_cost(best_tree)
+    except KeyboardInterrupt:
+        pass  # the floating-point costs stand
     return res
 
 

@@ -108,7 +108,8 @@ def optimize(
     err = state.err()
 
     def progress(line: str) -> None:
-        err.print(line, markup=False, highlight=False)
+        if not as_json:  # (--json prints only the JSON object)
+            err.print(line, markup=False, highlight=False)
 
     try:
         res = search(prog, max_seconds=max_seconds, max_candidates=max_candidates, max_states=max_states,
@@ -118,7 +119,7 @@ def optimize(
     if not no_bound:
         from ..analysis.pomdp import lower_bound
 
-        err.print("lower bound: asking Storm's POMDP module", markup=False, highlight=False)
+        progress("lower bound: asking Storm's POMDP module")
         res.lower_bound = lower_bound(prog, resolution)
     if output is not None:
         _write(state, output, res.best.text, f"the best {res.kind} found" if res.improved else f"the original {res.kind}")

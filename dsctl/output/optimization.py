@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..analysis.optimize import Optimization
-from ..numbers import to_json
+from ..numbers import fraction_text, rational, to_json
 
 
 def _cost(x: float) -> str:
@@ -18,7 +18,7 @@ def within(res: Optimization) -> float | None:
     lb = res.lower_bound
     if lb is None or lb.value is None or lb.value <= 0:
         return None
-    return max(0.0, (res.best.cost - lb.value) / lb.value)
+    return max(0.0, (res.best.value - lb.value) / lb.value)
 
 
 def summary(res: Optimization) -> list[str]:
@@ -29,11 +29,11 @@ def summary(res: Optimization) -> list[str]:
         if res.kind == "mapping"
         else "terminates with probability 1"
     )
-    out = [f"original: {_cost(res.original.cost)} expected low-level actions"]
+    out = [f"original: {_cost(res.original.value)} expected low-level actions"]
     if res.improved:
-        saving = 1 - res.best.cost / res.original.cost if res.original.cost else 0.0
+        saving = 1 - res.best.value / res.original.value if res.original.value else 0.0
         out.append(
-            f"best found: {_cost(res.best.cost)} expected low-level actions ({saving:.1%} fewer); "
+            f"best found: {_cost(res.best.value)} expected low-level actions ({saving:.1%} fewer); "
             f"the {what} {kept}"
         )
     else:
@@ -45,9 +45,11 @@ def summary(res: Optimization) -> list[str]:
     else:
         searched += f"; stopped by {res.stopped}: the best so far"
     out.append(searched)
+    exact = res.original.exact is not None and res.best.exact is not None
     out.append(
-        "costs: expected low-level actions of the closed chain, in floating point; termination decided "
-        "exactly on the chain's graph"
+        "costs: expected low-level actions of the closed chain, "
+        + ("exact (rationals) for the original and the best; " if exact else "in floating point; ")
+        + "the search compares them in floating point; termination decided exactly on the chain's graph"
     )
     lb = res.lower_bound
     if lb is not None:
@@ -60,8 +62,14 @@ def summary(res: Optimization) -> list[str]:
                 f"within {w:.0%} of the best possible (lower bound {_cost(lb.value)} from Storm's POMDP module, "
                 f"{lb.note.removeprefix('lower bound from Storm' + chr(39) + 's POMDP module ').strip('()')})"
             )
-            out.append(f"the goal bounded: the true world satisfies {lb.target}, in that order")
+            order = ", in that order" if " then " in lb.target else ""
+            out.append(f"the goal bounded: the true world satisfies {lb.target}{order}")
     return out
+
+
+def _exact(x: object) -> str | None:
+    """An exact cost as a fraction's text (None: not known exactly)."""
+    return None if x is None or isinstance(x, float) else fraction_text(rational(x))  # type: ignore[arg-type]
 
 
 def optimization_json(res: Optimization) -> dict[str, Any]:
@@ -72,14 +80,18 @@ def optimization_json(res: Optimization) -> dict[str, Any]:
         "kind": res.kind,
         "source": res.source,
         "improved": res.improved,
-        "original": {"cost": to_json(res.original.cost), "text": res.original.text},
-        "best": {"cost": to_json(res.best.cost), "text": res.best.text, "rewrites": list(res.best.rewrites)},
+        "original": {"cost": res.original.value, "exact": _exact(res.original.exact), "text": res.original.text},
+        "best": {
+            "cost": res.best.value,
+            "exact": _exact(res.best.exact),
+            "text": res.best.text,
+            "rewrites": list(res.best.rewrites),
+        },
         "threshold": to_json(res.threshold),
         "tried": res.tried,
         "rounds": res.rounds,
         "rejected": dict(sorted(res.rejected.items())),
         "stopped": res.stopped,
-        "cost_exact": False,
         "lower_bound": None
         if lb is None
         else {

@@ -1,0 +1,145 @@
+"""dsctl optimize (issue 22, item 3): rewrites that keep a program terminating surely and a mapping
+sound and complete, measured in expected low-level actions; each answer is checked again here by
+loading the file it wrote and analysing it independently (exact rationals for the corridor)."""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+
+from dsctl import api
+from dsctl.analysis.optimize import Evaluator, file_rewrites, guard_formulas, optimize, terminates_surely
+from dsctl.lang.printer import format_expr
+from tests.conftest import DOMAINS, ROBOT, dsctl, dsctl_json
+
+CORRIDOR = DOMAINS / "corridor"
+
+
+def _copy(folder: Path, *files: Path) -> None:
+    for f in files:
+        shutil.copy(f, folder / f.name)
+
+
+def test_goto_mapping_found_is_cheaper_and_verifies(tmp_path: Path) -> None:
+    prog = api.load_program(ROBOT / "goto.golog")
+    res = optimize(prog, spread=1, max_states=20_000)
+    assert res.kind == "mapping" and res.improved
+    assert abs(res.original.cost - 18.9007) < 1e-4
+    assert res.best.cost <= 14.3
+    # the mapping as written, loaded afresh next to the theories it names, verifies and costs as said
+    _copy(tmp_path, ROBOT / "goto.bat", ROBOT / "robot.bat", ROBOT / "goto.golog")
+    (tmp_path / "goto.map").write_text(res.best.text, encoding="utf-8")
+    loader = api.Loader()
+    v = api.verify_mapping(loader.mapping(tmp_path / "goto.map"))
+    assert v.ok and not v.bounded
+    an = api.analyse(api.Engine(loader.program(tmp_path / "goto.golog")))
+    assert abs(float(an.expected_actions) - res.best.cost) < 1e-9  # type: ignore[arg-type]
+    assert any("act without sonar()" in r for r in res.best.rewrites)
+
+
+def test_corridor_saving_of_at_least_a_fifth(tmp_path: Path) -> None:
+    _copy(tmp_path, CORRIDOR / "corridor.bat")
+    out = tmp_path / "cheaper.golog"
+    code, text = dsctl("optimize", CORRIDOR / "corridor.golog", "-o", out, "--no-bound")
+    assert code == 0, text
+    assert "best found:" in text and "fewer" in text
+    original = api.analyse(api.Engine(api.load_program(CORRIDOR / "corridor.golog"), exact=True))
+    best = api.analyse(api.Engine(api.Loader().program(out), exact=True))
+    assert best.termination == 1 and best.stuck == 0  # exact rationals: terminates with probability 1
+    assert best.expected_actions <= original.expected_actions * 4 / 5  # type: ignore[operator]
+
+
+def test_no_cheaper_program_exits_1(tmp_path: Path) -> None:
+    # already blind where it can be: nothing to drop or move, and no loop ends with sensing
+    (tmp_path / "c.bat").write_text((CORRIDOR / "corridor.bat").read_text(encoding="utf-8"), encoding="utf-8")
+    (tmp_path / "p.golog").write_text('theory "c.bat";\nmove(1); move(1)\n', encoding="utf-8")
+    code, res = dsctl_json("optimize", tmp_path / "p.golog", "--no-bound")
+    assert code == 1
+    assert res["improved"] is False and res["best"]["exact"] == res["original"]["exact"] == "2"
+
+
+def test_json_says_what_the_text_says() -> None:
+    code, res = dsctl_json("optimize", CORRIDOR / "corridor.golog", "--no-bound", "--max-candidates", "3")
+    assert code == 0
+    assert res["schema"] == 1 and res["kind"] == "program" and res["improved"] is True
+    assert res["tried"] == 3 and res["stopped"] == "the candidate cap (3)"
+    assert res["best"]["cost"] < res["original"]["cost"]
+    code, text = dsctl("optimize", CORRIDOR / "corridor.golog", "--no-bound", "--max-candidates", "3")
+    for sentence in res["summary"]:
+        assert sentence in text
+
+
+def test_sensing_forever_is_not_kept(tmp_path: Path) -> None:
+    # a candidate that never acts again never terminates: the graph check refuses it
+    (tmp_path / "c.bat").write_text((CORRIDOR / "corridor.bat").read_text(encoding="utf-8"), encoding="utf-8")
+    (tmp_path / "p.golog").write_text(
+        'theory "c.bat";\nwhile ¬Know(∃x (Loc(x) ∧ x ≥ 9)) do move(1); sense() done\n', encoding="utf-8"
+    )
+    ev = Evaluator(api.Loader().program(tmp_path / "p.golog"), 20_000, 1)
+    try:
+        from dsctl.lang.parse import parse_text
+
+        text = f'theory "{tmp_path / "c.bat"}";\nwhile ¬Know(∃x (Loc(x) ∧ x ≥ 9)) do sense() done\n'
+        cost, why, _ = ev.evaluate(parse_text(text, "golog").tree)  # type: ignore[arg-type]
+    finally:
+        ev.close()
+    assert cost is None and why == "may not terminate"
+
+
+def test_terminates_surely_is_the_graph_property() -> None:
+    chain = api.explore(api.Engine(api.load_program(ROBOT / "robot.golog")))
+    assert terminates_surely(chain)
+    chain.trans[0] = [t for t in chain.trans[0]]  # unchanged: still true
+    assert terminates_surely(chain)
+    # cut every way to the end: no state reaches it
+    for ts in chain.trans:
+        for tr in ts:
+            tr.outcomes[:] = [(t if t != chain.term else chain.stuck, p, a) for t, p, a in tr.outcomes]
+    assert not terminates_surely(chain)
+
+
+def test_rewrites_in_a_fixed_order() -> None:
+    from dsctl.lang.parse import parse_file
+
+    m = api.load_mapping(ROBOT / "goto.map")
+    tree = parse_file(ROBOT / "goto.map").tree
+    guards = guard_formulas(tree, m.low, spread=1)  # type: ignore[arg-type]
+    shown = [format_expr(g) for g in guards]
+    assert shown[:4] == ["∃x (Loc(x) ∧ x ≤ 2)", "∃x (Loc(x) ∧ x ≥ 2)", "∃x (Loc(x) ∧ x ≤ 5)", "∃x (Loc(x) ∧ x ≥ 5)"]
+    assert len(shown) == 2 * len({1, 2, 3, 4, 5, 6})
+    first = [w for _, w in file_rewrites(tree, {"sonar"}, guards)]  # type: ignore[arg-type]
+    again = [w for _, w in file_rewrites(tree, {"sonar"}, guards)]  # type: ignore[arg-type]
+    assert first == again
+    assert first[:3] == [
+        "goto: drop sonar()",
+        "goto: move sonar() into the branch x = near only",
+        "goto: move sonar() into the branch x = far only",
+    ]
+
+
+def test_lower_bound_from_storm() -> None:
+    pytest.importorskip("stormpy.pomdp")
+    from dsctl.analysis.pomdp import lower_bound
+
+    prog = api.load_program(CORRIDOR / "corridor.golog")
+    lb = lower_bound(prog, resolution=2)
+    assert lb.value is not None and lb.target == "∃x (Loc(x) ∧ x ≥ 9)"
+    # below what the optimised program costs, and above the 9 cells' worth of moves at 1.0 each... at least
+    # the distance over the largest step (9 / 2)
+    res = optimize(prog, max_states=20_000)
+    assert 4.5 <= lb.value <= res.best.cost
+    code, text = dsctl("optimize", CORRIDOR / "corridor.golog", "--resolution", "2")
+    assert code == 0 and "of the best possible (lower bound" in text
+
+
+def test_lower_bound_without_storm(monkeypatch: pytest.MonkeyPatch) -> None:
+    from dsctl.analysis.pomdp import lower_bound
+
+    monkeypatch.setitem(sys.modules, "stormpy", None)
+    lb = lower_bound(api.load_program(CORRIDOR / "corridor.golog"))
+    assert lb.value is None and "not installed" in lb.note
+    code, text = dsctl("optimize", CORRIDOR / "corridor.golog", "--max-candidates", "2")
+    assert code == 0 and "no lower bound: Storm's POMDP module (stormpy.pomdp) is not installed" in text
