@@ -39,8 +39,8 @@ from typing import Any
 from .. import core as C
 from ..diagnostics import DsctlError
 from ..lang import syntax as S
-from ..lang.syntax.base import node_fields
 from ..lang.printer import format_expr, format_file
+from ..lang.syntax.base import node_fields
 from ..numbers import ONE, Num
 
 # ---------------------------------------------------------------- results
@@ -163,7 +163,7 @@ def _walk_exprs(n: Any) -> Iterator[S.Expr]:
     if not isinstance(n, S.Node):
         return
     if isinstance(n, (S.Quant, S.App, S.Compare, S.And, S.Or, S.Not)):
-        yield n  # type: ignore[misc]
+        yield n
     for f in node_fields(n):
         if f.name != "span" and not f.name.endswith("_span"):
             yield from _walk_exprs(getattr(n, f.name))
@@ -213,9 +213,7 @@ def _local(p: S.Program, sensing: set[str], guards: list[S.Expr]) -> Iterator[Re
             if _is_sensing(a, sensing) and isinstance(nxt, S.If):
                 labels = [format_expr(c) for c, _ in nxt.branches] + (["else"] if nxt.otherwise is not None else [])
                 for j, label in enumerate(labels):
-                    branches = tuple(
-                        (c, _prepend(a, b) if k == j else b) for k, (c, b) in enumerate(nxt.branches)
-                    )
+                    branches = tuple((c, _prepend(a, b) if k == j else b) for k, (c, b) in enumerate(nxt.branches))
                     otherwise = nxt.otherwise
                     if j == len(nxt.branches) and otherwise is not None:
                         otherwise = _prepend(a, otherwise)
@@ -314,6 +312,8 @@ class Evaluator:
         self.max_states, self.threshold = max_states, threshold
         self.dir = tempfile.TemporaryDirectory(prefix="dsctl-optimize-")
         self.count = 0
+        self.loader: Any = None
+        self.last: tuple[str, C.ProgramDef] | None = None  # the candidate loaded last
         prog_tree = parse_file(program.path).tree
         assert isinstance(prog_tree, S.ProgramFile)
         self.prog_tree = prog_tree
@@ -348,7 +348,7 @@ class Evaluator:
         from ..lang.parse import parse_file
 
         orig = parse_file(self.source).tree
-        return format_file(replace(tree, directives=orig.directives))  # type: ignore[arg-type, union-attr]
+        return format_file(replace(tree, directives=orig.directives))  # type: ignore[union-attr]
 
     def exact_cost(self, tree: S.Node) -> Num | None:
         """The expected actions in exact rationals (None: the exact chain did not close)."""
@@ -357,13 +357,15 @@ class Evaluator:
     def evaluate(self, tree: S.Node, exact: bool = False) -> tuple[float | None, str, Num | None]:
         """The candidate's cost, or None and why it was not kept."""
         from ..analysis.chain import explore
-        from ..analysis.statistics import analyse
+        from ..analysis.markov import INF, expected_reward
         from ..lang.loader import Loader
         from ..semantics.engine import Engine
 
         self.count += 1
         folder = Path(self.dir.name)
-        loader = Loader()
+        if self.loader is None:
+            self.loader = Loader()  # one for the whole search: the theories are read once
+        loader = self.loader
         try:
             if self.kind == "mapping":
                 mpath = folder / f"candidate{self.count}.map"
@@ -380,6 +382,7 @@ class Evaluator:
                 ppath = folder / f"candidate{self.count}.golog"
                 ppath.write_text(self.text(tree), encoding="utf-8")
             prog = loader.program(ppath)
+            self.last = (self.text(tree), prog)
         except DsctlError:
             return None, "did not check", None
         try:
@@ -392,11 +395,12 @@ class Evaluator:
             return None, "had choices", None
         if not terminates_surely(chain):
             return None, "may not terminate", None
-        an = analyse(chain)
-        cost = an.expected_actions
-        if cost is None:
+        # what run --enumerate reports as the expected number of actions (statistics.analyse), without
+        # the rest of its analysis: the chain is closed and ends surely, so the expectation is finite
+        cost = expected_reward(chain.mdp(), {chain.term, chain.stuck}, "dtmc", exact)[0]
+        if cost == INF:
             return None, "had no expected length", None
-        return float(cost), "", cost  # type: ignore[arg-type]
+        return float(cost), "", cost
 
     def verifies(self, tree: S.Node) -> tuple[bool, str]:
         if self.kind != "mapping":
@@ -404,11 +408,15 @@ class Evaluator:
         from ..analysis.verify import verify_mapping
         from ..lang.loader import Loader
 
-        self.count += 1
-        path = Path(self.dir.name) / f"verify{self.count}.map"
-        path.write_text(self.text(tree), encoding="utf-8")
+        text = self.text(tree)
         try:
-            m = Loader().mapping(path)
+            if self.last is not None and self.last[0] == text and self.last[1].mapping is not None:
+                m = self.last[1].mapping  # the mapping the cost was measured with
+            else:
+                self.count += 1
+                path = Path(self.dir.name) / f"verify{self.count}.map"
+                path.write_text(text, encoding="utf-8")
+                m = Loader().mapping(path)
             v = verify_mapping(m, threshold=self.threshold)
         except DsctlError:
             return False, "did not verify"
@@ -464,10 +472,11 @@ def _search(
     res = Optimization(ev.kind, ev.source, program.path, original, original, ev.threshold)
     best_tree, seen = ev.tree, {ev.text(ev.tree)}
     say(f"original: {cost:.4f} expected low-level actions")
+    round_best: tuple[float, S.Node, str] | None = None
     try:
         while True:
             res.rounds += 1
-            round_best: tuple[float, S.Node, str] | None = None
+            round_best = None
             for tree, what in file_rewrites(best_tree, sensing, guards):
                 if clock() - start > max_seconds:
                     res.stopped = f"the time budget (--max-seconds {max_seconds:g})"
@@ -495,12 +504,14 @@ def _search(
                 say(f"round {res.rounds}, candidate {res.tried}: {c:.4f} ({what})")
             if round_best is None:
                 break
-            c, best_tree, what = round_best
-            res.best = Candidate(ev.output_text(best_tree), (*res.best.rewrites, what), c)
+            best_tree = _take(res, ev, round_best)
+            round_best = None
             if res.stopped is not None:
                 break
     except KeyboardInterrupt:
         res.stopped = "an interrupt (Ctrl-C)"
+        if round_best is not None:  # the best of the round so far is kept and checked
+            best_tree = _take(res, ev, round_best)
     try:
         res.original.exact = ev.exact_cost(ev.tree)
         res.best.exact = res.original.exact if res.best is res.original else ev.exact_cost(best_tree)
@@ -509,4 +520,38 @@ def _search(
     return res
 
 
-__all__ = ["Candidate", "LowerBound", "NotOptimizable", "Optimization", "guard_formulas", "optimize", "rewrites"]
+def relocate(text: str, source: str, out: str | os.PathLike[str]) -> str:
+    """``text`` (a file printed with ``source``'s theory lines) with each relative theory or mapping
+    path rewritten so that it names the same file from where ``out`` is written."""
+    from ..lang.parse import kind_of, parse_text
+
+    tree = parse_text(text, kind_of(source) or "golog", source).tree
+    assert tree is not None  # (the printer's output parses back)
+    here = os.path.dirname(os.path.abspath(source))
+    there = os.path.dirname(os.path.abspath(out))
+
+    def moved(target: str) -> str:
+        if os.path.isabs(target):
+            return target
+        return os.path.relpath(os.path.join(here, target), there)
+
+    dirs = tuple(replace(d, target=moved(d.target)) for d in tree.directives)  # type: ignore[union-attr]
+    return format_file(replace(tree, directives=dirs))
+
+
+def _take(res: Optimization, ev: Evaluator, found: tuple[float, S.Node, str]) -> S.Node:
+    c, tree, what = found
+    res.best = Candidate(ev.output_text(tree), (*res.best.rewrites, what), c)
+    return tree
+
+
+__all__ = [
+    "Candidate",
+    "LowerBound",
+    "NotOptimizable",
+    "Optimization",
+    "guard_formulas",
+    "optimize",
+    "relocate",
+    "rewrites",
+]

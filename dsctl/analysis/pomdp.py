@@ -56,7 +56,8 @@ def _goal_phases(program: C.ProgramDef) -> tuple[list[Callable[[World], bool]], 
 
         atoms = ground_hl_atoms(m.high)
         h = init[0][0]
-        goals, names = [], []
+        goals: list[Callable[[World], bool]] = []
+        names: list[str] = []
         for p in parts:
             assert isinstance(p, C.PAction)
             args = tuple(high.ev.ev(a, {}, h) for a in p.args)
@@ -64,30 +65,40 @@ def _goal_phases(program: C.ProgramDef) -> tuple[list[Callable[[World], bool]], 
             h = high.do(g, h)
             want = [(f, args, args in h.ext(f.name)) for f, args in atoms]
 
-            def goal(w: World, want: list[Any] = want) -> bool:
-                return all(
-                    low.ev.holds(m.fluents[f.name].formula, dict(zip(m.fluents[f.name].params, a)), w) == t
-                    for f, a, t in want
-                )
-
-            goals.append(goal)
+            goals.append(_mapped_goal(low, m, want))
             names.append(" ∧ ".join(("" if t else "¬") + f"m({atom_str(f, a)})" for f, a, t in want))
         return goals, names, low
     low = Model(program.theory)
     parts = program.main.parts if isinstance(program.main, C.PSeq) else (program.main,)
-    goals, names = [], []
+    goals = []
+    names = []
     for p in parts:
         if isinstance(p, C.PWhile) and isinstance(p.cond, C.NotF) and isinstance(p.cond.arg, C.Know):
             phi = p.cond.arg.arg
 
-            def goal(w: World, phi: C.Expr = phi) -> bool:
-                return bool(low.ev.holds(phi, {}, w))
-
-            goals.append(goal)
+            goals.append(_holds_goal(low, phi))
             names.append(_source_text(program, phi.span) or f"the exit condition of loop {len(goals)}")
     if not goals:
         return "the program has no top-level loop while ¬Know(φ) to read a goal from"
     return goals, names, low
+
+
+def _mapped_goal(low: Model, m: C.MappingDef, want: list[Any]) -> Callable[[World], bool]:
+    """Every mapped atom in the low-level world as the high-level state says (True/False per atom)."""
+
+    def goal(w: World) -> bool:
+        return all(
+            low.ev.holds(m.fluents[f.name].formula, dict(zip(m.fluents[f.name].params, a)), w) == t for f, a, t in want
+        )
+
+    return goal
+
+
+def _holds_goal(low: Model, phi: C.Expr) -> Callable[[World], bool]:
+    def goal(w: World) -> bool:
+        return bool(low.ev.holds(phi, {}, w))
+
+    return goal
 
 
 def _source_text(program: C.ProgramDef, span: Any) -> str | None:

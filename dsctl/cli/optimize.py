@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import click
 
@@ -122,7 +121,14 @@ def optimize(
         progress("lower bound: asking Storm's POMDP module")
         res.lower_bound = lower_bound(prog, resolution)
     if output is not None:
-        _write(state, output, res.best.text, f"the best {res.kind} found" if res.improved else f"the original {res.kind}")
+        from ..analysis.optimize import relocate
+
+        _write(
+            state,
+            output,
+            relocate(res.best.text, res.source, output),
+            f"the best {res.kind} found" if res.improved else f"the original {res.kind}",
+        )
     if as_json:
         click.echo(jsonout.dumps(optimization_json(res)))
     else:
@@ -131,6 +137,3 @@ def optimize(
             out.print(line, markup=False, highlight=False, soft_wrap=True)
     sys.stdout.flush()
     raise SystemExit(EXIT_OK if res.improved else EXIT_NO)
-
-
-

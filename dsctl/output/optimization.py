@@ -33,8 +33,7 @@ def summary(res: Optimization) -> list[str]:
     if res.improved:
         saving = 1 - res.best.value / res.original.value if res.original.value else 0.0
         out.append(
-            f"best found: {_cost(res.best.value)} expected low-level actions ({saving:.1%} fewer); "
-            f"the {what} {kept}"
+            f"best found: {_cost(res.best.value)} expected low-level actions ({saving:.1%} fewer); the {what} {kept}"
         )
     else:
         out.append(f"no cheaper {what} found that {kept}")

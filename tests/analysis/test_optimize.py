@@ -41,8 +41,7 @@ def test_goto_mapping_found_is_cheaper_and_verifies(tmp_path: Path) -> None:
 
 
 def test_corridor_saving_of_at_least_a_fifth(tmp_path: Path) -> None:
-    _copy(tmp_path, CORRIDOR / "corridor.bat")
-    out = tmp_path / "cheaper.golog"
+    out = tmp_path / "cheaper.golog"  # in another folder: its theory line names corridor.bat from there
     code, text = dsctl("optimize", CORRIDOR / "corridor.golog", "-o", out, "--no-bound")
     assert code == 0, text
     assert "best found:" in text and "fewer" in text
@@ -50,6 +49,7 @@ def test_corridor_saving_of_at_least_a_fifth(tmp_path: Path) -> None:
     best = api.analyse(api.Engine(api.Loader().program(out), exact=True))
     assert best.termination == 1 and best.stuck == 0  # exact rationals: terminates with probability 1
     assert best.expected_actions <= original.expected_actions * 4 / 5  # type: ignore[operator]
+    assert not (tmp_path / "corridor.bat").exists()
 
 
 def test_no_cheaper_program_exits_1(tmp_path: Path) -> None:
@@ -143,3 +143,37 @@ def test_lower_bound_without_storm(monkeypatch: pytest.MonkeyPatch) -> None:
     assert lb.value is None and "not installed" in lb.note
     code, text = dsctl("optimize", CORRIDOR / "corridor.golog", "--max-candidates", "2")
     assert code == 0 and "no lower bound: Storm's POMDP module (stormpy.pomdp) is not installed" in text
+
+
+def test_interrupt_keeps_the_best_so_far() -> None:
+    said: list[str] = []
+
+    def progress(line: str) -> None:
+        said.append(line)
+        if line.startswith("round 1, candidate 2:"):
+            raise KeyboardInterrupt
+
+    res = optimize(api.load_program(CORRIDOR / "corridor.golog"), progress=progress)
+    assert res.stopped == "an interrupt (Ctrl-C)"
+    assert res.tried == 2 and len(res.best.rewrites) == 1 and "act without sense()" in res.best.rewrites[0]
+    assert res.best.exact is not None and res.best.exact < res.original.exact  # type: ignore[operator]
+
+
+def test_a_mapping_that_does_not_verify_is_no_start(tmp_path: Path) -> None:
+    broken = (DOMAINS / "broken" / "robot-sonar-only.map").resolve()
+    (tmp_path / "p.golog").write_text(f'mapping "{broken}";\ngoto(near)\n', encoding="utf-8")
+    code, text = dsctl("optimize", tmp_path / "p.golog", "--no-bound")
+    assert code == 2 and "error[E019]" in text, text
+
+
+@pytest.mark.parametrize("exact", [False, True])
+def test_cost_is_what_run_enumerate_reports(exact: bool) -> None:
+    # the search's cost (the expected reward alone) against the whole analysis of run --enumerate
+    prog = api.load_program(ROBOT / "goto.golog")
+    ev = Evaluator(prog, 20_000, 1)
+    try:
+        cost, _, value = ev.evaluate(ev.tree, exact=exact)
+    finally:
+        ev.close()
+    an = api.analyse(api.Engine(prog, exact=exact))
+    assert value == an.expected_actions and cost == float(an.expected_actions)  # type: ignore[arg-type]
