@@ -31,7 +31,7 @@ from __future__ import annotations
 import os
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -127,11 +127,13 @@ def _prepend(a: S.Program, p: S.Program) -> S.Program:
 
 @dataclass(frozen=True)
 class Atom:
-    """The shape ``∃v (F(v) ∧ v op c)`` of a condition of the program, with the sort of F's argument."""
+    """The shape ``∃v (F(v) ∧ v op c)`` of a condition of the program: F, v and the integer range of
+    F's argument."""
 
     fluent: str
     var: str
-    values: tuple[int, ...]
+    lo: int
+    hi: int
 
 
 def _atom_of(e: S.Expr, theory: C.TheoryDef) -> tuple[Atom, int] | None:
@@ -149,10 +151,10 @@ def _atom_of(e: S.Expr, theory: C.TheoryDef) -> tuple[Atom, int] | None:
     sig = theory.fluents.get(f.name)
     if sig is None or len(sig.params) != 1 or not isinstance(cmp.right.value, int):
         return None
-    values = tuple(x for x in sig.params[0].values if isinstance(x, int) and not isinstance(x, bool))
-    if not values:
+    sort = sig.params[0]
+    if sort.kind != "int" or sort.lo > sort.hi:
         return None
-    return Atom(f.name, v, values), cmp.right.value
+    return Atom(f.name, v, sort.lo, sort.hi), cmp.right.value
 
 
 def _walk_exprs(n: Any) -> Iterator[S.Expr]:
@@ -169,39 +171,50 @@ def _walk_exprs(n: Any) -> Iterator[S.Expr]:
             yield from _walk_exprs(getattr(n, f.name))
 
 
-def guard_formulas(tree: S.Node, theory: C.TheoryDef, spread: int | None = None) -> list[S.Expr]:
-    """The ψ to try: every ``∃v (F(v) ∧ v ≤ c)`` and ``∃v (F(v) ∧ v ≥ c)`` for the shapes of the
-    tree's own atoms, c over F's sort, nearest to the atoms' constants first (then the smaller first;
-    ``spread``: only constants at most that far)."""
+class Guards:
+    """The ψ to try, made as they are asked for (a sort may be large): every ``∃v (F(v) ∧ v ≤ c)``
+    and ``∃v (F(v) ∧ v ≥ c)`` for the shapes of the program's own atoms, c over F's sort, nearest to
+    the atoms' own constants first, then the smaller first (``spread``: only constants at most that
+    far)."""
+
+    def __init__(self, shapes: dict[Atom, set[int]], spread: int | None):
+        self.shapes, self.spread = shapes, spread
+
+    def __iter__(self) -> Iterator[S.Expr]:
+        seen: set[tuple[str, str, str, int]] = set()
+        for atom, consts in self.shapes.items():
+            far = atom.hi - atom.lo if self.spread is None else self.spread
+            for d in range(far + 1):
+                for c in sorted({k + s for k in consts for s in (-d, d)}):
+                    if not atom.lo <= c <= atom.hi or min(abs(c - k) for k in consts) != d:
+                        continue
+                    for op in ("<=", ">="):
+                        key = (atom.fluent, atom.var, op, c)
+                        if key in seen:
+                            continue
+                        seen.add(key)
+                        v = S.Name(atom.var)
+                        yield S.Quant(
+                            "exists",
+                            (S.VarDecl(atom.var),),
+                            S.And((S.App(atom.fluent, (v,)), S.Compare(op, v, S.Num(c, str(c))))),
+                        )
+
+
+def guard_formulas(tree: S.Node, theory: C.TheoryDef, spread: int | None = None) -> Guards:
+    """The ψ to try for the atoms of ``tree`` (see :class:`Guards`)."""
     shapes: dict[Atom, set[int]] = {}
     for e in _walk_exprs(tree):
         got = _atom_of(e, theory)
         if got is not None:
             shapes.setdefault(got[0], set()).add(got[1])
-    out: list[S.Expr] = []
-    seen: set[str] = set()
-    for atom, consts in shapes.items():
-        ranked = sorted(atom.values, key=lambda c: (min(abs(c - k) for k in consts), c))
-        for c in ranked:
-            if spread is not None and min(abs(c - k) for k in consts) > spread:
-                continue
-            for op in ("<=", ">="):
-                psi = S.Quant(
-                    "exists",
-                    (S.VarDecl(atom.var),),
-                    S.And((S.App(atom.fluent, (S.Name(atom.var),)), S.Compare(op, S.Name(atom.var), S.Num(c, str(c))))),
-                )
-                key = format_expr(psi)
-                if key not in seen:
-                    seen.add(key)
-                    out.append(psi)
-    return out
+    return Guards(shapes, spread)
 
 
 Rewrite = tuple[S.Program, str]
 
 
-def _local(p: S.Program, sensing: set[str], guards: list[S.Expr]) -> Iterator[Rewrite]:
+def _local(p: S.Program, sensing: set[str], guards: Iterable[S.Expr]) -> Iterator[Rewrite]:
     """The rewrites at the node ``p`` itself."""
     if isinstance(p, S.Seq):
         parts = list(p.parts)
@@ -233,7 +246,7 @@ def _local(p: S.Program, sensing: set[str], guards: list[S.Expr]) -> Iterator[Re
                 )
 
 
-def rewrites(p: S.Program, sensing: set[str], guards: list[S.Expr]) -> Iterator[Rewrite]:
+def rewrites(p: S.Program, sensing: set[str], guards: Iterable[S.Expr]) -> Iterator[Rewrite]:
     """Every single rewrite of ``p``, outermost first, then inside its parts in order."""
     yield from _local(p, sensing, guards)
     if isinstance(p, (S.Seq, S.Choice)):
@@ -252,7 +265,7 @@ def rewrites(p: S.Program, sensing: set[str], guards: list[S.Expr]) -> Iterator[
                 yield replace(p, otherwise=new), what
 
 
-def file_rewrites(tree: S.Node, sensing: set[str], guards: list[S.Expr]) -> Iterator[tuple[S.Node, str]]:
+def file_rewrites(tree: S.Node, sensing: set[str], guards: Iterable[S.Expr]) -> Iterator[tuple[S.Node, str]]:
     """Every single rewrite of a program file's main program, or of each action entry of a mapping."""
     if isinstance(tree, S.ProgramFile):
         if tree.main is not None:

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
 from ..diagnostics import InputError, error
 from .app import CONTEXT, EXIT_NO, EXIT_OK, State, _load_program, _write, check_outputs, force_option, guarded, main
+from .verify import _threshold
 
 
 @main.command(context_settings=CONTEXT)
@@ -53,6 +55,16 @@ from .app import CONTEXT, EXIT_NO, EXIT_OK, State, _load_program, _write, check_
     show_default=True,
     help="Resolution of Storm's belief discretisation for the lower bound (higher: tighter and slower).",
 )
+@click.option(
+    "--threshold",
+    "-t",
+    default="1",
+    show_default=True,
+    callback=_threshold,
+    metavar="θ",
+    help="For a mapping: the θ at which it must verify, the original and every candidate alike (as "
+    "verify-mapping --threshold).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @click.pass_obj
 @guarded
@@ -65,6 +77,7 @@ def optimize(
     max_states: int,
     no_bound: bool,
     resolution: int,
+    threshold: Any,
     as_json: bool,
     force: bool = False,
 ) -> None:
@@ -73,17 +86,18 @@ def optimize(
 
     Each candidate is a rewrite of the original, printed, loaded and checked as any file: it is kept
     when its chain closes, has no choices and terminates with probability 1 (decided exactly on the
-    chain's graph), a mapping is sound and complete (verify-mapping, θ = 1, no bound cut), and it
-    costs less than the best so far. The rewrites, in a fixed order: drop a sensing action (one all of
-    whose arguments are nature's, as sonar()); move a sensing action just before an if into one
-    branch only; in a loop whose body ends with a sensing action, act without sensing while Know(ψ),
+    chain's graph), a mapping is sound and complete (verify-mapping at the --threshold θ, no bound
+    cut), and it costs less than the best so far. The rewrites, in a fixed order: drop a sensing
+    action (one all of whose arguments are nature's, as sonar()); move a sensing action just before
+    an if into one branch only; in a loop whose body ends with a sensing action, act without sensing while Know(ψ),
     for ψ of the shape of the program's own atoms (∃x (F(x) ∧ x ≤ c), ≥ c, every c of F's sort, the
     program's own constants' neighbours first). A local search applies the best rewrite of each round
     and starts again from it; Ctrl-C stops it with the best so far.
 
     Where Storm's POMDP module is installed (the optional GPL extra storm), a lower bound on the
     cost of any program reaching the same goal (the low-level theory as a POMDP, the goal read off the
-    program; see docs/cli.md) says how far the best found can be from the best possible.
+    program; see docs/cli.md) says how far the best found can be from the best possible (θ = 1
+    only: below it, what the agent believes need not be true).
 
     \b
     Examples:
@@ -112,10 +126,16 @@ def optimize(
 
     try:
         res = search(prog, max_seconds=max_seconds, max_candidates=max_candidates, max_states=max_states,
-                     progress=progress)  # fmt: skip
+                     threshold=threshold, progress=progress)  # fmt: skip
     except NotOptimizable as exc:
         raise InputError(error("E019", f"{program}: {exc}")) from None
-    if not no_bound:
+    if not no_bound and threshold != 1 and prog.mapping is not None:
+        from ..analysis.optimize import LowerBound
+
+        res.lower_bound = LowerBound(
+            None, f"no lower bound at θ = {threshold}: the goal need not be true, only believed"
+        )
+    elif not no_bound:
         from ..analysis.pomdp import lower_bound
 
         progress("lower bound: asking Storm's POMDP module")

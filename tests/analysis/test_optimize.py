@@ -177,3 +177,20 @@ def test_cost_is_what_run_enumerate_reports(exact: bool) -> None:
         ev.close()
     an = api.analyse(api.Engine(prog, exact=exact))
     assert value == an.expected_actions and cost == float(an.expected_actions)  # type: ignore[arg-type]
+
+
+def test_guards_are_made_as_asked_for_on_a_huge_sort() -> None:
+    import itertools
+
+    from dsctl.analysis.optimize import Atom, Guards
+
+    guards = Guards({Atom("Loc", "x", 0, 10**12): {5, 10**12}}, None)  # a sort of 10^12 + 1 values
+    shown = [format_expr(g) for g in itertools.islice(guards, 6)]
+    assert shown == [
+        "∃x (Loc(x) ∧ x ≤ 5)",
+        "∃x (Loc(x) ∧ x ≥ 5)",
+        "∃x (Loc(x) ∧ x ≤ 1000000000000)",
+        "∃x (Loc(x) ∧ x ≥ 1000000000000)",
+        "∃x (Loc(x) ∧ x ≤ 4)",
+        "∃x (Loc(x) ∧ x ≥ 4)",
+    ]
