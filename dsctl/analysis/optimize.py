@@ -266,11 +266,16 @@ def rewrites(p: S.Program, sensing: set[str], guards: Iterable[S.Expr]) -> Itera
 
 
 def file_rewrites(tree: S.Node, sensing: set[str], guards: Iterable[S.Expr]) -> Iterator[tuple[S.Node, str]]:
-    """Every single rewrite of a program file's main program, or of each action entry of a mapping."""
+    """Every single rewrite of a program file's main program and procedures, or of each action entry
+    of a mapping."""
     if isinstance(tree, S.ProgramFile):
         if tree.main is not None:
             for new, what in rewrites(tree.main, sensing, guards):
                 yield replace(tree, main=new), what
+        for i, proc in enumerate(tree.procs):
+            for new, what in rewrites(proc.body, sensing, guards):
+                entry = replace(proc, body=new)
+                yield replace(tree, procs=tree.procs[:i] + (entry,) + tree.procs[i + 1 :]), f"proc {proc.name}: {what}"
     elif isinstance(tree, S.MappingFile):
         for i, am in enumerate(tree.actions):
             for new, what in rewrites(am.program, sensing, guards):
@@ -399,18 +404,23 @@ class Evaluator:
         except DsctlError:
             return None, "did not check", None
         try:
-            chain = explore(Engine(prog, exact=exact), max_states=self.max_states)
+            engine = Engine(prog, exact=exact)
+            if not exact and not engine.rep.support_only:
+                # beliefs with weights in floating point could merge states that differ only by
+                # rounding, and so close a chain that does not close: explored in rationals instead
+                engine = Engine(prog, exact=True)
+            chain = explore(engine, max_states=self.max_states)
         except DsctlError:
             return None, "broke a rule of the semantics", None
         if chain.frontier or chain.bound_hit or chain.partial:
-            return None, "chain not closed within the state bound", None
+            return None, "did not close its chain within --max-states", None
         if not chain.deterministic:
             return None, "had choices", None
         if not terminates_surely(chain):
             return None, "may not terminate", None
         # what run --enumerate reports as the expected number of actions (statistics.analyse), without
         # the rest of its analysis: the chain is closed and ends surely, so the expectation is finite
-        cost = expected_reward(chain.mdp(), {chain.term, chain.stuck}, "dtmc", exact)[0]
+        cost = expected_reward(chain.mdp(), {chain.term, chain.stuck}, "dtmc", engine.exact)[0]
         if cost == INF:
             return None, "had no expected length", None
         return float(cost), "", cost
@@ -434,9 +444,9 @@ class Evaluator:
         except DsctlError:
             return False, "did not verify"
         if v.bounded:
-            return False, "verification cut by a bound"
+            return False, "had its verification cut by a bound"
         if not v.ok:
-            return False, "not sound" if not v.sound else "not complete"
+            return False, "was not sound" if not v.sound else "was not complete"
         return True, ""
 
 

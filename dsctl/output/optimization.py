@@ -47,8 +47,12 @@ def summary(res: Optimization) -> list[str]:
     exact = res.original.exact is not None and res.best.exact is not None
     out.append(
         "costs: expected low-level actions of the closed chain, "
-        + ("exact (rationals) for the original and the best; " if exact else "in floating point; ")
-        + "the search compares them in floating point; termination decided exactly on the chain's graph"
+        + (
+            "exact (rationals) for the original and the best, compared by the search in floating point; "
+            if exact
+            else "in floating point (the chain in exact rationals did not close within --max-states); "
+        )
+        + "termination decided exactly on the chain's graph"
     )
     lb = res.lower_bound
     if lb is not None:

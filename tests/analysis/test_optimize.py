@@ -194,3 +194,19 @@ def test_guards_are_made_as_asked_for_on_a_huge_sort() -> None:
         "∃x (Loc(x) ∧ x ≤ 4)",
         "∃x (Loc(x) ∧ x ≥ 4)",
     ]
+
+
+def test_a_chain_of_weighted_beliefs_is_closed_only_in_rationals() -> None:
+    # sonar3's loop ends on B(Dist(2)) >= 0.9: in floating point its chain closes, in rationals it does
+    # not (run --enumerate explores it up to --epsilon); the search must not start from the float chain
+    prog = api.load_program(DOMAINS / "textbook" / "sonar3.golog")
+    floats = api.explore(api.Engine(prog), max_states=20_000)
+    assert not floats.frontier  # what the search must not trust
+    code, text = dsctl("optimize", DOMAINS / "textbook" / "sonar3.golog", "--no-bound")
+    assert code == 2 and "error[E019]" in text and "did not close its chain within --max-states" in text
+
+
+def test_procedures_are_rewritten_too() -> None:
+    res = optimize(api.load_program(DOMAINS / "delivery" / "delivery.golog"), max_candidates=3)
+    assert res.improved and res.best.rewrites == ("proc go: drop loc()",)
+    assert res.best.exact < res.original.exact  # type: ignore[operator]
