@@ -139,7 +139,12 @@ def optimize(
         from ..analysis.pomdp import lower_bound
 
         progress("lower bound: asking Storm's POMDP module")
-        res.lower_bound = lower_bound(prog, resolution)
+        try:
+            res.lower_bound = lower_bound(prog, resolution)
+        except KeyboardInterrupt:  # the search's answer stands
+            from ..analysis.optimize import LowerBound
+
+            res.lower_bound = LowerBound(None, "no lower bound: interrupted (Ctrl-C) while Storm computed it")
     if output is not None:
         from ..analysis.optimize import relocate
 

@@ -210,3 +210,8 @@ def test_procedures_are_rewritten_too() -> None:
     res = optimize(api.load_program(DOMAINS / "delivery" / "delivery.golog"), max_candidates=3)
     assert res.improved and res.best.rewrites == ("proc go: drop loc()",)
     assert res.best.exact < res.original.exact  # type: ignore[operator]
+
+
+def test_output_over_an_input_is_refused_before_any_work() -> None:
+    code, text = dsctl("optimize", ROBOT / "goto.golog", "-o", ROBOT / "goto.map", "--force")
+    assert code == 2 and "error[E007]" in text and "original:" not in text
