@@ -28,7 +28,8 @@ from .verify import _threshold
     type=click.FloatRange(min=0),
     default=600,
     show_default=True,
-    help="Time budget of the search; when it is spent, the best found so far is the answer.",
+    help="Time budget of the search; when it is spent, the best found so far is the answer (which then "
+    "depends on the machine's speed; --max-candidates does not).",
 )
 @click.option(
     "--max-candidates",
