@@ -389,12 +389,10 @@ class Evaluator:
                 mpath = folder / f"candidate{self.count}.map"
                 mpath.write_text(self.text(tree), encoding="utf-8")
                 ppath = folder / f"candidate{self.count}.golog"
-                ptree = replace(
-                    self.prog_tree,
-                    directives=tuple(
-                        replace(d, target=str(mpath)) if d.kind == "mapping" else d for d in self.prog_tree.directives
-                    ),
-                )
+                # the program refined through the candidate (its own mapping line, if any, replaced:
+                # the mapping may also have come from --map)
+                kept = tuple(d for d in self.prog_tree.directives if d.kind not in ("mapping", "theory"))
+                ptree = replace(self.prog_tree, directives=(*kept, S.Directive("mapping", str(mpath))))
                 ppath.write_text(format_file(ptree), encoding="utf-8")
             else:
                 ppath = folder / f"candidate{self.count}.golog"

@@ -24,6 +24,13 @@ from .verify import _threshold
 )
 @force_option
 @click.option(
+    "--map",
+    "mapping",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Refine a high-level program through this mapping (if it does not name one); the mapping is "
+    "what is rewritten.",
+)
+@click.option(
     "--max-seconds",
     type=click.FloatRange(min=0),
     default=600,
@@ -73,6 +80,7 @@ def optimize(
     state: State,
     program: Path,
     output: Path | None,
+    mapping: Path | None,
     max_seconds: float,
     max_candidates: int | None,
     max_states: int,
@@ -117,8 +125,16 @@ def optimize(
 
     if output is not None and str(output) == "-":
         raise InputError(error("E007", "cannot write -: name a file", hint="the result is printed anyway"))
-    prog, _ = _load_program(state, program, None)
-    check_outputs(state, force, {"-o": output}, (program,))
+    prog, _ = _load_program(state, program, mapping)
+    if mapping is not None and prog.mapping is None:
+        raise InputError(
+            error(
+                "E010",
+                f"--map refines a high-level program, and {program} runs on the mapping's low-level theory",
+                hint="drop --map to optimize the low-level program itself",
+            )
+        )
+    check_outputs(state, force, {"-o": output}, (program, mapping))
     err = state.err()
 
     def progress(line: str) -> None:

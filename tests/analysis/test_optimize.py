@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import shutil
 import sys
+from fractions import Fraction
 from pathlib import Path
 
 import pytest
@@ -215,3 +216,15 @@ def test_procedures_are_rewritten_too() -> None:
 def test_output_over_an_input_is_refused_before_any_work() -> None:
     code, text = dsctl("optimize", ROBOT / "goto.golog", "-o", ROBOT / "goto.map", "--force")
     assert code == 2 and "error[E007]" in text and "original:" not in text
+
+
+def test_map_option_gives_the_mapping_to_rewrite(tmp_path: Path) -> None:
+    hl = tmp_path / "hl.golog"
+    hl.write_text(f'theory "{(ROBOT / "goto.bat").resolve()}";\ngoto(near); goto(far)\n', encoding="utf-8")
+    code, res = dsctl_json("optimize", hl, "--map", ROBOT / "goto.map", "--no-bound", "--max-candidates", "1")
+    assert code == 0 and res["kind"] == "mapping" and res["best"]["rewrites"] == ["goto: drop sonar()"]
+    assert res["original"]["exact"] is not None and float(Fraction(res["original"]["exact"])) == pytest.approx(
+        18.9007, abs=1e-4
+    )
+    code, text = dsctl("optimize", ROBOT / "robot.golog", "--map", ROBOT / "goto.map", "--no-bound")
+    assert code == 2 and "error[E010]" in text
