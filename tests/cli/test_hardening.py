@@ -321,6 +321,7 @@ def test_hostile_text_never_acts_on_the_terminal(tmp_path: Path) -> None:
             ["export", prog, "--format", "drn"],
             ["export", prog, "--format", "dot", "-o", str(d / f"x{evil}y.dot")],
             ["verify-mapping", str(d / f"{evil}.map")],
+            ["optimize", prog, "--no-bound", "--max-candidates", "2"],
         ]
         for args in cases:
             for colour in (False, True):

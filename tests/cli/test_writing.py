@@ -56,6 +56,8 @@ def marker_executor(folder: Path) -> tuple[str, Path]:
         (["verify-mapping", "goto.map", "--html", "goto.map"], "goto.map"),
         (["verify-mapping", "goto.map", "--html", "goto.bat"], "goto.bat"),
         (["export", "goto.golog", "--format", "dot", "-o", "robot.bat"], "robot.bat"),
+        (["optimize", "goto.golog", "-o", "goto.map"], "goto.map"),
+        (["optimize", "robot.golog", "-o", "robot.golog"], "robot.golog"),
     ],
 )
 def test_an_input_is_never_written_over(robot: Path, args: list[str], target: str, force: bool) -> None:
@@ -118,6 +120,7 @@ def test_the_check_comes_before_the_work(robot: Path, monkeypatch: pytest.Monkey
         ["verify-mapping", "goto.map", "--html", "no/a.html"],
         ["export", "robot.golog", "--format", "prism", "-o", "no/a.prism"],
         ["export", "robot.golog", "--format", "drn", "--stream", "-o", "no/a.drn"],
+        ["optimize", "robot.golog", "-o", "no/a.golog"],
     ):
         code, out = dsctl(*args)
         assert code == 2 and "there is no folder no" in out, (args, out)
