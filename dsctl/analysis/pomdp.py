@@ -38,6 +38,7 @@ from .optimize import LowerBound
 
 RESOLUTION = 4
 MAX_POMDP_STATES = 100_000
+MAX_AGENT_ACTIONS = 1_000
 
 
 def _goal_phases(program: C.ProgramDef) -> tuple[list[Callable[[World], bool]], list[str], Model] | str:
@@ -188,6 +189,8 @@ def _build(
     for act in th.actions.values():
         doms = [p.sort.values for p in act.params if not p.nature]
         for combo in itertools.product(*doms):
+            if len(agent) == MAX_AGENT_ACTIONS:
+                return f"the theory has more than {MAX_AGENT_ACTIONS:,} ground agent actions"
             agent.append((act, combo, f"{act.name}({', '.join(C.format_value(v) for v in combo)})"))
     labels = ["start"] + [lab for _, _, lab in agent]
     obs_ids: dict[object, int] = {"init": 0, "start": 1, "sink": 2}

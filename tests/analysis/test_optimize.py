@@ -228,3 +228,20 @@ def test_map_option_gives_the_mapping_to_rewrite(tmp_path: Path) -> None:
     )
     code, text = dsctl("optimize", ROBOT / "robot.golog", "--map", ROBOT / "goto.map", "--no-bound")
     assert code == 2 and "error[E010]" in text
+
+
+def test_no_pomdp_for_too_many_agent_actions(tmp_path: Path) -> None:
+    pytest.importorskip("stormpy.pomdp")
+    from dsctl.analysis.pomdp import lower_bound
+
+    text = (CORRIDOR / "corridor.bat").read_text(encoding="utf-8")
+    text = text.replace(
+        "action move(x: Step, nature y: Step);",
+        "sort Big = 0..100000;\naction wait(t: Big);\naction move(x: Step, nature y: Step);",
+    )
+    (tmp_path / "c.bat").write_text(text, encoding="utf-8")
+    (tmp_path / "p.golog").write_text(
+        (CORRIDOR / "corridor.golog").read_text(encoding="utf-8").replace("corridor.bat", "c.bat"), encoding="utf-8"
+    )
+    lb = lower_bound(api.Loader().program(tmp_path / "p.golog"))
+    assert lb.value is None and "more than 1,000 ground agent actions" in lb.note
