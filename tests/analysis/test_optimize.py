@@ -197,13 +197,29 @@ def test_guards_are_made_as_asked_for_on_a_huge_sort() -> None:
     ]
 
 
-def test_a_chain_of_weighted_beliefs_is_closed_only_in_rationals() -> None:
-    # sonar3's loop ends on B(Dist(2)) >= 0.9: in floating point its chain closes, in rationals it does
-    # not (run --enumerate explores it up to --epsilon); the search must not start from the float chain
+def test_a_chain_of_weighted_beliefs_is_explored_in_rationals(monkeypatch: pytest.MonkeyPatch) -> None:
+    # sonar3's loop ends on B(Dist(2)) >= 0.9: in floating point its chain closes (after 18,484
+    # states, beliefs merged by rounding), in rationals it never does (run --enumerate explores it up
+    # to --epsilon). The search must explore such a program in rationals, never trust the float chain.
+    from dsctl.analysis import chain as chain_module
+
+    seen: list[bool] = []
+    explore = chain_module.explore
+
+    def spy(engine: api.Engine, **kw: object) -> api.Chain:
+        seen.append(engine.exact)
+        return explore(engine, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(chain_module, "explore", spy)
     prog = api.load_program(DOMAINS / "textbook" / "sonar3.golog")
-    floats = api.explore(api.Engine(prog), max_states=20_000)
-    assert not floats.frontier  # what the search must not trust
-    code, text = dsctl("optimize", DOMAINS / "textbook" / "sonar3.golog", "--no-bound")
+    ev = Evaluator(prog, 200, 1)
+    try:
+        cost, why, _ = ev.evaluate(ev.tree)
+    finally:
+        ev.close()
+    assert seen == [True]
+    assert cost is None and why == "did not close its chain within --max-states"
+    code, text = dsctl("optimize", DOMAINS / "textbook" / "sonar3.golog", "--no-bound", "--max-states", "200")
     assert code == 2 and "error[E019]" in text and "did not close its chain within --max-states" in text
 
 
