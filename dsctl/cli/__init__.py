@@ -5,7 +5,7 @@ Importing this package registers every command on the group ``main``.
 
 from __future__ import annotations
 
-from . import check, explain, export, monitor, run, simulate, verify  # noqa: F401  (register the commands)
+from . import check, explain, export, monitor, property, run, simulate, verify  # noqa: F401  (register the commands)
 from .app import (
     CONTEXT,
     DEFAULT_EPSILON,

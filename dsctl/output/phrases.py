@@ -26,6 +26,7 @@ from .render.worlds import belief_inline, trace_str, world_str
 if TYPE_CHECKING:
     from ..analysis.explain import Explanation
     from ..analysis.explain.result import Misread
+    from ..analysis.properties import PropertyResult
     from ..analysis.sampling import Run, SampleSummary
     from ..analysis.shards import Intervals
     from ..analysis.statistics import Analysis
@@ -707,3 +708,40 @@ def truncated_line(v: Verification) -> str | None:
     if v.truncated and v.all_violations is None:
         return f"… and {v.truncated} more group{'s' if v.truncated != 1 else ''} (see --all)"
     return None
+
+
+# ---------------------------------------------------------------- temporal properties
+
+
+PROPERTIES_NOTE_UNEXPLORED = (
+    "exploration stopped before every run ended: each value is the interval it is proven to lie in "
+    "(the unexplored runs counted as failing, then as satisfying the property)"
+)
+
+
+def property_value(r: PropertyResult) -> str:
+    """A property's value: a probability or expected number of actions, with its proven bounds;
+    for a program with choices the minimum and maximum over the agent's strategies."""
+    from ..analysis.statistics import Interval
+
+    if r.property.syntax.kind == "R" and r.at_most is None:
+        return f"at least {value(r.value)}" if r.value != math.inf else value(None)
+    if r.property.syntax.kind == "R" and isinstance(r.at_most, Interval) and None in (r.at_most.min, r.at_most.max):
+        lo = r.value
+        return f"min at least {short(lo.min)}, max at least {short(lo.max)}{CHOICES}"
+    if r.unexplored:
+        return bounded(r.value, r.at_most)
+    if r.value == math.inf:
+        return "∞ (some runs never reach it)"
+    return value(r.value)
+
+
+def property_verdict(r: PropertyResult) -> Line:
+    """holds / fails / undecided (within the bounds), for a property with a bound; empty otherwise."""
+    if not r.property.bounded:
+        return line()
+    if r.holds is True:
+        return line(("holds", "good"))
+    if r.holds is False:
+        return line(("fails", "bad"))
+    return line(("undecided", "caution"), " within the proven bounds")
