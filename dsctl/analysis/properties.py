@@ -298,7 +298,7 @@ class Base:
     choices: list[list[list[Outcome]]]
     where: list[tuple[World, Belief] | None]
     labels: list[frozenset[str]]
-    obs: list[object]  # what the agent knows in the state where it chooses (None: it does not choose)
+    obs: list[object]  # what the agent knows in a program state that goes on (None: an end, unexplored)
     frontier: set[int]
     exact: bool
 
@@ -356,10 +356,9 @@ def base_model(chain: Chain) -> Base:
                 row.append((t, p, a is not None))
             out.append(row)
         choices[s] = out
-        if len(ts) > 1:
-            st = chain.states[s]
-            assert st is not None
-            obs[s] = (st[0], st[2].key())
+        st = chain.states[s]
+        assert st is not None
+        obs[s] = (st[0], st[2].key())
     # "diverged": no run from here can end (nor reach the unexplored part, where it might)
     ends = {k for k in copies.values()} | frontier
     pre: list[set[int]] = [set() for _ in choices]
@@ -465,15 +464,15 @@ def decision_model(base: Base, yes: set[int], no: set[int]) -> Decision:
             if not p:
                 continue
             if kind_of(t) == "live" and base.obs[t] is not None:
-                g = groups.setdefault(base.obs[t], {})
+                g = groups.setdefault((base.obs[t], a), {})
                 g[t] = g.get(t, zero) + p
             else:
                 alone[(t, a)] = alone.get((t, a), zero) + p
         row: list[Outcome] = [(point(((t, one_of(exact)),)), p, a) for (t, a), p in alone.items()]
-        for g in groups.values():
+        for (_, a), g in groups.items():
             q = sum(g.values(), zero)
             dist = tuple(sorted((t, p / q) for t, p in g.items()))
-            row.append((point(dist), q, True))
+            row.append((point(dist), q, a))
         return row
 
     choices.append([])
@@ -695,3 +694,33 @@ def _bounded(dm: Decision, k: int, mode: str, exact: bool, *, frontier_value: Nu
             cur[s] = vals[0] if mode == "dtmc" else _pick(vals, mode)
         prev = cur
     return cur[0]
+
+
+# ---------------------------------------------------------------- the labelled model, for other checkers
+
+
+def labelled_model(chain: Chain, prop: Property) -> tuple[MDP, dict[str, set[int]], list[tuple[int, Num]]]:
+    """The model a property is judged on, for another checker (Storm, through ``export``'s DRN):
+    the chain with each end a copy of its last state (with a self-loop), the reward "actions", and
+    the labels "phi" (φ of φ U ψ), "psi" (the one formula of F, G, X; ψ of U), "terminated",
+    "stuck", "diverged" and "unexplored"; with the initial states and their probabilities (state 0
+    is the start, which picks one of them)."""
+    base = base_model(chain)
+    judge = Judge(chain)
+    zero = zero_of(base.exact)
+    mdp = MDP(
+        [
+            [([(t, p) for t, p, _ in row], 1 if any(a for _, _, a in row) else 0) for row in chs]  # type: ignore[misc]
+            for chs in base.choices
+        ]
+    )
+    labels: dict[str, set[int]] = {}
+    if prop.left is not None:
+        labels["phi"] = _labels(base, judge, prop.left)
+    if prop.right is not None:
+        labels["psi"] = _labels(base, judge, prop.right)
+    for name in LABELS:
+        labels[name] = {s for s in range(base.n) if name in base.labels[s]}
+    labels["unexplored"] = set(base.frontier)
+    init = [(t, p) for t, p, _ in base.choices[0][0] if p != zero]
+    return mdp, labels, init

@@ -94,7 +94,7 @@ def check_property(
         path = f"<property {k}>"
         state.sources.add(path, text)
         parsed.append(P.parse(text, low, prog.mapping, path))
-    weights = any(p.needs_weights for p in parsed) or prog.mapping is not None
+    weights = any(p.needs_weights for p in parsed)  # a degree of belief needs the weights
     engine = Engine(prog, exact=exact, representation="beliefs" if weights else "auto")
     engine.model.bound_initial(max_states, "--max-states")
     build_initial(state.err, as_json, engine.model)
@@ -105,7 +105,7 @@ def check_property(
             max_actions=max_actions,
             progress=tick,
             order=BestFirst(epsilon),
-            keep_weights=True,
+            keep_weights=weights,  # judged in every state, the last ones included
         )
     if chain.partial:
         state.err().print("interrupted: the values are what the explored part proves", markup=False)
