@@ -442,7 +442,7 @@ def decision_model(base: Base, yes: set[int], no: set[int]) -> Decision:
             if len(choices) >= MAX_DECISION_STATES:
                 raise ModelError(
                     error(
-                        "E744",
+                        "E745",
                         f"the agent's decision process for this property has more than {MAX_DECISION_STATES:,} states",
                         hint="a property judged in the true world splits what the agent knows by what it has not "
                         "yet seen; bound the exploration (--max-actions) or ask about the belief",
