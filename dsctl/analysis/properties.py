@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Union
 
 from .. import core as C
@@ -301,6 +301,8 @@ class Base:
     obs: list[object]  # what the agent knows in a program state that goes on (None: an end, unexplored)
     frontier: set[int]
     exact: bool
+    # the ground action of each outcome (None: the start's pick, an end)
+    actions: list[list[list[C.GroundAction | None]]] = field(default_factory=list)
 
     @property
     def n(self) -> int:
@@ -316,6 +318,7 @@ def base_model(chain: Chain) -> Base:
     one = one_of(exact)
     n0 = len(chain.states)
     choices: list[list[list[Outcome]]] = [[] for _ in range(n0)]
+    actions: list[list[list[C.GroundAction | None]]] = [[] for _ in range(n0)]
     where: list[tuple[World, Belief] | None] = [None] * n0
     labels: list[frozenset[str]] = [frozenset()] * n0
     obs: list[object] = [None] * n0
@@ -327,6 +330,7 @@ def base_model(chain: Chain) -> Base:
         if k is None:
             k = copies[(s, label)] = len(choices)
             choices.append([])
+            actions.append([])
             where.append(where[s])
             labels.append(frozenset({label}))
             obs.append(None)
@@ -338,6 +342,7 @@ def base_model(chain: Chain) -> Base:
             where[s] = (st[1], st[2])
     total = sum((p for _, p, _ in chain.trans[0][0].outcomes), zero_of(exact))
     choices[0] = [[(t, p / total, False) for t, p, _ in chain.trans[0][0].outcomes]]
+    actions[0] = [[None for _ in chain.trans[0][0].outcomes]]
     for s in range(3, n0):
         if s in frontier or chain.states[s] is None:
             frontier.add(s)
@@ -346,8 +351,10 @@ def base_model(chain: Chain) -> Base:
         if len(ts) == 1 and ts[0].outcomes == [(s, one, None)] or not ts:
             continue  # loops for ever without acting: it stays where it is
         out = []
+        acts = []
         for tr in ts:
             row: list[Outcome] = []
+            acts.append([a for _, _, a in tr.outcomes])
             for t, p, a in tr.outcomes:
                 if t == chain.term:
                     t = copy(s, "terminated")
@@ -356,6 +363,7 @@ def base_model(chain: Chain) -> Base:
                 row.append((t, p, a is not None))
             out.append(row)
         choices[s] = out
+        actions[s] = acts
         st = chain.states[s]
         assert st is not None
         obs[s] = (st[0], st[2].key())
@@ -373,7 +381,7 @@ def base_model(chain: Chain) -> Base:
     for s in range(3, len(choices)):
         if where[s] is not None and s not in live:
             labels[s] = labels[s] | {"diverged"}
-    return Base(choices, where, labels, obs, frontier, exact)
+    return Base(choices, where, labels, obs, frontier, exact, actions)
 
 
 @dataclass
@@ -459,7 +467,7 @@ def decision_model(base: Base, yes: set[int], no: set[int]) -> Decision:
 
     def successors(outs: list[tuple[int, Num, bool]]) -> list[Outcome]:
         alone: dict[tuple[int, bool], Num] = {}
-        groups: dict[object, dict[int, Num]] = {}
+        groups: dict[tuple[object, bool], dict[int, Num]] = {}
         for t, p, a in outs:
             if not p:
                 continue
@@ -506,6 +514,18 @@ class PropertyResult:
     exact: bool
     unexplored: bool  # the value is an interval because exploration stopped early
     infinite: bool = False  # R: some run never reaches the target
+    witness: Witness | None = None
+
+
+@dataclass
+class Witness:
+    """The most probable run (or beginning of one, up to where the property is decided) that
+    satisfies or violates a property: its ground actions, its probability, and how it ends."""
+
+    trace: list[C.GroundAction]
+    probability: Num
+    satisfies: bool
+    ends: str  # "terminated" | "stuck" | "decided" (the property is decided before the run ends)
 
 
 def check(chain: Chain, props: list[Property]) -> list[PropertyResult]:
@@ -536,6 +556,8 @@ def _check_one(base: Base, judge: Judge, prop: Property) -> PropertyResult:
     program_states = {s for s in range(1, base.n) if base.where[s] is not None and s not in base.frontier}
     neg = False
     kind = syn.path
+    yes: set[int]
+    no: set[int]
     if kind == "G":  # G φ = ¬F¬φ
         bad = program_states - _labels(base, judge, prop.right)  # type: ignore[arg-type]
         yes, no = bad, set()
@@ -574,7 +596,7 @@ def _check_one(base: Base, judge: Judge, prop: Property) -> PropertyResult:
             targets, fr = dm.states("yes"), dm.states("frontier")
             mdp = dm.mdp()
             lo = expected_reward(mdp, targets | fr, m, exact)[0]
-            hi = None if fr else lo
+            hi = None if fr else lo  # type: ignore[assignment]
             infinite = infinite or lo == INF
         if neg:
             lo, hi = one - hi, one - lo
@@ -585,7 +607,63 @@ def _check_one(base: Base, judge: Judge, prop: Property) -> PropertyResult:
     else:
         value, at_most = lo_hi[modes[0]]
     holds = _verdict(syn, lo_hi, choices, exact) if syn.op is not None else None
-    return PropertyResult(prop, value, at_most, holds, choices, exact, unexplored, infinite)
+    wit = None
+    if syn.kind == "P" and kind != "X" and syn.steps is None and not choices:
+        # the counterexample of a failed bound, else the most probable run that satisfies it
+        sat = not (holds is False and syn.op in (">=", ">"))
+        if syn.op is None or holds is False:
+            wit = _witness(base, dm, sat != neg, sat)
+    return PropertyResult(prop, value, at_most, holds, choices, exact, unexplored, infinite, wit)
+
+
+def _witness(base: Base, dm: Decision, to_yes: bool, satisfies: bool) -> Witness | None:
+    """The most probable path of the chain from the start into the "yes" states (``to_yes``) or
+    into the "no" ones: Dijkstra's algorithm on the products of the probabilities (compared in
+    floats, the probability kept in the chain's numbers)."""
+    import heapq
+    import math
+
+    goal = dm.states("yes" if to_yes else "no")
+    if not goal:
+        return None
+    best: dict[int, float] = {0: 0.0}
+    back: dict[int, tuple[int, int, int]] = {}
+    heap = [(0.0, 0)]
+    done: set[int] = set()
+    end = -1
+    while heap:
+        d, s = heapq.heappop(heap)
+        if s in done:
+            continue
+        done.add(s)
+        if s in goal:
+            end = s
+            break
+        for c, row in enumerate(dm.choices[s]):
+            for k, (t, p, _) in enumerate(row):
+                if not p:
+                    continue
+                nd = d - math.log(float(p)) if float(p) > 0 else math.inf
+                if nd < best.get(t, math.inf):
+                    best[t] = nd
+                    back[t] = (s, c, k)
+                    heapq.heappush(heap, (nd, t))
+    if end < 0:
+        return None
+    trace: list[C.GroundAction] = []
+    prob: Num = one_of(base.exact)
+    s = end
+    while s != 0:
+        u, c, k = back[s]
+        prob = prob * dm.choices[u][c][k][1]
+        a = base.actions[u][c][k]
+        if a is not None:
+            trace.append(a)
+        s = u
+    trace.reverse()
+    labels = base.labels[end]
+    ends = "terminated" if "terminated" in labels else "stuck" if "stuck" in labels else "decided"
+    return Witness(trace, prob, satisfies, ends)
 
 
 def _verdict(syn: PropertySyntax, lo_hi: dict[str, tuple[Num, Any]], choices: bool, exact: bool) -> bool | None:
@@ -709,10 +787,7 @@ def labelled_model(chain: Chain, prop: Property) -> tuple[MDP, dict[str, set[int
     judge = Judge(chain)
     zero = zero_of(base.exact)
     mdp = MDP(
-        [
-            [([(t, p) for t, p, _ in row], 1 if any(a for _, _, a in row) else 0) for row in chs]  # type: ignore[misc]
-            for chs in base.choices
-        ]
+        [[([(t, p) for t, p, _ in row], 1 if any(a for _, _, a in row) else 0) for row in chs] for chs in base.choices]
     )
     labels: dict[str, set[int]] = {}
     if prop.left is not None:

@@ -113,7 +113,7 @@ def check_property(
     if as_json:
         click.echo(jsonout.dumps(properties_json(results, str(program), chain.bound_hit)))
     else:
-        render(state.out(), results, str(program), chain.bound_hit)
+        render(state.out(), results, str(program), chain.bound_hit, str(mapping) if mapping else None)
     if chain.partial:
         raise SystemExit(130)
     if any(r.holds is False for r in results):

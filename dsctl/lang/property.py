@@ -53,7 +53,7 @@ HINT = "write e.g. 'P=? [ F Holding ]', 'P>=0.9 [ G ~\"stuck\" ]', 'Pmax=? [ φ 
 
 _HEAD = re.compile(r"\s*(Pmin|Pmax|P|Rmin|Rmax|R)(\{\s*\"actions\"\s*\})?\s*")
 _CMP = re.compile(r"(=\?|>=|<=|>|<)\s*")
-_NUM = re.compile(r"(\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?\s*")
+_NUM = re.compile(r"(\d{1,40}(?:\.\d{0,40})?|\.\d{1,40})(?:[eE][-+]?\d{1,3})?\s*")
 _BOUND = re.compile(r"\s*<=\s*(\d+)\s*")
 
 

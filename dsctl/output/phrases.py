@@ -745,3 +745,23 @@ def property_verdict(r: PropertyResult) -> Line:
     if r.holds is False:
         return line(("fails", "bad"))
     return line(("undecided", "caution"), " within the proven bounds")
+
+
+def property_witness(r: PropertyResult) -> str | None:
+    """The witness of a property: the most probable run that satisfies it (or, for a bound that
+    fails, violates it), as far as it decides the property."""
+    w = r.witness
+    if w is None:
+        return None
+    how = "satisfies" if w.satisfies else "violates"
+    run = {"terminated": "run", "stuck": "run (stuck)", "decided": "beginning of a run"}[w.ends]
+    actions = ", ".join(str(a) for a in w.trace) or "no action"
+    return f"the most probable {run} that {how} it ({short(w.probability)}): {actions}"
+
+
+def property_replay(r: PropertyResult, program: str, mapping: str | None) -> str | None:
+    w = r.witness
+    if w is None or not w.trace:
+        return None
+    extra = f" --map {mapping}" if mapping else ""
+    return f"replay: dsctl explain trace '{', '.join(str(a) for a in w.trace)}' --program {program}{extra}"

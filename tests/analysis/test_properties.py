@@ -260,3 +260,37 @@ def test_every_template_agrees_with_storm(path: Path, a: str, b: str) -> None:
         assert r.value == pytest.approx(want, abs=1e-9), (prop.text, r.value, want)
         checked += 1
     assert checked == len(TEMPLATES)
+
+
+# ---------------------------------------------------------------- witnesses (issue 21, item 3)
+
+
+def test_witness_of_false_confidence_replays_with_explain() -> None:
+    """The most probable way to false confidence on one grasp: the grasp slips and the sensor says
+    yes (1/5 · 1/10); the replay line is a trace ``explain trace`` accepts as a run of the program."""
+    code, out = dsctl("check-property", GRASP, "P=? [ F (~Holding & B(Holding) >= 0.9) ]", "--exact", "--json")
+    w = json.loads(out)["results"][0]["witness"]
+    assert w == {"trace": ["grasp(slip)", "sense(yes)"], "probability": "1/50", "satisfies": True, "ends": "decided"}
+    code, out = dsctl("check-property", GRASP, "P=? [ F (~Holding & B(Holding) >= 0.9) ]")
+    replay = next(x.strip() for x in out.splitlines() if x.strip().startswith("replay: "))
+    assert replay == f"replay: dsctl explain trace 'grasp(slip), sense(yes)' --program {GRASP}"
+    code, out = dsctl("explain", "trace", "grasp(slip), sense(yes)", "--program", GRASP)
+    assert code == 0 and "complete" in out, out
+
+
+def test_a_failed_bound_shows_its_counterexample() -> None:
+    """P>=0.9 [ F Holding ] fails (4/5): the most probable run that never holds is the slip read
+    as 'no' (1/5 · 9/10), a whole run."""
+    code, out = dsctl("check-property", GRASP, "P>=0.9 [ F Holding ]", "--exact", "--json")
+    assert code == 1
+    w = json.loads(out)["results"][0]["witness"]
+    assert w == {"trace": ["grasp(slip)", "sense(no)"], "probability": "9/50", "satisfies": False, "ends": "terminated"}
+    code, out = dsctl("check-property", GRASP, "P>=0.5 [ F Holding ]", "--json")
+    assert code == 0 and json.loads(out)["results"][0]["witness"] is None
+
+
+def test_hostile_property_text_reaches_the_terminal_escaped() -> None:
+    code, out = dsctl("check-property", GRASP, "P=? [ F Holding\x1b[2J ]")
+    assert code == 2 and "\x1b" not in out, out
+    code, out = dsctl("check-property", GRASP, "P>=1e-99999999 [ F Holding ]")
+    assert code == 2, out

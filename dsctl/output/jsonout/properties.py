@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ...numbers import to_json
-from . import SCHEMA_VERSION
+from . import SCHEMA_VERSION, compact
 
 if TYPE_CHECKING:
     from ...analysis.properties import PropertyResult
@@ -28,6 +28,17 @@ def property_json(r: PropertyResult) -> dict[str, object]:
     out["holds"] = r.holds
     out["exact"] = r.exact
     out["unexplored"] = r.unexplored
+    w = r.witness
+    out["witness"] = (
+        None
+        if w is None
+        else {
+            "trace": [compact(str(a)) for a in w.trace],
+            "probability": to_json(w.probability),
+            "satisfies": w.satisfies,
+            "ends": w.ends,
+        }
+    )
     return out
 
 
