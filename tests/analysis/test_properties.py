@@ -294,3 +294,36 @@ def test_hostile_property_text_reaches_the_terminal_escaped() -> None:
     assert code == 2 and "\x1b" not in out, out
     code, out = dsctl("check-property", GRASP, "P>=1e-99999999 [ F Holding ]")
     assert code == 2, out
+
+
+def test_choices_against_every_strategy_written_as_a_program() -> None:
+    """The agent of ``grasp(); sense(); (nil | drop(); grasp())`` sees its reading (B(Holding) is
+    36/37 after 'yes', 4/13 after 'no'): its four strategies are four programs without choices.
+    The minimum and maximum of every property over the program with choices (the decision
+    process) are the least and greatest of the four values (the plain chain), for properties judged
+    in the true world, in the belief, at the end and within a step bound."""
+    props = [
+        "P=? [ F Holding ]",
+        'P=? [ F ("terminated" & Holding) ]',
+        "P=? [ G ~Holding ]",
+        "P=? [ F<=3 Holding ]",
+        "P=? [ F (~Holding & B(Holding) >= 0.9) ]",
+        "P=? [ ~Holding U B(Holding) > 0.5 ]",
+        'R=? [ F "terminated" ]',
+        "R=? [ C<=3 ]",
+    ]
+    strategies = {
+        "keep": "nil",
+        "again": "drop(); grasp()",
+        "again-after-no": "if B(Holding) > 0.5 then nil else drop(); grasp() fi",
+        "again-after-yes": "if B(Holding) > 0.5 then drop(); grasp() else nil fi",
+    }
+    fixed = [
+        [fr(v["value"]) for v in values(program(f"grasp(); sense(); {body}", f"strategy-{name}"), *props)]
+        for name, body in strategies.items()
+    ]
+    both = values(program("grasp(); sense(); (nil | drop(); grasp())", "strategies"), *props)
+    for k, got in enumerate(both):
+        column = [f[k] for f in fixed]
+        assert (fr(got["value"]["min"]), fr(got["value"]["max"])) == (min(column), max(column)), props[k]
+    assert len({tuple(f) for f in fixed}) == 4  # the four strategies differ
