@@ -7,7 +7,19 @@ from pathlib import Path
 import click
 
 from ..diagnostics import InputError
-from .app import CONTEXT, DEFAULT_EPSILON, EXIT_NO, State, _load_program, guarded, main
+from .app import (
+    CONTEXT,
+    DEFAULT_EPSILON,
+    EXIT_NO,
+    State,
+    _load_program,
+    _write,
+    check_outputs,
+    force_option,
+    guarded,
+    main,
+    output_file_option,
+)
 
 EXIT_UNDECIDED = 3
 
@@ -46,6 +58,10 @@ EXIT_UNDECIDED = 3
     "proven below this; every value is then given as the interval it is proven to lie in.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@output_file_option(
+    "--html", "html_out", "Also write a self-contained HTML report: the property table and the witnesses."
+)
+@force_option
 @click.pass_obj
 @guarded
 def check_property(
@@ -58,6 +74,8 @@ def check_property(
     max_states: int,
     epsilon: float,
     as_json: bool,
+    html_out: Path | None,
+    force: bool,
 ) -> None:
     """Check temporal PROPERTYs of all runs of PROGRAM, exactly (PRISM's syntax, state formulas in
     dsctl's own).
@@ -88,6 +106,7 @@ def check_property(
     from ..semantics.engine import Engine
 
     prog, _ = _load_program(state, program, mapping)
+    check_outputs(state, force, {"--html": html_out}, (program, mapping))
     low = prog.mapping.low if prog.mapping is not None else prog.theory
     parsed = []
     for k, text in enumerate(properties, 1):
@@ -110,6 +129,11 @@ def check_property(
     if chain.partial:
         state.err().print("interrupted: the values are what the explored part proves", markup=False)
     results = P.check(chain, parsed)
+    if html_out is not None:
+        from ..output.html.properties import properties_report
+
+        report = properties_report(results, str(program), chain.bound_hit, str(mapping) if mapping else None)
+        _write(state, html_out, report, "HTML report")
     if as_json:
         click.echo(jsonout.dumps(properties_json(results, str(program), chain.bound_hit)))
     else:

@@ -327,3 +327,15 @@ def test_choices_against_every_strategy_written_as_a_program() -> None:
         column = [f[k] for f in fixed]
         assert (fr(got["value"]["min"]), fr(got["value"]["max"])) == (min(column), max(column)), props[k]
     assert len({tuple(f) for f in fixed}) == 4  # the four strategies differ
+
+
+def test_html_report_has_the_property_table_in_the_terminals_words() -> None:
+    out_path = _DIR / "properties.html"
+    code, out = dsctl("check-property", GRASP, "P>=0.9 [ F Holding ]", "--exact", "--html", out_path, "--force")
+    assert code == 1, out
+    html = out_path.read_text(encoding="utf-8")
+    assert '<table id="properties">' in html
+    assert "4/5" in html and "fails" in html
+    assert "grasp(slip), sense(no)" in html  # the counterexample
+    code, out = dsctl("check-property", GRASP, "P=? [ F Holding ]", "--html", GRASP)
+    assert code == 2 and "E007" in out
