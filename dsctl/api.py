@@ -43,6 +43,7 @@ from .analysis import statistics as _statistics
 from .analysis.chain import Chain
 from .analysis.explain import Explanation, any_refinement, explain_trace
 from .analysis.frontier import BestFirst, BreadthFirst
+from .analysis.properties import PropertyResult
 from .analysis.queries import parse_query
 from .analysis.sampling import Run, SampleSummary
 from .analysis.statistics import Analysis
@@ -79,6 +80,7 @@ __all__ = [
     "View",
     "World",
     "analyse",
+    "check_properties",
     "parse_query",
     "any_refinement",
     "check",
@@ -177,6 +179,32 @@ def analyse(what: ProgramDef | Engine | Chain, **kw: object) -> Analysis:
     ``kw``: ``top``, ``max_length``."""
     chain = what if isinstance(what, Chain) else explore(what)
     return _statistics.analyse(chain, **kw)  # type: ignore[arg-type]
+
+
+def check_properties(what: ProgramDef | Chain, *properties: str, **kw: object) -> list[PropertyResult]:
+    """Temporal properties (``dsctl check-property``) of a program or of its explored chain: each
+    text in PRISM's syntax around dsctl's formulas, e.g. ``"P=? [ F (~Holding & B(Holding) >= 0.9) ]"``;
+    ``kw`` as for :func:`Engine` (``exact``) when ``what`` is a program, which is then explored
+    most probable state first to the default ``--epsilon``, with beliefs with weights when a
+    property needs them. A chain given must keep its weights where a property reads a degree of
+    belief (``explore(..., keep_weights=True)``).
+
+    >>> grasp = load_program("domains/gripper/grasp.golog")
+    >>> [str(r.value) for r in check_properties(grasp, "P=? [ F Holding ]", "R=? [ C<=1 ]", exact=True)]
+    ['4/5', '1']
+    """
+    from .analysis import properties as _properties
+
+    chain = what if isinstance(what, Chain) else None
+    prog = chain.engine.program if chain is not None else what
+    assert isinstance(prog, ProgramDef)
+    low = prog.mapping.low if prog.mapping is not None else prog.theory
+    parsed = [_properties.parse(t, low, prog.mapping, f"<property {k}>") for k, t in enumerate(properties, 1)]
+    if chain is None:
+        weights = any(p.needs_weights for p in parsed)
+        eng = Engine(prog, representation="beliefs" if weights else "auto", **kw)  # type: ignore[arg-type]
+        chain = _chain.explore(eng, order=BestFirst(1e-10), keep_weights=weights)
+    return _properties.check(chain, parsed)
 
 
 def explain(
