@@ -44,10 +44,10 @@ EXIT_UNDECIDED = 3
 @click.option(
     "--max-states",
     type=click.IntRange(1),
-    default=20_000,
-    show_default=True,
+    default=None,
     metavar="N",
-    help="Bound on the states explored (and on the initial worlds).",
+    help="Bound on the states explored, and on the initial worlds [default: 200000 for the support "
+    "abstraction, 20000 for beliefs with weights, as run --enumerate].",
 )
 @click.option(
     "--epsilon",
@@ -71,7 +71,7 @@ def check_property(
     mapping: Path | None,
     exact: bool,
     max_actions: int | None,
-    max_states: int,
+    max_states: int | None,
     epsilon: float,
     as_json: bool,
     html_out: Path | None,
@@ -115,12 +115,13 @@ def check_property(
         parsed.append(P.parse(text, low, prog.mapping, path))
     weights = any(p.needs_weights for p in parsed)  # a degree of belief needs the weights
     engine = Engine(prog, exact=exact, representation="beliefs" if weights else "auto")
-    engine.model.bound_initial(max_states, "--max-states")
+    bound = max_states or (200_000 if engine.rep.support_only else 20_000)
+    engine.model.bound_initial(bound, "--max-states")
     build_initial(state.err, as_json, engine.model)
     with exploring(state.err, as_json) as tick:
         chain = explore(
             engine,
-            max_states=max_states,
+            max_states=bound,
             max_actions=max_actions,
             progress=tick,
             order=BestFirst(epsilon),

@@ -725,7 +725,7 @@ def property_value(r: PropertyResult) -> str:
     from ..analysis.statistics import Interval
 
     if r.property.syntax.kind == "R" and r.at_most is None:
-        return f"at least {value(r.value)}" if r.value != math.inf else value(None)
+        return f"at least {value(r.value)}" if r.value != math.inf else "∞ (some runs never reach it)"
     if r.property.syntax.kind == "R" and isinstance(r.at_most, Interval) and None in (r.at_most.min, r.at_most.max):
         lo = r.value
         return f"min at least {short(lo.min)}, max at least {short(lo.max)}{CHOICES}"
