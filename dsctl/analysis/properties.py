@@ -164,6 +164,17 @@ def _state(st: StateText, text: str, theory: C.TheoryDef, mapping: C.MappingDef 
             return has_label(n.left) or has_label(n.right)
         return False
 
+    def hidden(n: Any) -> Any:
+        """A label inside something other than a connective (B, Know, a comparison), if any."""
+        if isinstance(n, S.Name) and n.id in labels:
+            return n
+        if isinstance(n, (list, tuple)):
+            return next((h for x in n if (h := hidden(x)) is not None), None)
+        fields = getattr(n, "_fields", None)  # a syntax node's (lang/syntax/base.py)
+        if not isinstance(fields, tuple):
+            return None
+        return next((h for f in fields if f.name != "span" and (h := hidden(getattr(n, f.name))) is not None), None)
+
     def walk(n: Any) -> StateFormula:
         if isinstance(n, S.Name) and n.id in labels:
             return SLabel(labels[n.id])
@@ -178,6 +189,16 @@ def _state(st: StateText, text: str, theory: C.TheoryDef, mapping: C.MappingDef 
                 return SOr((SNot(walk(n.left)), walk(n.right)))
             if isinstance(n, S.Iff):
                 return SIff(walk(n.left), walk(n.right))
+        h = hidden(n)
+        if h is not None:
+            raise InputError(
+                error(
+                    "E024",
+                    f'the label "{labels[h.id]}" is a state of the run, not a fact the agent can believe or '
+                    "compare: join it with ~, &, |, -> or <-> only",
+                    h.span,
+                )
+            )
         return SCore(_check(n, theory, mapping, path))
 
     return walk(tree.main.cond)

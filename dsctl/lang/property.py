@@ -116,7 +116,9 @@ def parse_property(text: str, path: str = "<property>") -> PropertySyntax:
         k = j + 1
         steps = None
         bm = _BOUND.match(text, k)
-        if bm and oper != "X":
+        if bm and oper == "X":
+            raise _fail(path, text, bm.start(), "X is after the next action: it takes no step bound", HINT)
+        if bm:
             steps = _steps(path, text, bm.start(1), bm.group(1))
             k = bm.end()
         return PropertySyntax(text, kind, opt, op, bound, oper, steps, None, _state(path, text, k, close))

@@ -755,7 +755,7 @@ def property_witness(r: PropertyResult) -> str | None:
         return None
     how = "satisfies" if w.satisfies else "violates"
     run = {"terminated": "run", "stuck": "run (stuck)", "decided": "beginning of a run"}[w.ends]
-    actions = ", ".join(str(a) for a in w.trace) or "no action"
+    actions = ", ".join(str(a) for a in w.trace) or "no action (the initial state decides it)"
     return f"the most probable {run} that {how} it ({short(w.probability)}): {actions}"
 
 

@@ -160,6 +160,8 @@ def test_a_bound_must_hold_under_every_strategy() -> None:
         ("P>=2 [ F Holding ]", 4),
         ("P=? [ F<=99999999999 Holding ]", 10),
         ("Pmax>=0.5 [ F Holding ]", 1),
+        ('P=? [ F B("terminated") > 0.5 ]', 11),
+        ("P=? [ X<=2 Holding ]", 8),
         ("P=? [ F (Holding & B(Holding) > 0.5 & exists g: Grip (Holding & B(Holding) > 0)) ]", 39),
     ],
 )
@@ -168,6 +170,7 @@ def test_bad_properties_are_located_usage_errors(prop: str, column: int) -> None
     assert code == 2, out
     assert f"<property 1>:1:{column}:" in out, out
     assert "^" in out
+    assert "QterminatedQ" not in out  # (how a label is read is not the user's business)
 
 
 def test_state_formulas_through_a_mapping() -> None:
