@@ -8,8 +8,8 @@ from typing import Any, NoReturn
 import click
 
 from ..diagnostics import DsctlError, InputError
-from .app import CONTEXT, DEFAULT_EPSILON, State, _write, check_outputs, force_option, guarded, main, output_file_option
-from .verify import _threshold
+from .app import CONTEXT, State, _write, check_outputs, force_option, guarded, main, output_file_option
+from .verify import _threshold, exploration_options
 
 
 @main.command("abstract", context_settings=CONTEXT)
@@ -27,38 +27,9 @@ from .verify import _threshold
     help="Read a high-level atom as true where B(m(atom)) ≥ θ, as false where B(¬m(atom)) ≥ θ; "
     "θ in (1/2, 1]; 1 is Know (decided from the possible worlds).",
 )
-@click.option("--exact", is_flag=True, help="Exact rationals for beliefs with weights.")
-@click.option(
-    "--max-pairs",
-    type=click.IntRange(1),
-    default=None,
-    help="Bound on the pairs of high-level state and low-level belief explored "
-    "[default: 20000 with the support abstraction, 2000 for beliefs with weights].",
-)
-@click.option(
-    "--max-depth", type=click.IntRange(0), default=None, help="Bound on the length of the high-level traces explored."
-)
-@click.option(
-    "--max-states",
-    type=click.IntRange(1),
-    default=200_000,
-    show_default=True,
-    help="Bound on the states explored for one refinement from one pair.",
-)
-@click.option(
-    "--max-total-states",
-    type=click.IntRange(1),
-    default=None,
-    help="Bound on the states explored in all refinements together "
-    "[default: 50000 for beliefs with weights, none with the support abstraction].",
-)
-@click.option(
-    "--epsilon",
-    type=click.FloatRange(min=0, min_open=True, max=1),
-    default=DEFAULT_EPSILON,
-    show_default=True,
-    help="With beliefs with weights, each refinement is explored most probable state first and stops once "
-    "the probability of the runs not followed is proven below this.",
+@exploration_options(
+    "With beliefs with weights, each refinement is explored most probable state first and stops once "
+    "the probability of the runs not followed is proven below this."
 )
 @click.option(
     "--free-vars",

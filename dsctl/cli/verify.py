@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -52,6 +53,60 @@ def _seconds(value: float) -> float:
     return value
 
 
+def exploration_options(epsilon_help: str) -> Callable[[Any], Any]:
+    """The options that bound the exploration of pairs and refinements, shared by verify-mapping and
+    abstract: --exact, --max-pairs, --max-depth, --max-states, --max-total-states, --epsilon."""
+
+    def apply(f: Any) -> Any:
+        for option in reversed(_EXPLORATION_OPTIONS + [_epsilon_option(epsilon_help)]):
+            f = option(f)
+        return f
+
+    return apply
+
+
+def _epsilon_option(help: str) -> Callable[[Any], Any]:
+    return click.option(
+        "--epsilon",
+        type=click.FloatRange(min=0, min_open=True, max=1),
+        default=DEFAULT_EPSILON,
+        show_default=True,
+        help=help,
+    )
+
+
+_EXPLORATION_OPTIONS: list[Callable[[Any], Any]] = [
+    click.option("--exact", is_flag=True, help="Exact rationals for beliefs with weights."),
+    click.option(
+        "--max-pairs",
+        type=click.IntRange(1),
+        default=None,
+        help="Bound on the pairs of high-level state and low-level belief explored "
+        "[default: 20000 with the support abstraction, 2000 for beliefs with weights].",
+    ),
+    click.option(
+        "--max-depth",
+        type=click.IntRange(0),
+        default=None,
+        help="Bound on the length of the high-level traces explored.",
+    ),
+    click.option(
+        "--max-states",
+        type=click.IntRange(1),
+        default=200_000,
+        show_default=True,
+        help="Bound on the states explored for one refinement from one pair.",
+    ),
+    click.option(
+        "--max-total-states",
+        type=click.IntRange(1),
+        default=None,
+        help="Bound on the states explored in all refinements together "
+        "[default: 50000 for beliefs with weights, none with the support abstraction].",
+    ),
+]
+
+
 @main.command("verify-mapping", context_settings=CONTEXT)
 @click.argument("mapping", type=click.Path(dir_okay=False, path_type=Path))
 @click.option(
@@ -64,39 +119,10 @@ def _seconds(value: float) -> float:
     help="Verify a θ-abstraction: a high-level atom that holds needs B(m(atom)) ≥ θ, one that does not "
     "B(¬m(atom)) ≥ θ. θ in (1/2, 1]; 1 is Know (decided from the possible worlds).",
 )
-@click.option("--exact", is_flag=True, help="Exact rationals for beliefs with weights.")
-@click.option(
-    "--max-pairs",
-    type=click.IntRange(1),
-    default=None,
-    help="Bound on the pairs of high-level state and low-level belief explored "
-    "[default: 20000 with the support abstraction, 2000 for beliefs with weights].",
-)
-@click.option(
-    "--max-depth", type=click.IntRange(0), default=None, help="Bound on the length of the high-level traces explored."
-)
-@click.option(
-    "--max-states",
-    type=click.IntRange(1),
-    default=200_000,
-    show_default=True,
-    help="Bound on the states explored for one refinement from one pair.",
-)
-@click.option(
-    "--max-total-states",
-    type=click.IntRange(1),
-    default=None,
-    help="Bound on the states explored in all refinements together "
-    "[default: 50000 for beliefs with weights, none with the support abstraction].",
-)
-@click.option(
-    "--epsilon",
-    type=click.FloatRange(min=0, min_open=True, max=1),
-    default=DEFAULT_EPSILON,
-    show_default=True,
-    help="With beliefs with weights, each refinement from each pair is explored most probable state first "
+@exploration_options(
+    "With beliefs with weights, each refinement from each pair is explored most probable state first "
     "and stops once the probability of the runs not followed is proven below this (as run --enumerate); "
-    "an error is then a lower bound and the verdict is bounded.",
+    "an error is then a lower bound and the verdict is bounded."
 )
 @click.option(
     "--free-vars",
