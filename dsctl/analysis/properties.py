@@ -687,6 +687,10 @@ def _witness(base: Base, dm: Decision, to_yes: bool, satisfies: bool) -> Witness
     return Witness(trace, prob, satisfies, ends)
 
 
+# how far from a bound a float value must be for the verdict to hold in exact arithmetic too
+FLOAT_MARGIN = 1e-9
+
+
 def _verdict(syn: PropertySyntax, lo_hi: dict[str, tuple[Num, Any]], choices: bool, exact: bool) -> bool | None:
     """Whether ``value op bound`` holds for every value the bounds allow (True), for none (False),
     or the bounds leave it open (None). With choices a bound must hold under every strategy: the
@@ -698,6 +702,11 @@ def _verdict(syn: PropertySyntax, lo_hi: dict[str, tuple[Num, Any]], choices: bo
         lo, hi = next(iter(lo_hi.values()))
     hi = INF if hi is None else hi
     p: Any = rational(syn.bound) if exact else float(syn.bound)
+    if not exact:
+        # a float value is right to about 1e-12, not to the last bit: within FLOAT_MARGIN of the bound
+        # it decides nothing (undecided, exit 3: --exact decides), so no verdict comes from rounding
+        margin = FLOAT_MARGIN * max(1.0, abs(p))
+        lo, hi = lo - margin, hi + margin
     cmp: Callable[[Any, Any], bool] = {
         ">=": lambda a, b: a >= b,
         ">": lambda a, b: a > b,

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from fractions import Fraction
 
 from ..diagnostics import InputError, error
+from ..numbers import Rational, decimal_of, rational
 from ..span import Span
 
 LABELS = ("terminated", "stuck", "diverged")
@@ -36,7 +36,7 @@ class PropertySyntax:
     kind: str  # "P" (a probability) | "R" (expected actions)
     opt: str | None  # None (P=?: the value, or min and max for a program with choices) | "min" | "max"
     op: str | None  # None for =?, else one of >= > <= <
-    bound: Fraction | None
+    bound: Rational | None
     path: str  # "F" | "G" | "X" | "U" | "C"
     steps: int | None  # the step bound k of F<=k, G<=k, U<=k, C<=k (None: unbounded)
     left: StateText | None  # φ of φ U ψ
@@ -74,12 +74,12 @@ def parse_property(text: str, path: str = "<property>") -> PropertySyntax:
         raise _fail(path, text, i, f"expected '=?' or a comparison (>=, >, <=, <) after {head}", HINT)
     op = None if c.group(1) == "=?" else c.group(1)
     i = c.end()
-    bound: Fraction | None = None
+    bound: Rational | None = None
     if op is not None:
         n = _NUM.match(text, i)
         if not n:
             raise _fail(path, text, i, f"expected a number after {op}", HINT)
-        bound = Fraction(n.group(0).strip())
+        bound = _bound_of(n.group(0).strip())
         if kind == "P" and bound > 1:
             raise _fail(path, text, i, f"a probability bound is at most 1, not {n.group(0).strip()}")
         i = n.end()
@@ -169,3 +169,11 @@ def _until(body: str) -> int | None:
         ):
             return k
     return None
+
+
+def _bound_of(text: str) -> Rational:
+    """A bound as written, ``0.9``, ``.5``, ``1e-3``, exactly (the exponent is at most three digits)."""
+    mantissa, _, exponent = text.lower().partition("e")
+    value = rational(decimal_of(mantissa))
+    e = int(exponent) if exponent else 0
+    return value * 10**e if e >= 0 else value / 10**-e

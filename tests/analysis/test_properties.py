@@ -83,11 +83,14 @@ def test_bounded_verdicts_and_exit_statuses() -> None:
     code, out = dsctl("check-property", GRASP, "P>=0.8 [ F Holding ]", "--exact")
     assert code == 0, out
     assert "holds" in out
-    code, out = dsctl("check-property", GRASP, "P>=0.8 [ F Holding ]", "P>0.8 [ F Holding ]", "--json")
+    code, out = dsctl("check-property", GRASP, "P>=0.8 [ F Holding ]", "P>0.8 [ F Holding ]", "--json", "--exact")
     assert code == 1, out
     res = json.loads(out)["results"]
     assert [r["holds"] for r in res] == [True, False]
     assert all(r["bounded"] for r in res)
+    # in floats a value at the bound decides nothing: exact arithmetic decides it
+    code, out = dsctl("check-property", GRASP, "P>=0.8 [ F Holding ]", "P>0.8 [ F Holding ]", "--json")
+    assert code == 3 and [r["holds"] for r in json.loads(out)["results"]] == [None, None], out
     # stopped early the bounds decide only what they can: the retry loop at --epsilon 0.01
     retry = GRIP / "retry.golog"
     got = values(retry, 'P>=0.5 [ F "terminated" ]', "P<0.01 [ F (~Holding & B(Holding) >= 0.9) ]")
@@ -342,3 +345,16 @@ def test_html_report_has_the_property_table_in_the_terminals_words() -> None:
     assert "grasp(slip), sense(no)" in html  # the counterexample
     code, out = dsctl("check-property", GRASP, "P=? [ F Holding ]", "--html", GRASP)
     assert code == 2 and "E007" in out
+
+
+def test_a_float_value_at_the_bound_decides_nothing(tmp_path: Path) -> None:
+    """P = 18/25 exactly: in floats 0.7200000000000001, which 'P>0.72' must not call holding (the exact
+    answer is fails); a bound further away is decided in floats as in exact arithmetic."""
+    prog = tmp_path / "gs.golog"
+    prog.write_text(f'theory "{GRIP / "gripper.bat"}";\ngrasp(); sense()\n', encoding="utf-8")
+    prop = "P>0.72 [ F (Holding & B(Holding) >= 0.95) ]"
+    assert dsctl("check-property", prog, prop, "--exact")[0] == 1  # fails: 18/25 is not above 18/25
+    code, out = dsctl("check-property", prog, prop)
+    assert code == 3 and "undecided" in out
+    assert dsctl("check-property", prog, "P>0.71 [ F (Holding & B(Holding) >= 0.95) ]")[0] == 0
+    assert dsctl("check-property", prog, "P>=1e-3 [ F Holding ]")[0] == 0
