@@ -285,6 +285,9 @@ class Abstractor:
         )
         self.mapping = mapping
         self.exact = exact
+        # float beliefs with weights taken for one because they agree to 12 digits, not proved equal
+        # (pairs found again, refinement states, end beliefs): then nothing derived is exact (DESIGN.md 2)
+        self.rounded = 0
         self.theta = rational(threshold)
         self.know = self.theta == 1
         self.support = self.v.support
@@ -357,6 +360,7 @@ class Abstractor:
                 for s2, b2, p in self._step(pair, g, cell, bounds):
                     key = (s2, b2.key())
                     if key in seen:
+                        self.rounded += self._merged(b2)
                         continue
                     if self.states[s2].undetermined:
                         continue  # the state is not defined there: reported, not explored
@@ -374,6 +378,8 @@ class Abstractor:
             else:
                 continue
             break
+        if self.rounded:
+            _note(bounds, f"{self.rounded} merges of float beliefs equal only to 12 digits; --exact decides")
         out = list(cells.values())
         for c in out:
             self._decide(c, issues)
@@ -395,6 +401,11 @@ class Abstractor:
             self.ll_states,
             epsilon=self.epsilon if not self.support else None,
         )
+
+    def _merged(self, b: Belief) -> int:
+        """1 when ``b`` was taken for a belief found before by its 12-digit key without proof that the
+        two are equal: float weights over more than one world (one world has weight 1 exactly)."""
+        return int(not self.exact and b.weights is not None and len(b.support) > 1)
 
     def _decide(self, c: Cell, issues: list[Issue]) -> None:
         """Poss and the effect written for one cell, and what cannot be said exactly."""
@@ -429,6 +440,7 @@ class Abstractor:
             hl = ", ".join(a.pretty() for a in pair.hl_trace)
             raise model_error_with(exc, f"in m({g.pretty()}) after the high-level trace ⟨{hl}⟩") from None
         self.ll_states += chain.n_states
+        self.rounded += chain.rounded
         cell.beliefs += 1
         if chain.frontier:
             cell.bounded = True
@@ -455,6 +467,8 @@ class Abstractor:
             if b2.key() not in got:
                 got[b2.key()] = len(out)
                 out.append((i, b2, path_prob(s)))
+            else:
+                self.rounded += self._merged(b2)
         if finals:
             cell.terminates = True
         # the probability of each way to end, from each true world; then over the belief

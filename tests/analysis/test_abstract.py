@@ -353,3 +353,36 @@ def _saved(folder: Path, text: str) -> Path:
     f = folder / "derived.bat"
     f.write_text(text, encoding="utf-8")
     return f
+
+
+MIX_LOW = """sort G = {set, clear, keep};
+fluent Holding;
+action mix(nature g: G);
+□[a] Holding ≡ a = mix(set) ∨ Holding ∧ a ≠ mix(clear);
+□Poss(a) ≡ ⊤;
+□l(a, u) ≡ a = mix(set) ∧ u = .5 ∨ a = mix(clear) ∧ u = .05 ∨ a = mix(keep) ∧ u = .45;
+□oi(a, a') ≡ ∃g, h (a = mix(g) ∧ a' = mix(h)) ∨ a = a';
+initially { 0.95: Holding, 0.05: ¬Holding };
+"""
+MIX_HIGH = """fluent Holding;
+action look();
+□[a] Holding ≡ Holding;
+□Poss(a) ≡ ⊤;
+□l(a, u) ≡ u = 1;
+□oi(a, a') ≡ a = a';
+initially Holding;
+"""
+
+
+def test_float_beliefs_taken_for_one_by_rounding_derive_nothing_exactly(tmp_path: Path) -> None:
+    """B(Holding) falls towards 10/11 and never reaches it: the float beliefs meet to 12 digits where
+    the exact ones never do, so floats must not say 'derived exactly' (exact says bounded)."""
+    (tmp_path / "low.bat").write_text(MIX_LOW, encoding="utf-8")
+    (tmp_path / "hl.bat").write_text(MIX_HIGH, encoding="utf-8")
+    m = tmp_path / "m.map"
+    m.write_text('high "hl.bat";\nlow "low.bat";\nfluent Holding ↦ Holding;\naction look ↦ mix()\n', encoding="utf-8")
+    floats = abstract(m, threshold=rational(9, 10))
+    assert floats.bounded and not floats.exact
+    assert any("merges of float beliefs equal only to 12 digits" in b for b in floats.bounds)
+    exact = abstract(m, threshold=rational(9, 10), exact=True, max_pairs=100)
+    assert exact.bounded and not exact.exact
