@@ -188,6 +188,17 @@ def analysis_stop(an: Analysis) -> Line | None:
 CHOICES = "  (over the agent's choices)"
 
 
+def diverged_at_most(an: Analysis) -> object:
+    """What the diverged probability may grow to with the unexplored runs (each end of the interval
+    over the agent's choices apart), at most 1."""
+    from ..analysis.statistics import Interval, bounds
+
+    d, u = an.diverged, an.unexplored
+    if isinstance(d, Interval):
+        return Interval(bounds(d.min, u)[1], bounds(d.max, u)[1])
+    return bounds(d, u)[1]
+
+
 def analysis_rows(an: Analysis) -> list[tuple[str, str]]:
     """The numbers of the analysis, (label, value), with their bounds when exploration stopped."""
     from ..analysis.statistics import Interval, bounds
@@ -207,7 +218,12 @@ def analysis_rows(an: Analysis) -> list[tuple[str, str]]:
     else:
         rows.append(("termination probability", value(an.termination)))
         rows.append(("stuck probability", value(an.stuck)))
-    rows.append(("diverged probability", value(an.diverged) + ("  (runs that never end)" if an.diverged else "")))
+    never = "  (runs that never end)"
+    if an.bound_hit:
+        # the unexplored runs may diverge too: the explored part's value, up to that plus theirs
+        rows.append(("diverged probability", bounded(an.diverged, diverged_at_most(an)) + never))
+    else:
+        rows.append(("diverged probability", value(an.diverged) + (never if an.diverged else "")))
     ex = an.expected_actions
     if an.bound_hit and ex is None:
         low = an.expected_at_least

@@ -95,3 +95,22 @@ def test_a_finished_exploration_with_weights_is_not_bounded(tmp_path: Path) -> N
     )
     code, v = dsctl_json("verify-mapping", str(tmp_path / "m.map"))
     assert code == 0 and v["sound"] is True and v["complete"] is True and not v["bounded"]
+
+
+def test_diverged_is_an_interval_where_exploration_stopped() -> None:
+    """A cut chain's unexplored runs may diverge too: the diverged probability is the interval
+    [explored, explored + unexplored] in the text and the JSON, never a bare 0 beside an unexplored 1."""
+    import json
+
+    from tests.conftest import DOMAINS, dsctl
+
+    GRIPPER = DOMAINS / "gripper"
+
+    code, out = dsctl("run", GRIPPER / "retry.golog", "--enumerate", "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert d["bounded"] and d["diverged_probability"] == 0
+    assert d["diverged_probability_at_most"] == d["unexplored_probability"] > 0
+    code, text = dsctl("run", GRIPPER / "retry.golog", "--enumerate")
+    row = next(line for line in text.splitlines() if line.startswith("diverged probability"))
+    assert "at most" in row

@@ -83,6 +83,9 @@ def analysis_json(an: Analysis) -> dict[str, object]:
                 out[f"{key}_probability_min_at_most"] = to_json(top.min)
             else:
                 out[f"{key}_probability_at_most"] = to_json(top if top is not None else bounds(v, an.unexplored)[1])
+    if an.bound_hit:
+        # the unexplored runs may diverge too (for a program with choices {"min", "max"})
+        out["diverged_probability_at_most"] = _val(say.diverged_at_most(an))
     if an.misread is not None:
         # P(z_h misreads the true world at the end of some high-level step), and with the unexplored runs
         out["misread_probability"] = _val(an.misread.probability)
