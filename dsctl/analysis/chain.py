@@ -13,7 +13,7 @@ from typing import ParamSpec, TypeVar, Union
 from .. import core as C
 from ..diagnostics import ModelError, error
 from ..numbers import Rational, one_of, rational, zero_of
-from ..semantics.belief import Belief
+from ..semantics.belief import Belief, ties
 from ..semantics.engine import Engine, with_step
 from ..semantics.machine import Config, Option
 from ..semantics.world import World
@@ -67,6 +67,9 @@ class Chain:
     certified: int = 0
     # the exact beliefs of the states, replayed on demand (``Interning.exact_of``)
     interning: Interning | None = None
+    # float comparisons of a degree of belief with a number that the TIE rule decided while exploring
+    # (within 1e-9, taken as equal): the chain may then differ from the exact one (DESIGN.md 2)
+    ties: int = 0
 
     def along_path(self, s: int, memo: dict[int, V], step: Callable[[V, int], V]) -> V:
         """A value defined along the breadth-first path to ``s``: ``memo`` holds it for the starts (at
@@ -170,6 +173,7 @@ def explore(
     where it stood. ``exact_start``: the exact belief of the ``starts`` (all share one), which float
     beliefs that agree to 12 digits are replayed from to prove them equal (see ``Interning``)."""
     exact = engine.exact
+    ties_before = ties()
     one: Num = one_of(exact)
     states: list[tuple[Config, World, Belief] | None] = [None, None, None]
     trans: list[list[Transition]] = [[], [], []]
@@ -334,6 +338,7 @@ def explore(
         ids.split,
         ids.certified,
         ids,
+        ties() - ties_before,
     )
 
 

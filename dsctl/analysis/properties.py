@@ -536,6 +536,7 @@ class PropertyResult:
     unexplored: bool  # the value is an interval because exploration stopped early
     infinite: bool = False  # R: some run never reaches the target
     witness: Witness | None = None
+    tied: bool = False  # undecided because a float comparison was decided by the TIE rule (DESIGN.md 2)
 
 
 @dataclass
@@ -550,9 +551,20 @@ class Witness:
 
 
 def check(chain: Chain, props: list[Property]) -> list[PropertyResult]:
+    from ..semantics.belief import ties
+
+    before = ties()
     base = base_model(chain)
     judge = Judge(chain)
-    return [_check_one(base, judge, p) for p in props]
+    out = [_check_one(base, judge, p) for p in props]
+    if not chain.exact and (chain.ties or ties() > before):
+        # a float degree of belief came within 1e-9 of a number it was compared with, and the TIE rule
+        # took it as equal: the chain or the labels may differ in exact arithmetic, so no bound is
+        # decided (--exact decides)
+        for r in out:
+            r.holds = None
+            r.tied = True
+    return out
 
 
 def _labels(base: Base, judge: Judge, f: StateFormula) -> set[int]:

@@ -75,6 +75,8 @@ class Analysis:
     # states taken for one because their float beliefs agree to 12 digits, not proved equal (only a
     # chain explored from given float beliefs has them): then no value is exact (DESIGN.md 2)
     rounded: int = 0
+    # float comparisons of a degree of belief that the TIE rule decided while exploring (DESIGN.md 2)
+    ties: int = 0
 
 
 def bounds(v: Value, unexplored: Value) -> tuple[Num, Num]:
@@ -153,6 +155,7 @@ def analyse(
         else "distributions and traces are for the random strategy (each option equally likely)",
         diverged=diverged,
         rounded=chain.rounded,
+        ties=chain.ties,
     )
     if frontier:
         an.termination_at_most, an.stuck_at_most = (

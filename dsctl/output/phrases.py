@@ -146,6 +146,15 @@ def analysis_head(an: Analysis) -> list[Line]:
     stop = analysis_stop(an)
     if stop is not None:
         out.append(stop)
+    if an.ties:
+        out.append(
+            line(
+                ("decided by rounding:", "warn"),
+                f" {an.ties} comparisons of a float degree of belief with a number came within 1e-9 and were "
+                "taken as equal; the runs may differ in exact arithmetic, and the values below are not exact "
+                "(--exact decides)",
+            )
+        )
     if an.rounded:
         out.append(
             line(
@@ -779,6 +788,11 @@ def property_verdict(r: PropertyResult) -> Line:
         return line(("holds", "good"))
     if r.holds is False:
         return line(("fails", "bad"))
+    if r.tied:
+        return line(
+            ("undecided", "caution"),
+            " (a float degree of belief within 1e-9 of a number decided a comparison; --exact decides)",
+        )
     return line(("undecided", "caution"), " within the proven bounds")
 
 

@@ -266,6 +266,8 @@ def _compare(op: str, x: object, y: object, e: C.Expr) -> bool:
         # number it is compared with counts as equal to it, as it would in exact arithmetic:
         # 0.35 / 0.5 is 0.69999999999999996 in floats, and B(phi) >= 0.7 must still hold.
         if abs(float(x) - float(y)) <= TIE * max(1.0, abs(float(x)), abs(float(y))):  # type: ignore[arg-type]
+            if x != y:
+                _TIES[0] += 1  # decided by this rule, not by the numbers: see ties()
             return op in ("=", "<=", ">=")
     if op == "=":
         return x == y
@@ -283,3 +285,13 @@ def _compare(op: str, x: object, y: object, e: C.Expr) -> bool:
 
 
 TIE = 1e-9
+
+# How many float comparisons the TIE rule decided (the numbers differed, by less than TIE): a count
+# over the whole process, read as a difference around a piece of work (``ties()`` before and after)
+# by the engines that must not call a result exact or proved when rounding decided it (DESIGN.md 2).
+_TIES = [0]
+
+
+def ties() -> int:
+    """The float comparisons decided by the TIE rule so far in this process."""
+    return _TIES[0]

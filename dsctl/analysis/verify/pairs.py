@@ -17,7 +17,7 @@ from collections.abc import Callable
 from ... import core as C
 from ...diagnostics import Diagnostic, ModelError
 from ...numbers import HALF, ONE, less, rational
-from ...semantics.belief import Belief
+from ...semantics.belief import Belief, ties
 from ...semantics.engine import Engine
 from ...semantics.ground import GroundModel
 from ...semantics.model import Model
@@ -178,6 +178,7 @@ class Verifier:
         --max-total-states, so that one refinement whose beliefs never settle cannot take it all.
         Within that, checks go as the pairs do: breadth-first for supports (a proof: every pair is
         explored), the pair whose witness run is most likely first for beliefs with weights."""
+        ties_before = ties()
         s_h0 = self._hl_initial()
         b0 = Belief.initial(self.low, exact=self.exact, support_only=self.support)
         init_w: dict[World, Trail] = {w: EMPTY for w in b0.support}
@@ -282,10 +283,19 @@ class Verifier:
         bounds = pair_bounds + [b for b in step_bounds if b not in pair_bounds]
         if errors:
             bounds = ["the exploration stopped at an error of the theories"]
-        elif rounded_pairs:
-            # the pairs or a refinement's chain closed only because float beliefs that agree to 12 digits
-            # were taken for one: what exact arithmetic would find beyond them is not known (DESIGN.md 2)
-            bounds.append(f"{rounded_pairs} merges of float beliefs equal only to 12 digits; --exact decides")
+        else:
+            if rounded_pairs:
+                # the pairs or a refinement's chain closed only because float beliefs that agree to 12
+                # digits were taken for one: what exact arithmetic would find beyond them is not known
+                # (DESIGN.md 2)
+                bounds.append(f"{rounded_pairs} merges of float beliefs equal only to 12 digits; --exact decides")
+            tied = ties() - ties_before
+            if tied and not self.exact:
+                # a float degree of belief within 1e-9 of a threshold was taken as equal to it: exact
+                # arithmetic may decide that comparison otherwise (DESIGN.md 2)
+                bounds.append(
+                    f"{tied} comparisons of a float degree of belief within 1e-9 of a number; --exact decides"
+                )
         return self._verdict(
             pairs=pairs,
             explored=explored,

@@ -49,6 +49,7 @@ def analysis_json(an: Analysis) -> dict[str, object]:
         "epsilon": an.epsilon,
         # merges of float beliefs equal only to 12 digits (0 but for chains explored from given floats)
         "rounding_merges": an.rounded,
+        "rounding_ties": an.ties,
     }
     # the terminal's words for the numbers above (bounds included) and the sentence that says why
     # they are bounds (null: the chain was explored to its end)
