@@ -452,6 +452,21 @@ def reach_bound(edges: list[list[tuple[int, float]]], targets: set[int]) -> floa
 # ---------------------------------------------------------------- the agent's decision process
 
 
+def _belief_key(chain: Chain, s: int) -> object:
+    """What makes the belief of state ``s`` the same as another's for the agent: its key; in floats,
+    for weights over more than one world, the key of the exact belief (replayed on demand), since two
+    float beliefs that agree to 12 digits may differ in exact arithmetic (DESIGN.md 2)."""
+    st = chain.states[s]
+    assert st is not None
+    b = st[2]
+    ids = chain.interning
+    if chain.exact or ids is None or not ids.certify or b.weights is None or len(b.support) < 2:
+        # (without an exact start, from given float beliefs, nothing can be replayed: such a chain
+        # already counts its merges as ``rounded``, and is bounded by them)
+        return b.key()
+    return ids.exact_of(s, b).key()
+
+
 def quotient(chain: Chain) -> tuple[MDP, list[int], set[int]]:
     """The decision process the agent faces: states of the chain that differ only in the true world
     are one state, since the agent's choices can depend only on what it knows (its program position
@@ -471,7 +486,7 @@ def quotient(chain: Chain) -> tuple[MDP, list[int], set[int]]:
         # only where the agent chooses must the true world be averaged out; elsewhere a state stays
         # as it is (then no weights are needed: after the last choice they are not kept)
         chooses = st is not None and len(chain.trans[s]) > 1
-        key: object = (st[0], st[2].key()) if chooses else ("alone", s)  # type: ignore[index]
+        key: object = (st[0], _belief_key(chain, s)) if chooses else ("alone", s)  # type: ignore[index]
         g = keys.get(key)
         if g is None:
             g = keys[key] = len(members)

@@ -351,3 +351,28 @@ def test_misread_min_and_max_bracket_every_fixed_resolution(p: Prog, bits: list[
     fixed = show(p, list(bits))
     (f_lo, _), (f_hi, _) = misread_values(analyse(fixed, "hl-fixed"))
     assert min_lo <= f_hi and f_lo <= max_hi, fixed
+
+
+def test_the_agents_decision_states_are_not_merged_by_rounding(tmp_path: Path) -> None:
+    """With choices the agent's decision states are grouped by belief: in floats two beliefs that agree
+    to 12 digits but differ exactly were one decision state, and the expected actions moved from the
+    exact 18.8754 to 18.2334 (the same chain of 398 states)."""
+    low = """sort G = {set, clear, keep};
+fluent Holding;
+action mix(nature g: G);
+□[a] Holding ≡ a = mix(set) ∨ Holding ∧ a ≠ mix(clear);
+□Poss(a) ≡ ⊤;
+□l(a, u) ≡ a = mix(set) ∧ u = .5 ∨ a = mix(clear) ∧ u = .05 ∨ a = mix(keep) ∧ u = .45;
+□oi(a, a') ≡ ∃g, h (a = mix(g) ∧ a' = mix(h)) ∨ a = a';
+initially { 0.95: Holding, 0.05: ¬Holding };
+"""
+    (tmp_path / "low.bat").write_text(low, encoding="utf-8")
+    p = tmp_path / "l.golog"
+    p.write_text('theory "low.bat";\nwhile B(Holding) >= 0.9 do (mix() | nil); (mix() | nil) done\n', encoding="utf-8")
+    args = ("run", p, "--enumerate", "--max-states", "400", "--json")
+    floats = json.loads(dsctl(*args)[1])
+    exact = json.loads(dsctl(*args, "--exact")[1])
+    assert floats["states"] == exact["states"]
+    f, e = floats["expected_actions_at_least"], exact["expected_actions_at_least"]
+    for k in ("min", "max"):
+        assert abs(f[k] - float(Fraction(e[k]))) < 1e-9, (f, e)
