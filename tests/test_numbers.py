@@ -229,3 +229,18 @@ def test_a_probability_in_a_table_reads_certain_only_when_it_is() -> None:
     assert prob(0.9996) == ">.999" and prob(0.9996, 2) == ">.99"
     assert prob(rational(1, 10**400)) == "<.001"
     assert prob(0.273) == ".273" and prob(rational(3, 11), 2) == ".27"
+
+
+def test_a_bound_is_never_rounded_across_what_it_bounds() -> None:
+    """'at least 0.0244' for 1/41 = 0.024390… was false: a lower bound is printed rounded down (a digit
+    more where four digits would round it up), an upper bound rounded up; exact p/q stays as it is."""
+    from dsctl.numbers import rational
+    from dsctl.output.phrases import at_least, at_most, between
+
+    assert at_least(1 / 41) == "0.02439" and float(at_least(1 / 41)) <= 1 / 41
+    assert at_most(1 / 41) == "0.0244"
+    assert at_least(rational(1, 41)) == "1/41"  # exact
+    big = rational(10**7 + 1, 3 * 10**7)  # 0.33333336…: four digits round down, as a lower bound may
+    assert at_least(big) == "≈0.3333"
+    assert at_most(big).startswith("≈") and float(at_most(big).removeprefix("≈")) >= 10**7 / (3 * 10**7)
+    assert between(1 / 41, 0.5) == "at least 0.02439, at most 0.5"

@@ -86,6 +86,34 @@ def value(v: object) -> str:
     return short(v)  # type: ignore[arg-type]
 
 
+def _side(x: object, down: bool) -> str:
+    """``x`` printed as a bound that stays true: a lower bound never rounded up, an upper one never
+    rounded down (``at least 0.02439`` for 1/41, not 0.0244); a digit more where four would cross it."""
+    from ..numbers import less
+
+    text = short(x)  # type: ignore[arg-type]
+    if not isinstance(x, (int, float)) and not hasattr(x, "denominator"):
+        return text
+    for digits in range(4, 18):
+        text = short(x, digits)  # type: ignore[arg-type]
+        core = text.removeprefix("≈")
+        try:
+            shown = float(core)
+        except ValueError:
+            return text  # p/q (exact), or a form such as 1 - ≈1e-16 that says its own gap
+        if not (less(x, shown) if down else less(shown, x)):  # type: ignore[arg-type]
+            return text
+    return text
+
+
+def at_least(x: object) -> str:
+    return _side(x, True)
+
+
+def at_most(x: object) -> str:
+    return _side(x, False)
+
+
 def between(lo: object, hi: object, gap: object = 0) -> str:
     """A value proven to lie in [lo, hi]: both ends, or one number and the width when they look alike
     (marked ≈ unless one end is that very number). ``gap``: the probability of the unexplored runs,
@@ -99,7 +127,7 @@ def between(lo: object, hi: object, gap: object = 0) -> str:
     if core_a == core_b:
         shown = core_a if core_a in (a, b) else "≈" + core_a
         return f"{shown}  (proven to within {short(width)})"  # type: ignore[arg-type]
-    return f"at least {a}, at most {b}"
+    return f"at least {at_least(lo)}, at most {at_most(hi)}"
 
 
 def _looks(text: str) -> str:
@@ -239,7 +267,7 @@ def analysis_rows(an: Analysis) -> list[tuple[str, str]]:
         rows.append(
             (
                 "expected number of actions",
-                f"at least {value(low)}  (the unexplored runs, probability {value(an.unexplored)}, add more)"
+                f"at least {at_least(low) if not isinstance(low, Interval) else value(low)}  (the unexplored runs, probability {value(an.unexplored)}, add more)"
                 if low is not None
                 else value(None),
             )
@@ -675,7 +703,7 @@ def error_rows(errors: Sequence[ActionError]) -> list[tuple[str, ...]]:
         if e.error is None:
             rows.append((e.action.pretty(), "—", "", "", *([""] if cut else []), e.note or ""))
             continue
-        val = f"at least {short(e.error)}" if e.bounded else short(e.error)
+        val = f"at least {at_least(e.error)}" if e.bounded else short(e.error)
         parts = [short(x) if x is not None else "" for x in (e.introduced, e.inherited)]
         if cut:
             parts.append(f"≤ {short(e.unexplored)}" if e.unexplored else "")
@@ -769,10 +797,10 @@ def property_value(r: PropertyResult) -> str:
     from ..analysis.statistics import Interval
 
     if r.property.syntax.kind == "R" and r.at_most is None:
-        return f"at least {value(r.value)}" if r.value != math.inf else "∞ (some runs never reach it)"
+        return f"at least {at_least(r.value)}" if r.value != math.inf else "∞ (some runs never reach it)"
     if r.property.syntax.kind == "R" and isinstance(r.at_most, Interval) and None in (r.at_most.min, r.at_most.max):
         lo = r.value
-        return f"min at least {short(lo.min)}, max at least {short(lo.max)}{CHOICES}"
+        return f"min at least {at_least(lo.min)}, max at least {at_least(lo.max)}{CHOICES}"
     if r.unexplored:
         return bounded(r.value, r.at_most)
     if r.value == math.inf:

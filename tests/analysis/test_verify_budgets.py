@@ -174,7 +174,7 @@ def test_text_says_at_least_and_the_bounds(tmp_path: Path) -> None:
     code, out = dsctl("--width", "200", "verify-mapping", HOLD, "-t", "0.9")
     assert code == 3
     assert "bounded (--epsilon 1e-10)" in out
-    assert "at least 0.0244" in out and "introduced" in out and "inherited" in out
+    assert "at least 0.02439" in out and "introduced" in out and "inherited" in out
     assert "proved" not in out
 
 
@@ -200,4 +200,4 @@ def test_html_shows_the_errors_and_bounds(tmp_path: Path) -> None:
     out = tmp_path / "r.html"
     code, _ = dsctl("verify-mapping", HOLD, "-t", "0.9", "--html", out)
     page = out.read_text(encoding="utf-8")
-    assert code == 3 and "--epsilon 1e-10" in page and "at least 0.0244" in page and "inherited" in page
+    assert code == 3 and "--epsilon 1e-10" in page and "at least 0.02439" in page and "inherited" in page

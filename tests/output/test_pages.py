@@ -340,7 +340,7 @@ def test_verify_page_shows_threshold_error_table_margin_and_witnesses(
     assert "low-level witness: ⟨grasp(ok), sense(yes)⟩" in text
     assert "replay: dsctl explain trace 'grasp(ok), sense(yes)'" in text
     table = visible(page.split('id="errors"', 1)[1].split("</table>", 1)[0])
-    assert "introduced inherited" in table and "pick() at least 0.0244 0.0244 0" in table and "⟨⟩" in table
+    assert "introduced inherited" in table and "pick() at least 0.02439 0.0244 0" in table and "⟨⟩" in table
 
 
 def test_samples_page_shows_intervals_and_high_level_traces(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
