@@ -20,14 +20,16 @@ timeout, not a hang).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import selectors
+import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import FrameType
@@ -501,7 +503,8 @@ class TraceKeeper:
         text = trace_file_text(self.actions, self.program, status, reason)
         try:
             if self.target is not None:
-                write_atomic(self.target, text)
+                with _stops_held():  # a stop arriving mid-write comes after it: no temporary file is left
+                    write_atomic(self.target, text)
             else:  # appended: /dev/stdout may be a file that the shell opened, and must not be truncated
                 with open(self.path, "a", encoding="utf-8") as f:
                     f.write(text)
@@ -514,3 +517,19 @@ class TraceKeeper:
 
     def finish(self, status: str, reason: str | None) -> None:
         self.write(status, reason)
+
+
+@contextlib.contextmanager
+def _stops_held() -> Iterator[None]:
+    """Ctrl-C, SIGTERM and SIGHUP held back while inside, delivered on leaving (where the platform
+    can block signals; elsewhere, and outside the main thread, nothing is held)."""
+    stops = {signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIGTERM)}
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, stops)
+    except (AttributeError, ValueError, OSError):
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)

@@ -101,8 +101,9 @@ def open_atomic(path: Path) -> Iterator[TextIO]:
         return
     path = Path(os.path.realpath(path))  # the file a link leads to, never the link itself
     folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    tmp = ""
     try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             yield f
             f.flush()
